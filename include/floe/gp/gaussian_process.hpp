@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,6 +55,98 @@ struct PointPrediction {
   Eigen::Matrix3d variance_hessian = Eigen::Matrix3d::Zero();   // d2V/dp2 (Hessian)
 };
 
+// ---- additions beyond the original contract (below; the contract is unchanged) ----
+
+// SE-ARD kernel c(a, b) above.
+double se_ard_kernel(const Hyperparameters& hyper, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
+// What to do when appending a sample gives a numerically broken pivot (see
+// NumericsOptions::min_pivot_ratio): the sample is (almost) a duplicate of
+// data already in the model and rounding has eaten its conditional variance.
+enum class DuplicatePolicy {
+  Merge,     // average its value into the nearest sample (scaled distance); that
+             // sample keeps the per-sample noise sigma_n^2 (conservative: an average
+             // of k measurements really has sigma_n^2 / k); factor unchanged
+  Skip,      // drop it (counted in GpStatistics::skipped)
+  Refactor,  // multiply the jitter by jitter_growth, refactor once, retry the append;
+             // if the jitter would exceed max_jitter_ratio * sigma^2: Skip
+};
+
+// Which sample to drop when the model exceeds its size budget.
+enum class RemovalPolicy {
+  Oldest,            // the first sample of the ordered list
+  LeastInformative,  // the sample best predicted by the others: smallest
+                     // leave-one-out variance 1 / [K^-1]_ii (ties: the older)
+};
+
+// Conditioning of K = C + (sigma_n^2 + jitter) I.
+//   jitter = max(0, jitter_ratio * sigma^2 - sigma_n^2)
+// i.e. the diagonal never drops below jitter_ratio * sigma^2. With the paper's
+// values (sigma = 0.175, sigma_n = 0.001) sigma_n^2 / sigma^2 = 3.3e-5 >> the
+// default ratio, so the jitter is exactly 0 in the mission (test/bench/gp
+// gp_numerics_study measures the accuracy against a long-double solve).
+struct NumericsOptions {
+  double jitter_ratio = 1e-10;
+  // Every exact Cholesky pivot d^2 (conditional variance of the new sample,
+  // noise included) is >= sigma_n^2 + jitter; a computed one below
+  // min_pivot_ratio * (sigma_n^2 + jitter) means rounding broke down.
+  double min_pivot_ratio = 0.5;
+  DuplicatePolicy duplicate_policy = DuplicatePolicy::Merge;
+  double jitter_growth = 10.0;       // Refactor: jitter *= growth (at least to the floor)
+  double max_jitter_ratio = 1e-3;    // Refactor: cap of (sigma_n^2 + jitter) / sigma^2
+};
+
+struct BudgetOptions {
+  std::size_t max_samples = std::numeric_limits<std::size_t>::max();  // unlimited by default
+  RemovalPolicy removal = RemovalPolicy::Oldest;
+};
+
+// Data hygiene: a sample that fails is rejected, counted by reason, and never
+// enters the model. Defaults accept every finite sample.
+struct SampleFilter {
+  enum class Verdict { Accept, NonFinite, OutsideBox, OutOfRange };
+  Eigen::Vector3d box_min = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());  // m, NED
+  Eigen::Vector3d box_max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());   // m, NED
+  double value_min = -std::numeric_limits<double>::infinity();  // mg/m^3
+  double value_max = std::numeric_limits<double>::infinity();   // mg/m^3
+  Verdict check(const Eigen::Vector3d& position, double value) const;
+};
+
+struct GpOptions {
+  NumericsOptions numerics;
+  BudgetOptions budget;
+  SampleFilter filter;
+};
+
+// What the model did; counters accumulate over the model's life.
+struct GpStatistics {
+  std::uint64_t added = 0;                  // appended to the factor
+  std::uint64_t removed = 0;                // removed, explicitly or by the budget
+  std::uint64_t removed_by_budget = 0;
+  std::uint64_t rejected_nonfinite = 0;     // SampleFilter verdicts
+  std::uint64_t rejected_outside_box = 0;
+  std::uint64_t rejected_out_of_range = 0;
+  std::uint64_t rejected_duplicate_id = 0;  // add() with an id already in the model
+  std::uint64_t merged = 0;                 // DuplicatePolicy::Merge applied
+  std::uint64_t skipped = 0;                // DuplicatePolicy::Skip (or Refactor at the cap)
+  std::uint64_t refactorizations = 0;       // full O(n^3) factorisations
+  std::uint64_t jitter_escalations = 0;     // jitter raised (Refactor policy or a failed rebuild)
+  double jitter = 0.0;                      // current jitter on the diagonal, (mg/m^3)^2
+  double min_pivot = std::numeric_limits<double>::infinity();  // smallest accepted d^2, (mg/m^3)^2
+  double last_pivot = std::numeric_limits<double>::infinity(); // d^2 of the last append attempt
+};
+
+enum class AddResult { Added, Merged, Skipped, RejectedNonFinite, RejectedOutsideBox, RejectedOutOfRange, RejectedDuplicateId };
+const char* to_string(AddResult result);
+
+// One sample of the ordered list. `count` > 1 when measurements were merged into it.
+struct Sample {
+  std::uint64_t id = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, NED
+  double value = 0.0;                                   // mg/m^3 (raw, prior not subtracted)
+  std::uint32_t count = 1;
+};
+
 class GaussianProcess {
  public:
   GaussianProcess();  // default hyperparameters, constant zero prior, no data
@@ -70,9 +163,68 @@ class GaussianProcess {
   PointPrediction predict(const Eigen::Vector3d& p, Derivatives derivatives) const;
   void predict_batch(const Eigen::Matrix3Xd& points, Derivatives derivatives,
                      std::vector<PointPrediction>& out) const;
+  // Notes on both (additions to the contract's comment):
+  //  - V(p) = max(0, sigma^2 - |L^-1 k(p)|^2): the clamp only hides rounding
+  //    (the exact value is >= 0); the derivatives are those of the unclamped
+  //    expression, so they stay smooth where V ~ 0 (at a sample, both ~ 0).
+  //  - Cost for N points and n samples: one triangular solve with N right-hand
+  //    sides (variance), a second one for dV/dp (beta = K^-1 k), and 3N more
+  //    right-hand sides in the first for d2V/dp2. No heap allocation once the
+  //    per-thread workspace has grown to the largest (n, N) seen; thread-safe.
+  //  - A non-finite query coordinate gives non-finite outputs for that point.
+  // Same, for `count` points stored as x, y, z triples, into out[0 .. count).
+  void predict_points(const double* xyz, std::size_t count, Derivatives derivatives,
+                      PointPrediction* out) const;
+
+  // ---- additions beyond the original contract ----
+  GaussianProcess(const Hyperparameters& hyper, const PriorMean& prior, const GpOptions& options);
+
+  // Replica construction: the model a master has right after rebuild() with
+  // the same ordered samples. Determinism contract: the state of a model is
+  // a pure function of (hyper, prior, options) and the ordered log of
+  // operations add / remove / set_hyperparameters / rebuild; a model made by
+  // from_snapshot(...) and then given operations o1..ok is bit-identical
+  // (factor, alpha, every prediction) to a master that called rebuild() at the
+  // snapshot point and then applied o1..ok, on the same binary and CPU
+  // (the linear-algebra kernels are dispatched on the CPU's instruction set).
+  // A snapshot is n * (8 id + 24 position + 8 value + 4 count) = 44 n bytes of
+  // samples plus the fixed-size hyperparameters/prior/options; the n x n
+  // factor is never sent.
+  static GaussianProcess from_snapshot(const Hyperparameters& hyper, const PriorMean& prior,
+                                       const GpOptions& options, const std::vector<Sample>& samples,
+                                       std::uint64_t version = 0);
+
+  // Adds sample `id` (filter, rank-one append O(n^2), duplicate policy, then
+  // the size budget). add_sample(p, y) above uses id = 1 + the largest id
+  // ever added (not replicated state: replicas must use explicit ids).
+  AddResult add(std::uint64_t id, const Eigen::Vector3d& position, double value);
+  // Removes sample `id` in O(n^2) (Givens rank-one update of the trailing
+  // block); false when no such sample.
+  bool remove(std::uint64_t id);
+  // New hyperparameters: one canonical rebuild.
+  void set_hyperparameters(const Hyperparameters& hyper);
+  // Canonical full refactorisation from the ordered samples, jitter reset to
+  // the policy value and raised (x jitter_growth) only if the factorisation
+  // has a broken pivot.
+  void rebuild();
+
+  const GpOptions& options() const;
+  const GpStatistics& statistics() const;
+  // Incremented by every operation that changes the model.
+  std::uint64_t version() const;
+  std::vector<Sample> samples() const;              // ordered
+  std::vector<std::uint64_t> ids() const;           // ordered
+  Eigen::Matrix3Xd positions() const;               // X, 3 x n
+  Eigen::VectorXd values() const;                   // y, n
+  Eigen::MatrixXd cholesky_factor() const;          // L, n x n lower
+  Eigen::VectorXd alpha() const;                    // K^-1 (y - m0(X))
+  double diagonal() const;                          // sigma_n^2 + jitter, (mg/m^3)^2
+  // log p(y | X, hyper) = -1/2 r^T K^-1 r - sum log L_ii - n/2 log(2 pi), r = y - m0(X).
+  double log_marginal_likelihood() const;
 
  private:
   struct Impl;
+  Impl& mutable_impl();  // clones a shared state first (copy-on-write)
   std::shared_ptr<Impl> impl_;  // shared_ptr keeps the class copyable (copy-on-write in the .cpp)
 };
 
@@ -81,5 +233,9 @@ class GaussianProcess {
 // through a ConfigReader positioned on that object; errors (ConfigError) name
 // the field, e.g. "p.json: gp.X[3]: expected a sequence of 3 finite numbers, got ...".
 GaussianProcess load_gp_object(floe::core::ConfigReader reader);
+
+// Reads a prior_mean object {type: gaussian, amplitude, center, lengthscales}
+// or {type: constant, value} (also used by load_gp_config).
+void load_prior_mean(floe::core::ConfigReader reader, PriorMean& prior);
 
 }  // namespace floe::gp
