@@ -175,7 +175,7 @@ struct GaussianProcess::Impl {
       for (int a = 0; a < 3; ++a)
         if (!(prior.lengthscales[a] > 0)) throw std::invalid_argument("gp: prior_mean lengthscales must be > 0");
     const auto& num = options.numerics;
-    if (!(num.jitter_ratio >= 0) || !(num.min_pivot_ratio > 0 && num.min_pivot_ratio <= 1) ||
+    if (!(num.jitter_ratio >= 1e-15 && num.jitter_ratio <= 1) || !(num.min_pivot_ratio > 0 && num.min_pivot_ratio <= 1e6) ||
         !(num.jitter_growth > 1) || !(num.max_jitter_ratio > 0))
       throw std::invalid_argument("gp: invalid numerics options");
     if (options.budget.max_samples < 1) throw std::invalid_argument("gp: budget.max_samples must be >= 1");

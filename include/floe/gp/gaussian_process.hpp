@@ -81,15 +81,23 @@ enum class RemovalPolicy {
 
 // Conditioning of K = C + (sigma_n^2 + jitter) I.
 //   jitter = max(0, jitter_ratio * sigma^2 - sigma_n^2)
-// i.e. the diagonal never drops below jitter_ratio * sigma^2. With the paper's
-// values (sigma = 0.175, sigma_n = 0.001) sigma_n^2 / sigma^2 = 3.3e-5 >> the
-// default ratio, so the jitter is exactly 0 in the mission (test/bench/gp
-// gp_numerics_study measures the accuracy against a long-double solve).
+// i.e. the diagonal never drops below jitter_ratio * sigma^2 (>= 1e-15).
+// With the paper's values (sigma = 0.175, sigma_n = 0.001) sigma_n^2 / sigma^2
+// = 3.3e-5 >> the default ratio, so the jitter is exactly 0 in the mission.
+// Default 1e-8, from test/bench/gp/gp_numerics_study (lawnmower, 10 m apart,
+// the paper's kernel, incremental double vs a long-double solve of the same
+// system): with the diagonal at 1e-8 sigma^2 the rounding error stays
+// <= ~2e-7 mg/m^3 in the mean and ~1e-9 sigma^2 in the variance even when
+// sigma_n -> 0, while 1e-10 gives ~2e-4 and 1e-12 ~7e-2 mg/m^3.
 struct NumericsOptions {
-  double jitter_ratio = 1e-10;
-  // Every exact Cholesky pivot d^2 (conditional variance of the new sample,
-  // noise included) is >= sigma_n^2 + jitter; a computed one below
-  // min_pivot_ratio * (sigma_n^2 + jitter) means rounding broke down.
+  double jitter_ratio = 1e-8;
+  // A new sample is a near-duplicate when its computed Cholesky pivot d^2
+  // (its conditional variance given the model's samples, noise included) is
+  // below min_pivot_ratio * (sigma_n^2 + jitter); then duplicate_policy applies.
+  // The exact pivot is >= sigma_n^2 + jitter, so a ratio < 1 catches only a
+  // rounding breakdown (default 0.5); a ratio r > 1 also catches samples whose
+  // latent conditional variance is below (r - 1)(sigma_n^2 + jitter), i.e. that
+  // add (almost) nothing the model does not already know. Range (0, 1e6].
   double min_pivot_ratio = 0.5;
   DuplicatePolicy duplicate_policy = DuplicatePolicy::Merge;
   double jitter_growth = 10.0;       // Refactor: jitter *= growth (at least to the floor)
