@@ -23,9 +23,8 @@ include(FloeLcm)
 # All executables land in one place so the launcher and the tests find them.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(FLOE_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
-# Shared reference data and specs (outside the repo in this workplace); tests
-# that need them are skipped with a message when the folder is absent.
-set(FLOE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding spec/ and reference/")
+# Reference data to test against (a copy lives in test/data/shared; see its README).
+set(FLOE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/test/data/shared" CACHE PATH "Folder holding reference/")
 
 add_subdirectory(lcmtypes)
 add_subdirectory(src)

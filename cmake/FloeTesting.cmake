@@ -27,12 +27,12 @@ function(floe_add_benchmark name)
 endfunction()
 
 # floe_add_netns_test(<name> COMMAND ...): a test that uses udpm:// LCM. It
-# runs inside a private network namespace (test/integration/netns-run), so
+# runs inside a private network namespace (scripts/netns-run), so
 # parallel tests never cross-talk and nothing leaves the machine.
 function(floe_add_netns_test name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "COMMAND;LABELS" ${ARGN})
   add_test(NAME ${name}
-    COMMAND ${FLOE_SOURCE_DIR}/test/integration/netns-run ${ARG_COMMAND})
+    COMMAND ${FLOE_SOURCE_DIR}/scripts/netns-run ${ARG_COMMAND})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()

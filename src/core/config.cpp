@@ -369,6 +369,16 @@ void ConfigDocument::apply_override(const std::string& assignment) {
   chain.back()[parts.back()] = value;
 }
 
+ConfigReader ConfigDocument::section(const std::string& name) const {
+  used_->insert(name);
+  return reader().section(name);
+}
+
+ConfigReader ConfigDocument::optional_section(const std::string& name) const {
+  used_->insert(name);
+  return reader().optional_section(name);
+}
+
 std::string ConfigDocument::dump() const {
   YAML::Emitter out;
   out << root_;

@@ -227,13 +227,20 @@ class ConfigDocument {
   YAML::Node root() const { return root_; }
   ConfigReader reader() const { return ConfigReader(root_, file_, ""); }
   // Reader for a top-level section (e.g. "sim"); ConfigError when missing.
-  ConfigReader section(const std::string& name) const { return reader().section(name); }
+  // Both record the section as used (see used_sections()).
+  ConfigReader section(const std::string& name) const;
+  // An empty map when absent.
+  ConfigReader optional_section(const std::string& name) const;
+  // Top-level sections read through section()/optional_section() so far;
+  // `floe check` uses it to find top-level keys nobody reads.
+  std::set<std::string> used_sections() const { return *used_; }
   // The document as YAML text (what the run actually used).
   std::string dump() const;
 
  private:
   YAML::Node root_;
   std::string file_;
+  std::shared_ptr<std::set<std::string>> used_ = std::make_shared<std::set<std::string>>();
 };
 
 }  // namespace floe::core

@@ -1,0 +1,51 @@
+// floe launch / floe check: the process set from one YAML file.
+#include <iostream>
+
+#include "command.hpp"
+#include "floe/core/args.hpp"
+#include "floe/runtime/launcher.hpp"
+#include "run_report.hpp"
+
+namespace {
+
+int run_launch(const std::vector<std::string>& argv) {
+  floe::core::Args args(argv, "floe launch CONFIG.yaml [--set key.path=value ...] [--out DIR] [--no-progress] [--no-report] [--recorder builtin|lcm-logger]");
+  if (args.help_requested()) {
+    std::cout << "usage: " << args.usage() << "\n\n"
+              << "Starts the process set of CONFIG.yaml in order, records all LCM traffic into DIR/run.lcmlog,\n"
+              << "shows a progress line and stops everything at the end of the mission or on Ctrl-C.\n"
+              << "DIR (default runs/<config>-<date>-<time>) always gets run.json, summary.json and the\n"
+              << "processes' logs, also when the run aborts. Exit code 0 only when the run ended normally;\n"
+              << "2 for configuration errors (nothing is started).\n";
+    return 0;
+  }
+  floe::runtime::LaunchOptions o;
+  o.sets = args.options("--set");
+  o.out_dir = args.option("--out").value_or("");
+  o.progress = !args.flag("--no-progress");
+  const bool report = !args.flag("--no-report");
+  const auto recorder = args.option("--recorder").value_or("builtin");
+  if (recorder != "builtin" && recorder != "lcm-logger")
+    throw floe::core::UsageError("--recorder: expected builtin or lcm-logger, got '" + recorder + "'");
+  o.use_lcm_logger = recorder == "lcm-logger";
+  o.config_file = args.positionals(1, 1)[0];
+  return floe::runtime::launch(o, [report](const std::string& dir) { floe::app::finish_run_folder(dir, report); });
+}
+
+int run_check(const std::vector<std::string>& argv) {
+  floe::core::Args args(argv, "floe check CONFIG.yaml [--set key.path=value ...]");
+  if (args.help_requested()) {
+    std::cout << "usage: " << args.usage() << "\n\nValidates the run settings and every process's block of "
+              << "CONFIG.yaml with the processes' own loaders.\nExit 0 when valid, 2 with one line naming the "
+              << "file and key otherwise.\n";
+    return 0;
+  }
+  const auto sets = args.options("--set");
+  const auto file = args.positionals(1, 1)[0];
+  return floe::runtime::check_config(file, sets, "");
+}
+
+}  // namespace
+
+FLOE_COMMAND("launch", "run a process set from one YAML file", run_launch);
+FLOE_COMMAND("check", "validate a run's YAML file for every process in it", run_check);

@@ -1,0 +1,255 @@
+// One pattern for every floe daemon.
+//
+// A process declares, in its constructor,
+//   - typed handlers:   subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const auto& m) { state_ = m; });
+//     Handlers only store. They run in the process's own thread, just before
+//     the tasks of a tick, never while a task runs.
+//   - periodic tasks:   add_task("control", rate_hz, period_us, [this](std::int64_t utime) { ... publish(...); });
+//     Each task has its own rate; all tasks due at a tick see the same time
+//     stamp `utime` (mission time, us). Deadlines are absolute.
+//   - publications:     publishes<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND");  (for --interface)
+//
+// Clocks (clock.mode in the run config):
+//   lockstep  The time master (clock.master) publishes FLOE_TICK {seq, utime};
+//             each participant delivers its mail, runs the tasks due at or
+//             before utime, publishes its outputs and answers FLOE_TICK_DONE
+//             {seq, name, next_due_utime}. The master advances only when every
+//             participant has answered, to the earliest time anyone has work
+//             due (event_driven) or by one tick. A missing answer is
+//             re-requested every retry_interval; a participant silent for
+//             barrier_timeout fails the run, named.
+//             Visibility rule (what makes runs deterministic): a message
+//             stamped utime = t is delivered to tasks running at mission time
+//             > t, never at t itself. So every output of tick k is seen in
+//             tick k+1 by everyone, whatever order the network delivered it
+//             in. Within one delivery batch messages are ordered by (utime,
+//             channel, arrival).
+//   realtime  Mission time = (wall clock - epoch) * time_warp, with the epoch
+//             sent by the master in FLOE_TICK. Mail is delivered as it comes.
+//             A task that ends after its next deadline counts an overrun; late
+//             runs are not queued (the next run is at the next grid point).
+//
+// Status: FLOE_STATUS (process_status_t) on every state change and once per
+// wall second. SIGINT/SIGTERM: the current task finishes, a final STOPPED
+// status goes out, exit 0. A fatal error: FAILED status, one line on stderr,
+// exit 1. Configuration errors: one line, exit 2, before anything starts.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "floe/core/config.hpp"
+#include "floe/core/random.hpp"
+#include "floe/runtime/run_config.hpp"
+#include "floe/runtime/schedule.hpp"
+
+namespace floe::runtime {
+
+// Channel names shared by the runtime and the launcher.
+inline constexpr const char* kTickChannel = "FLOE_TICK";
+inline constexpr const char* kTickDoneChannel = "FLOE_TICK_DONE";
+inline constexpr const char* kStatusChannel = "FLOE_STATUS";
+inline constexpr const char* kEventChannel = "MISSION_EVENT";
+
+// What a process is given: the parsed run file, its own name, the bus.
+class ProcessContext {
+ public:
+  ProcessContext(floe::core::ConfigDocument document, std::string name, std::shared_ptr<lcm::LCM> lcm);
+
+  const floe::core::ConfigDocument& document() const { return document_; }
+  const RunConfig& run() const { return run_; }
+  const std::string& name() const { return name_; }
+  lcm::LCM& lcm() const { return *lcm_; }
+  std::shared_ptr<lcm::LCM> lcm_ptr() const { return lcm_; }
+
+ private:
+  floe::core::ConfigDocument document_;
+  RunConfig run_;
+  std::string name_;
+  std::shared_ptr<lcm::LCM> lcm_;
+};
+
+struct TaskStats {
+  std::string name;
+  double rate_hz = 0;
+  std::int64_t runs = 0;
+  double last_duration_s = 0;
+  double max_duration_s = 0;
+  std::int64_t overruns = 0;
+};
+
+class Process {
+ public:
+  explicit Process(const ProcessContext& context);
+  virtual ~Process();
+  Process(const Process&) = delete;
+  Process& operator=(const Process&) = delete;
+
+  const std::string& name() const { return name_; }
+  const RunConfig& run_config() const { return run_; }
+  const floe::core::ConfigDocument& document() const { return document_; }
+  // This process's block (the top-level key equal to its name); an empty map when absent.
+  floe::core::ConfigReader section() const;
+  bool is_master() const;
+  bool lockstep() const { return run_.clock.mode == ClockMode::Lockstep; }
+  // Mission time of the tick being processed (us).
+  std::int64_t now() const { return now_; }
+  // A seed for one random stream of this process, fixed by the run seed (floe::core::derive_seed).
+  std::uint64_t seed(const std::string& purpose) const { return floe::core::derive_seed(run_.seed, name_ + "/" + purpose); }
+
+  // ---- declarations (constructor of the derived class) ----
+  template <class Msg>
+  void subscribe(const std::string& channel, std::function<void(const Msg&)> handler);
+  template <class Msg>
+  void publishes(const std::string& channel) {
+    publications_.push_back({channel, Msg::getTypeName()});
+  }
+  // rate_hz for the status message; period_us from read_rate()/period_for_rate().
+  void add_task(const std::string& name, double rate_hz, std::int64_t period_us, std::function<void(std::int64_t)> fn);
+  // A task with a rate key in this process's section ("rate" etc.), checked against the tick.
+  void add_task_from_config(floe::core::ConfigReader& r, const std::string& key, double default_rate_hz,
+                            const std::string& name, std::function<void(std::int64_t)> fn);
+
+  // ---- while running ----
+  template <class Msg>
+  void publish(const std::string& channel, const Msg& msg) {
+    lcm_->publish(channel, &msg);
+  }
+  void warn(const std::string& text);
+  // A mission event on MISSION_EVENT (kind: floe_msgs::mission_event_t constants).
+  void publish_event(std::int8_t kind, std::int8_t severity, const std::string& text, double value = 0.0,
+                     const double* position = nullptr, int ridge = -1);
+  // Ends the run early from inside a task (the master ends the mission).
+  void request_stop(const std::string& reason);
+
+  // Hooks for derived classes.
+  virtual void on_ready() {}                      // after the first READY status, before time starts
+  virtual void on_finish(bool /*normal_end*/) {}  // after the last tick or on a stop: write files, final messages
+
+  // Runs until the mission ends or a stop signal. Returns the exit code.
+  int run();
+
+  // --interface: channels published and subscribed.
+  std::string interface_text() const;
+
+  // ---- for in-process tests: drive several processes on one memq:// bus ----
+  // Delivers mail stamped before `utime` and runs every task due at or before
+  // it. Returns the next time this process has work due.
+  std::int64_t step_to(std::int64_t utime);
+  std::int64_t next_due() const;
+  const std::vector<TaskStats>& task_stats() const { return stats_; }
+
+ protected:
+  // Access for the derived class's own needs (e.g. handling the LCM fd).
+  lcm::LCM& lcm() { return *lcm_; }
+
+ private:
+  struct Task {
+    std::string name;
+    PeriodicSchedule schedule;
+    std::function<void(std::int64_t)> fn;
+  };
+  struct Pending {
+    std::int64_t utime;
+    std::string channel;
+    std::uint64_t arrival;
+    std::function<void()> deliver;
+  };
+  struct Endpoint {
+    std::string channel;
+    std::string type;
+  };
+
+  template <class Msg>
+  struct Subscription {
+    Process* owner;
+    std::string channel;
+    std::function<void(const Msg&)> handler;
+    void on_raw(const lcm::ReceiveBuffer* rbuf, const std::string& chan);
+  };
+
+  void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver);
+  void deliver_before(std::int64_t utime, bool everything);
+  void run_due_tasks(std::int64_t utime);
+  void publish_status(std::int8_t state, const std::string& error = "");
+  void maybe_publish_status();
+  int run_lockstep_master();
+  int run_lockstep_participant();
+  int run_realtime();
+  bool wait_for_participants_ready();
+  // Waits on the LCM file descriptor up to `timeout_s` and handles one message.
+  bool handle_mail(double timeout_s);
+  double wall_seconds() const;
+  int finish(int code, bool normal_end, const std::string& error);
+
+  std::string name_;
+  floe::core::ConfigDocument document_;
+  RunConfig run_;
+  std::shared_ptr<lcm::LCM> lcm_;
+  std::vector<Task> tasks_;
+  std::vector<TaskStats> stats_;
+  std::vector<Pending> pending_;
+  std::uint64_t arrivals_ = 0;
+  std::vector<Endpoint> publications_;
+  std::vector<Endpoint> subscriptions_;
+  std::vector<std::shared_ptr<void>> subscription_objects_;
+  std::vector<lcm::Subscription*> lcm_subscriptions_;
+  std::int64_t now_ = 0;
+  std::int64_t ticks_ = 0;
+  std::int64_t warnings_ = 0;
+  std::string last_warning_;
+  std::int64_t event_seq_ = 0;
+  std::int8_t state_ = 0;
+  std::chrono::steady_clock::time_point wall_start_;
+  double last_status_wall_ = -1e9;
+  bool stop_requested_ = false;
+  std::string stop_reason_;
+
+  struct Lockstep;
+  std::unique_ptr<Lockstep> lockstep_;
+};
+
+template <class Msg>
+void Process::Subscription<Msg>::on_raw(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+  auto msg = std::make_shared<Msg>();
+  if (msg->decode(rbuf->data, 0, rbuf->data_size) < 0) {
+    owner->warn("cannot decode a message on " + chan + " as " + Msg::getTypeName());
+    return;
+  }
+  auto h = handler;
+  owner->enqueue(msg->utime, chan, [h, msg]() { h(*msg); });
+}
+
+template <class Msg>
+void Process::subscribe(const std::string& channel, std::function<void(const Msg&)> handler) {
+  auto sub = std::make_shared<Subscription<Msg>>(Subscription<Msg>{this, channel, std::move(handler)});
+  lcm::Subscription* raw = lcm_->subscribe(channel, &Subscription<Msg>::on_raw, sub.get());
+  raw->setQueueCapacity(0);  // LCM's default (30 messages) silently drops bursts; a lockstep run must lose nothing
+  lcm_subscriptions_.push_back(raw);
+  subscription_objects_.push_back(sub);
+  subscriptions_.push_back({channel, Msg::getTypeName()});
+}
+
+// Standard main for a floe daemon:
+//   int main(int argc, char** argv) {
+//     return floe::runtime::process_main<SimProcess>(argc, argv, "floe-sim", "REMUS-100 simulator ...");
+//   }
+// Options: --config FILE --name SECTION [--set key.path=value ...] [--lcm-url URL]
+//          [--check] [--interface] [--help]
+using ProcessFactory = std::function<std::unique_ptr<Process>(const ProcessContext&)>;
+int process_main(int argc, char** argv, const std::string& program, const std::string& description,
+                 const ProcessFactory& factory);
+
+template <class P>
+int process_main(int argc, char** argv, const std::string& program, const std::string& description) {
+  return process_main(argc, argv, program, description,
+                      [](const ProcessContext& ctx) { return std::make_unique<P>(ctx); });
+}
+
+}  // namespace floe::runtime

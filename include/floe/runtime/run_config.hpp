@@ -1,0 +1,94 @@
+// The run-level part of a floe YAML file: LCM URL, clock, seed, process set.
+//
+//   lcm_url: "udpm://239.255.76.67:7667?ttl=0"
+//   seed: 1
+//   clock:
+//     mode: lockstep          # lockstep | realtime
+//     tick: 0.05              # s, lockstep time quantum; every rate must be a whole number of ticks
+//     end_time: 1200          # s of mission time
+//     time_warp: 1            # realtime only, >= 1: all processes run this much faster than the wall clock
+//     barrier_timeout: 10     # s (wall), a lockstep participant silent this long fails the run
+//     retry_interval: 0.05    # s (wall), a missing tick_done is re-requested after this
+//     startup_timeout: 30     # s (wall), the master waits this long for every participant to be ready
+//     master: sim             # the time master's process name
+//     event_driven: true      # lockstep: jump to the next time any process has work due
+//   processes:
+//     sim:     {exec: floe-sim, on_exit: abort}
+//     control: {exec: floe-control, after: [sim], on_exit: restart}
+//
+// Times inside floe are int64 microseconds of mission time ("utime").
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "floe/core/config.hpp"
+
+namespace floe::runtime {
+
+enum class ClockMode { Lockstep, Realtime };
+enum class OnExit { Abort, Restart };
+
+struct ClockConfig {
+  ClockMode mode = ClockMode::Lockstep;
+  double tick_s = 0.05;
+  double end_time_s = 60.0;
+  double time_warp = 1.0;
+  double barrier_timeout_s = 10.0;
+  double retry_interval_s = 0.05;
+  double startup_timeout_s = 30.0;
+  std::string master = "sim";
+  bool event_driven = true;
+
+  std::int64_t tick_us() const;
+  std::int64_t end_utime() const;
+};
+
+struct ProcessEntry {
+  std::string name;              // the section name, also the process's name on the bus
+  std::string exec;              // executable: a name looked up next to `floe`, or a path
+  std::vector<std::string> after;// started after these are ready
+  OnExit on_exit = OnExit::Abort;
+  bool lockstep = true;          // takes part in the lockstep barrier
+  double ready_timeout_s = 30.0; // wall s to wait for its first READY status
+  int max_restarts = 5;          // under on_exit: restart
+  std::vector<std::string> args; // extra command-line arguments
+};
+
+struct RunConfig {
+  std::string file;              // the YAML file it came from
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::uint64_t seed = 1;
+  ClockConfig clock;
+  std::vector<ProcessEntry> processes;  // in start order (a topological order of `after`)
+
+  const ProcessEntry* find(const std::string& name) const;
+  // Lockstep participants other than the master, in start order.
+  std::vector<std::string> participants() const;
+};
+
+// Reads lcm_url, seed, clock and processes from the top level. Other
+// top-level keys are component blocks and are left to their loaders.
+// Throws floe::core::ConfigError (one line) on any problem, including a
+// cycle or an unknown name in `after`.
+RunConfig load_run_config(const floe::core::ConfigDocument& doc);
+
+// Top-level keys that belong to the run, not to a component.
+const std::vector<std::string>& run_level_keys();
+
+// Reads a task rate (Hz) and checks that its period is a whole number of
+// lockstep ticks (in lockstep mode). Returns the period in microseconds.
+std::int64_t read_rate(floe::core::ConfigReader& r, const std::string& key, double& rate_hz,
+                       const ClockConfig& clock, bool required = false);
+// The same check for a rate already read (key only names it in the error).
+std::int64_t period_for_rate(const floe::core::ConfigReader& r, const std::string& key, double rate_hz,
+                             const ClockConfig& clock);
+
+// Microseconds <-> seconds. Rounds to the nearest microsecond.
+std::int64_t seconds_to_utime(double seconds);
+inline double utime_to_seconds(std::int64_t utime) { return static_cast<double>(utime) * 1e-6; }
+
+
+}  // namespace floe::runtime

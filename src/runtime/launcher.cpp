@@ -1,0 +1,822 @@
+#include "floe/runtime/launcher.hpp"
+
+#include <fcntl.h>
+#include <floe_msgs/chla_sample_t.hpp>
+#include <floe_msgs/mission_event_t.hpp>
+#include <floe_msgs/plan_t.hpp>
+#include <floe_msgs/process_status_t.hpp>
+#include <floe_msgs/tick_t.hpp>
+#include <poll.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+#include <cerrno>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "floe/core/config.hpp"
+#include "floe/core/json.hpp"
+#include "floe/runtime/process.hpp"
+#include "floe/runtime/run_config.hpp"
+
+namespace fs = std::filesystem;
+
+namespace floe::runtime {
+
+namespace {
+
+volatile sig_atomic_t g_launcher_signal = 0;
+extern "C" void on_launcher_signal(int sig) { g_launcher_signal = sig; }
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string iso_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string stamp_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", std::localtime(&t));
+  return buf;
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+  }
+  fs::rename(tmp, path);
+}
+
+struct ExitInfo {
+  bool exited = false;
+  int code = 0;
+  int signal = 0;
+  std::string describe() const {
+    if (signal) return std::string("killed by signal ") + std::to_string(signal) + " (" + strsignal(signal) + ")";
+    return "exited with code " + std::to_string(code);
+  }
+};
+
+ExitInfo decode_status(int status) {
+  ExitInfo e;
+  e.exited = true;
+  if (WIFEXITED(status)) e.code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) e.signal = WTERMSIG(status);
+  return e;
+}
+
+// Runs a command to completion, capturing stdout and stderr.
+int run_capture(const std::vector<std::string>& argv, std::string& out, std::string& err) {
+  int out_pipe[2], err_pipe[2];
+  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) throw std::runtime_error("pipe failed");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out_pipe[1], 1);
+    dup2(err_pipe[1], 2);
+    close(out_pipe[0]);
+    close(err_pipe[0]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  int open_fds = 2;
+  char buf[4096];
+  while (open_fds > 0) {
+    if (poll(fds, 2, -1) < 0 && errno != EINTR) break;
+    for (int i = 0; i < 2; ++i) {
+      if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP))) continue;
+      const ssize_t n = read(fds[i].fd, buf, sizeof buf);
+      if (n <= 0) {
+        close(fds[i].fd);
+        fds[i].fd = -1;
+        --open_fds;
+      } else {
+        (i == 0 ? out : err).append(buf, static_cast<std::size_t>(n));
+      }
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string first_line(const std::string& s) {
+  const auto end = s.find('\n');
+  return end == std::string::npos ? s : s.substr(0, end);
+}
+
+// One child of the run.
+struct Child {
+  ProcessEntry entry;
+  std::string path;
+  pid_t pid = -1;
+  int out_fd = -1, err_fd = -1;
+  std::string out_partial, err_partial;
+  std::ofstream log;
+  bool ready = false;
+  bool running = false;
+  bool finished = false;          // published FINISHED: it ran to the end of the mission
+  int restarts = 0;
+  double restart_at = -1;         // steady time of a pending restart
+  ExitInfo last_exit;
+  double exit_seen_at = 0;        // steady time the exit was reaped
+  std::string reason;
+};
+
+// Records every message on the run's bus into an LCM log file (the format
+// lcm-logger writes). Its own LCM instance and thread; the subscription has
+// no queue limit, so nothing is dropped when the machine is busy (Debian's
+// lcm-logger 1.3.1 keeps LCM's default queue of 30 messages and silently
+// drops bursts of a lockstep run).
+class Recorder {
+ public:
+  Recorder(const std::string& url, const std::string& path) : lcm_(url), log_(path, "w") {
+    if (!lcm_.good()) throw std::runtime_error("recorder: cannot open LCM URL " + url);
+    if (!log_.good()) throw std::runtime_error("recorder: cannot write " + path);
+    lcm::Subscription* s = lcm_.subscribe(".*", &Recorder::on_message, this);
+    s->setQueueCapacity(0);
+    thread_ = std::thread([this] {
+      while (!stop_) lcm_.handleTimeout(50);
+      // Drain what is still queued.
+      while (lcm_.handleTimeout(0) > 0) {
+      }
+    });
+  }
+  ~Recorder() { stop(); }
+  void stop() {
+    if (thread_.joinable()) {
+      stop_ = true;
+      thread_.join();
+    }
+  }
+  std::int64_t count() const { return count_; }
+
+ private:
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    lcm::LogEvent e;
+    e.eventnum = count_;
+    e.timestamp = rbuf->recv_utime;
+    e.channel = channel;
+    e.datalen = static_cast<int32_t>(rbuf->data_size);
+    e.data = rbuf->data;
+    log_.writeEvent(&e);
+    ++count_;
+  }
+
+  lcm::LCM lcm_;
+  lcm::LogFile log_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::int64_t> count_{0};
+};
+
+class Supervisor {
+ public:
+  Supervisor(const LaunchOptions& options, const floe::core::ConfigDocument& doc, const RunConfig& rc,
+             const fs::path& dir)
+      : options_(options), doc_(doc), rc_(rc), dir_(dir), lcm_(rc.lcm_url) {}
+
+  int run();
+
+ private:
+  void start_logger();
+  void stop_logger();
+  void start_child(Child& c);
+  bool wait_ready(Child& c);
+  void pump(double timeout_s);
+  void drain_output(Child& c, bool final_read);
+  void emit_line(Child& c, const std::string& line, bool is_err);
+  void reap();
+  void stop_all(const std::string& why);
+  void progress(bool force);
+  void write_run_json(const std::string& verdict, int exit_code);
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s);
+  void on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t);
+  void on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e);
+  void on_sample(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::chla_sample_t* s);
+  void on_plan(const lcm::ReceiveBuffer*, const std::string& channel, const floe_msgs::plan_t* p);
+
+  const LaunchOptions& options_;
+  const floe::core::ConfigDocument& doc_;
+  const RunConfig& rc_;
+  fs::path dir_;
+  lcm::LCM lcm_;
+  std::vector<Child> children_;
+  pid_t logger_pid_ = -1;
+  std::unique_ptr<Recorder> recorder_;
+  std::string start_iso_;
+  double start_wall_ = 0;
+  double mission_start_wall_ = -1;
+  double mission_time_s_ = 0;
+  bool mission_ended_ = false;
+  bool logger_probe_seen_ = false;
+  std::int64_t ticks_seen_ = 0;
+  std::int64_t samples_ = 0;
+  double last_chla_ = NAN;
+  double last_ltp_s_ = NAN, last_stp_s_ = NAN;
+  std::int64_t collisions_ = 0, warnings_ = 0;
+  double last_progress_ = -1e9;
+  bool tty_ = false;
+  std::string verdict_;
+};
+
+void Supervisor::on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s) {
+  for (auto& c : children_) {
+    if (c.entry.name != s->name || c.pid != s->pid) continue;
+    if (s->state == floe_msgs::process_status_t::READY || s->state == floe_msgs::process_status_t::RUNNING)
+      c.ready = true;
+    if (s->state == floe_msgs::process_status_t::FINISHED) c.finished = true;
+    if (s->state == floe_msgs::process_status_t::FAILED && !s->error.empty()) c.reason = s->error;
+  }
+}
+
+void Supervisor::on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t) {
+  if (mission_start_wall_ < 0) mission_start_wall_ = steady_seconds();
+  mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(t->utime));
+  ++ticks_seen_;
+}
+
+void Supervisor::on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e) {
+  mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(e->utime));
+  if (e->kind == floe_msgs::mission_event_t::END_OF_MISSION) mission_ended_ = true;
+  if (e->kind == floe_msgs::mission_event_t::COLLISION_ICE || e->kind == floe_msgs::mission_event_t::COLLISION_RIDGE)
+    ++collisions_;
+  if (e->kind == floe_msgs::mission_event_t::CLEARANCE_WARNING) ++warnings_;
+  if (e->severity >= floe_msgs::mission_event_t::SEV_WARNING) {
+    if (tty_ && options_.progress) std::cerr << "\r\033[K";
+    std::cerr << "[" << e->source << "] t=" << utime_to_seconds(e->utime) << " s: " << e->text << std::endl;
+  }
+}
+
+void Supervisor::on_sample(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::chla_sample_t* s) {
+  ++samples_;
+  last_chla_ = s->value;
+}
+
+void Supervisor::on_plan(const lcm::ReceiveBuffer*, const std::string& channel, const floe_msgs::plan_t* p) {
+  (channel == "LTP_PLAN" ? last_ltp_s_ : last_stp_s_) = p->solve_time_s;
+}
+
+void Supervisor::emit_line(Child& c, const std::string& line, bool is_err) {
+  c.log << (is_err ? "E " : "  ") << line << "\n";
+  if (is_err) {
+    if (tty_ && options_.progress) std::cerr << "\r\033[K";
+    std::cerr << "[" << c.entry.name << "] " << line << std::endl;
+  }
+}
+
+void Supervisor::drain_output(Child& c, bool final_read) {
+  char buf[8192];
+  for (int which = 0; which < 2; ++which) {
+    int& fd = which == 0 ? c.out_fd : c.err_fd;
+    std::string& partial = which == 0 ? c.out_partial : c.err_partial;
+    while (fd >= 0) {
+      const ssize_t n = read(fd, buf, sizeof buf);
+      if (n > 0) {
+        partial.append(buf, static_cast<std::size_t>(n));
+        std::size_t pos;
+        while ((pos = partial.find('\n')) != std::string::npos) {
+          emit_line(c, partial.substr(0, pos), which == 1);
+          partial.erase(0, pos + 1);
+        }
+        continue;
+      }
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
+        close(fd);
+        fd = -1;
+      }
+      break;
+    }
+    if (final_read && !partial.empty()) {
+      emit_line(c, partial, which == 1);
+      partial.clear();
+    }
+  }
+  c.log.flush();
+}
+
+void Supervisor::pump(double timeout_s) {
+  std::vector<pollfd> fds;
+  fds.push_back({lcm_.getFileno(), POLLIN, 0});
+  for (auto& c : children_) {
+    if (c.out_fd >= 0) fds.push_back({c.out_fd, POLLIN, 0});
+    if (c.err_fd >= 0) fds.push_back({c.err_fd, POLLIN, 0});
+  }
+  const int r = poll(fds.data(), fds.size(), static_cast<int>(timeout_s * 1000));
+  if (r > 0) {
+    if (fds[0].revents & POLLIN) {
+      // Handle everything queued, without blocking.
+      for (int i = 0; i < 1000 && lcm_.handleTimeout(0) > 0; ++i) {
+      }
+    }
+    for (auto& c : children_) drain_output(c, false);
+  }
+}
+
+void Supervisor::start_logger() {
+  const std::string log_path = (dir_ / "run.lcmlog").string();
+  if (!options_.use_lcm_logger) {
+    recorder_ = std::make_unique<Recorder>(rc_.lcm_url, log_path);
+    const double deadline = steady_seconds() + 10.0;
+    while (recorder_->count() == 0) {
+      if (steady_seconds() > deadline) throw std::runtime_error("the recorder heard nothing within 10 s");
+      const std::string probe = "probe";
+      lcm_.publish("FLOE_LOGGER_PROBE", probe.data(), static_cast<unsigned>(probe.size()));
+      pump(0.02);
+    }
+    return;
+  }
+  logger_pid_ = fork();
+  if (logger_pid_ == 0) {
+    setpgid(0, 0);
+    const int devnull = open("/dev/null", O_WRONLY);
+    const int log_fd = open((dir_ / "lcm-logger.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(devnull, 0);
+    dup2(log_fd, 1);
+    dup2(log_fd, 2);
+    const std::string url = "--lcm-url=" + rc_.lcm_url;
+    execlp("lcm-logger", "lcm-logger", "--force", "--flush-interval=50", url.c_str(), log_path.c_str(),
+           static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(logger_pid_, logger_pid_);
+  // Probe until the logger has recorded something: it is then subscribed.
+  const double deadline = steady_seconds() + 10.0;
+  while (steady_seconds() < deadline) {
+    const std::string probe = "probe";
+    lcm_.publish("FLOE_LOGGER_PROBE", probe.data(), static_cast<unsigned>(probe.size()));
+    pump(0.05);
+    std::error_code ec;
+    if (fs::exists(log_path, ec) && fs::file_size(log_path, ec) > 0) {
+      logger_probe_seen_ = true;
+      return;
+    }
+    int status = 0;
+    if (waitpid(logger_pid_, &status, WNOHANG) == logger_pid_) {
+      logger_pid_ = -1;
+      throw std::runtime_error("lcm-logger exited at start (see " + (dir_ / "lcm-logger.log").string() + ")");
+    }
+  }
+  throw std::runtime_error("lcm-logger recorded nothing within 10 s (see " + (dir_ / "lcm-logger.log").string() + ")");
+}
+
+void Supervisor::stop_logger() {
+  recorder_.reset();  // joins its thread and closes (flushes) the log file
+  if (logger_pid_ <= 0) return;
+  kill(logger_pid_, SIGINT);
+  const double deadline = steady_seconds() + 5.0;
+  int status = 0;
+  while (steady_seconds() < deadline) {
+    if (waitpid(logger_pid_, &status, WNOHANG) == logger_pid_) {
+      logger_pid_ = -1;
+      return;
+    }
+    usleep(10000);
+  }
+  kill(logger_pid_, SIGKILL);
+  waitpid(logger_pid_, &status, 0);
+  logger_pid_ = -1;
+}
+
+void Supervisor::start_child(Child& c) {
+  int out_pipe[2], err_pipe[2];
+  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) throw std::runtime_error("pipe failed");
+  std::vector<std::string> argv{c.path, "--config", rc_.file, "--name", c.entry.name};
+  for (const auto& s : options_.sets) {
+    argv.push_back("--set");
+    argv.push_back(s);
+  }
+  for (const auto& a : c.entry.args) argv.push_back(a);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);  // Ctrl-C reaches the launcher only; it stops the children in order
+    dup2(out_pipe[1], 1);
+    dup2(err_pipe[1], 2);
+    close(out_pipe[0]);
+    close(err_pipe[0]);
+    const int devnull = open("/dev/null", O_RDONLY);
+    dup2(devnull, 0);
+    setenv("FLOE_RESTARTS", std::to_string(c.restarts).c_str(), 1);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  close(out_pipe[1]);
+  close(err_pipe[1]);
+  fcntl(out_pipe[0], F_SETFL, O_NONBLOCK);
+  fcntl(err_pipe[0], F_SETFL, O_NONBLOCK);
+  c.pid = pid;
+  c.out_fd = out_pipe[0];
+  c.err_fd = err_pipe[0];
+  c.ready = false;
+  c.running = true;
+  c.finished = false;
+  if (!c.log.is_open()) c.log.open(dir_ / (c.entry.name + ".log"), std::ios::app);
+  c.log << "# started pid " << pid << " (restart " << c.restarts << "):";
+  for (const auto& a : argv) c.log << " " << a;
+  c.log << "\n";
+  c.log.flush();
+}
+
+bool Supervisor::wait_ready(Child& c) {
+  const double deadline = steady_seconds() + c.entry.ready_timeout_s;
+  while (!c.ready) {
+    if (g_launcher_signal) return false;
+    pump(0.02);
+    reap();
+    if (!c.running) {
+      c.reason = "exited before it was ready: " + c.last_exit.describe() + (c.reason.empty() ? "" : " (" + c.reason + ")");
+      return false;
+    }
+    if (steady_seconds() > deadline) {
+      c.reason = "not ready within " + std::to_string(c.entry.ready_timeout_s) + " s";
+      return false;
+    }
+  }
+  return true;
+}
+
+void Supervisor::reap() {
+  int status = 0;
+  pid_t pid;
+  while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+    for (auto& c : children_) {
+      if (c.pid != pid) continue;
+      drain_output(c, true);
+      c.running = false;
+      c.last_exit = decode_status(status);
+      c.exit_seen_at = steady_seconds();
+      c.log << "# " << c.last_exit.describe() << "\n";
+      c.log.flush();
+    }
+    if (pid == logger_pid_) logger_pid_ = -1;
+  }
+}
+
+void Supervisor::stop_all(const std::string& why) {
+  for (auto& c : children_)
+    if (c.running) {
+      c.log << "# stopping: " << why << "\n";
+      kill(-c.pid, SIGTERM);
+    }
+  const double deadline = steady_seconds() + options_.stop_timeout_s;
+  while (steady_seconds() < deadline) {
+    bool any = false;
+    for (auto& c : children_) any = any || c.running;
+    if (!any) break;
+    pump(0.02);
+    reap();
+  }
+  for (auto& c : children_)
+    if (c.running) {
+      c.log << "# no exit within " << options_.stop_timeout_s << " s of SIGTERM: SIGKILL\n";
+      kill(-c.pid, SIGKILL);
+    }
+  while (true) {
+    bool any = false;
+    for (auto& c : children_) any = any || c.running;
+    if (!any) break;
+    pump(0.02);
+    reap();
+  }
+}
+
+void Supervisor::progress(bool force) {
+  if (!options_.progress) return;
+  const double now = steady_seconds();
+  const double min_interval = tty_ ? 0.2 : 10.0;
+  if (!force && now - last_progress_ < min_interval) return;
+  last_progress_ = now;
+  const double wall = mission_start_wall_ < 0 ? 0.0 : now - mission_start_wall_;
+  char line[256];
+  int n = std::snprintf(line, sizeof line, "t %.1f/%.0f s  wall %.1f s  RTF %.1fx", mission_time_s_,
+                        rc_.clock.end_time_s, wall, wall > 0 ? mission_time_s_ / wall : 0.0);
+  if (samples_ > 0)
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  samples %lld  chla %.3f",
+                       static_cast<long long>(samples_), last_chla_);
+  if (!std::isnan(last_ltp_s_))
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  ltp %.1f ms", last_ltp_s_ * 1e3);
+  if (!std::isnan(last_stp_s_))
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  stp %.2f ms", last_stp_s_ * 1e3);
+  if (collisions_ || warnings_)
+    std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  warnings %lld  collisions %lld",
+                  static_cast<long long>(warnings_), static_cast<long long>(collisions_));
+  if (tty_)
+    std::cerr << "\r\033[K" << line << std::flush;
+  else
+    std::cerr << line << std::endl;
+}
+
+void Supervisor::write_run_json(const std::string& verdict, int exit_code) {
+  floe::core::JsonWriter w(true);
+  w.begin_object();
+  w.field("config_file", fs::absolute(rc_.file).string());
+  w.key("overrides").begin_array();
+  for (const auto& s : options_.sets) w.value(s);
+  w.end_array();
+  w.field("lcm_url", rc_.lcm_url);
+  w.field("clock_mode", std::string(rc_.clock.mode == ClockMode::Lockstep ? "lockstep" : "realtime"));
+  w.field("seed", static_cast<std::int64_t>(rc_.seed));
+  w.field("start", start_iso_);
+  w.field("end", exit_code < 0 ? std::string() : iso_now());
+  w.field("wall_time_s", steady_seconds() - start_wall_);
+  w.field("mission_end_time_s", rc_.clock.end_time_s);
+  w.field("mission_time_reached_s", mission_time_s_);
+  w.field("mission_ended", mission_ended_);
+  w.field("ticks_seen", ticks_seen_);
+  w.field("log", std::string("run.lcmlog"));
+  w.key("processes").begin_object();
+  for (const auto& c : children_) {
+    w.key(c.entry.name).begin_object();
+    w.field("exec", c.path);
+    w.field("restarts", c.restarts);
+    w.field("running", c.running);
+    if (c.last_exit.exited) {
+      w.field("exit_code", c.last_exit.code);
+      w.field("exit_signal", c.last_exit.signal);
+      w.field("exit", c.last_exit.describe());
+    }
+    w.field("reason", c.reason);
+    w.end_object();
+  }
+  w.end_object();
+  w.field("verdict", verdict);
+  if (exit_code >= 0) w.field("exit_code", exit_code);
+  w.end_object();
+  write_file_atomic(dir_ / "run.json", w.str() + "\n");
+}
+
+int Supervisor::run() {
+  tty_ = isatty(2);
+  start_iso_ = iso_now();
+  start_wall_ = steady_seconds();
+  struct sigaction sa {};
+  sa.sa_handler = on_launcher_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  if (!lcm_.good()) throw std::runtime_error("cannot open LCM URL " + rc_.lcm_url);
+  lcm_.subscribe(kStatusChannel, &Supervisor::on_status, this)->setQueueCapacity(0);
+  lcm_.subscribe(kTickChannel, &Supervisor::on_tick, this);  // progress only: dropping some is harmless
+  lcm_.subscribe(kEventChannel, &Supervisor::on_event, this)->setQueueCapacity(0);
+  lcm_.subscribe("CHLA_SAMPLE", &Supervisor::on_sample, this)->setQueueCapacity(0);
+  lcm_.subscribe("LTP_PLAN", &Supervisor::on_plan, this);
+  lcm_.subscribe("STP_PLAN", &Supervisor::on_plan, this);
+
+  for (const auto& e : rc_.processes) {
+    Child c;
+    c.entry = e;
+    c.path = resolve_executable(e.exec, options_.bin_dir);
+    children_.push_back(std::move(c));
+  }
+  write_run_json("running", -1);
+
+  int exit_code = 0;
+  std::string verdict;
+  try {
+    start_logger();
+    for (auto& c : children_) {
+      start_child(c);
+      if (!wait_ready(c)) {
+        if (g_launcher_signal) {
+          verdict = std::string("interrupted by ") + strsignal(g_launcher_signal) + " during start";
+          exit_code = 128 + g_launcher_signal;
+        } else {
+          verdict = "aborted: process '" + c.entry.name + "' " + c.reason;
+          exit_code = 1;
+        }
+        break;
+      }
+    }
+    // Supervise.
+    while (exit_code == 0 && verdict.empty()) {
+      pump(0.05);
+      reap();
+      progress(false);
+      if (g_launcher_signal) {
+        verdict = std::string("interrupted by ") + strsignal(g_launcher_signal);
+        exit_code = 128 + g_launcher_signal;
+        break;
+      }
+      bool all_done = true;
+      for (auto& c : children_) {
+        if (c.running) {
+          all_done = false;
+          continue;
+        }
+        if (c.restart_at > 0) {
+          all_done = false;
+          if (steady_seconds() >= c.restart_at) {
+            c.restart_at = -1;
+            ++c.restarts;
+            std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] restarting '" << c.entry.name << "' (restart "
+                      << c.restarts << ")" << std::endl;
+            start_child(c);
+          }
+          continue;
+        }
+        const bool normal_exit = c.last_exit.code == 0 && c.last_exit.signal == 0;
+        if (normal_exit && (c.finished || mission_ended_)) continue;  // it ended with the mission
+        if (normal_exit && steady_seconds() - c.exit_seen_at < 1.0) {
+          all_done = false;  // its last status may still be on the way
+          continue;
+        }
+        // It died before the mission ended.
+        const std::string what = c.last_exit.describe() + (c.reason.empty() ? "" : " (" + c.reason + ")");
+        if (c.entry.on_exit == OnExit::Restart && c.restarts < c.entry.max_restarts && !mission_ended_) {
+          const double backoff = std::min(5.0, 0.25 * std::pow(2.0, c.restarts));
+          std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] process '" << c.entry.name << "' " << what
+                    << "; restart in " << backoff << " s" << std::endl;
+          c.restart_at = steady_seconds() + backoff;
+          c.reason.clear();
+          all_done = false;
+          continue;
+        }
+        verdict = "aborted: process '" + c.entry.name + "' " + what;
+        exit_code = 1;
+        break;
+      }
+      if (verdict.empty() && all_done) {
+        verdict = mission_ended_ ? "completed" : "stopped: every process exited before the end of the mission";
+        exit_code = mission_ended_ ? 0 : 1;
+      }
+    }
+  } catch (const std::exception& e) {
+    verdict = std::string("aborted: ") + e.what();
+    exit_code = 1;
+  }
+  stop_all(verdict);
+  progress(true);
+  if (tty_ && options_.progress) std::cerr << "\n";
+  stop_logger();
+  for (auto& c : children_) drain_output(c, true);
+  write_run_json(verdict, exit_code);
+  verdict_ = verdict;
+  std::cerr << "[launch] " << verdict << "; run folder " << dir_.string() << std::endl;
+  return exit_code;
+}
+
+}  // namespace
+
+std::string executable_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = 0;
+  return fs::path(buf).parent_path().string();
+}
+
+std::string resolve_executable(const std::string& exec, const std::string& bin_dir) {
+  if (exec.find('/') != std::string::npos) return fs::absolute(exec).string();
+  const std::string dir = bin_dir.empty() ? executable_dir() : bin_dir;
+  const fs::path next_to = fs::path(dir) / exec;
+  if (access(next_to.c_str(), X_OK) == 0) return next_to.string();
+  if (const char* path = getenv("PATH")) {
+    std::stringstream ss(path);
+    for (std::string d; std::getline(ss, d, ':');) {
+      const fs::path p = fs::path(d) / exec;
+      if (!d.empty() && access(p.c_str(), X_OK) == 0) return p.string();
+    }
+  }
+  return "";
+}
+
+namespace {
+
+// Validates everything a launch would start; throws ConfigError with one line.
+void validate(const floe::core::ConfigDocument& doc, const RunConfig& rc, const std::vector<std::string>& sets,
+              const std::string& bin_dir) {
+  if (rc.processes.empty())
+    throw floe::core::ConfigError(rc.file + ": processes: expected at least one process, got none");
+  const ProcessEntry* master = rc.find(rc.clock.master);
+  if (rc.clock.mode == ClockMode::Lockstep && master && master->on_exit == OnExit::Restart)
+    throw floe::core::ConfigError(rc.file + ": processes." + master->name +
+                                  ".on_exit: expected abort for the time master, got restart");
+  std::set<std::string> known(run_level_keys().begin(), run_level_keys().end());
+  for (const auto& p : rc.processes) {
+    known.insert(p.name);
+    const std::string path = resolve_executable(p.exec, bin_dir);
+    if (path.empty())
+      throw floe::core::ConfigError(rc.file + ": processes." + p.name + ".exec: expected an executable in " +
+                                    (bin_dir.empty() ? executable_dir() : bin_dir) + " or on PATH, got '" + p.exec + "'");
+    std::vector<std::string> argv{path, "--config", rc.file, "--name", p.name, "--check"};
+    for (const auto& s : sets) {
+      argv.push_back("--set");
+      argv.push_back(s);
+    }
+    std::string out, err;
+    const int code = run_capture(argv, out, err);
+    if (code != 0) {
+      std::string line = first_line(err);
+      const std::string prefix = fs::path(path).filename().string() + ": ";
+      if (line.rfind(prefix, 0) == 0) line = line.substr(prefix.size());
+      throw floe::core::ConfigError(line.empty() ? rc.file + ": processes." + p.name + ": --check failed with code " +
+                                                       std::to_string(code)
+                                                 : line);
+    }
+    const auto pos = out.find("reads:");
+    if (pos != std::string::npos) {
+      std::stringstream ss(first_line(out.substr(pos + 6)));
+      for (std::string key; ss >> key;) known.insert(key);
+    }
+  }
+  for (const auto& kv : doc.root()) {
+    const std::string key = kv.first.as<std::string>();
+    if (!known.count(key))
+      throw floe::core::ConfigError(rc.file + ": " + key + ": expected a known key here (" +
+                                    "run settings, a process block or a block a process reads), got an unknown key");
+  }
+}
+
+}  // namespace
+
+int check_config(const std::string& config_file, const std::vector<std::string>& sets, const std::string& bin_dir) {
+  try {
+    auto doc = floe::core::ConfigDocument::load_file(config_file);
+    for (const auto& s : sets) doc.apply_override(s);
+    const RunConfig rc = load_run_config(doc);
+    validate(doc, rc, sets, bin_dir);
+    std::cout << config_file << ": ok (" << rc.processes.size() << " processes)\n";
+    return 0;
+  } catch (const floe::core::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return floe::core::kExitUsage;
+  }
+}
+
+int launch(const LaunchOptions& options, const PostRunHook& post_run) {
+  floe::core::ConfigDocument doc;
+  RunConfig rc;
+  try {
+    doc = floe::core::ConfigDocument::load_file(options.config_file);
+    for (const auto& s : options.sets) doc.apply_override(s);
+    rc = load_run_config(doc);
+    validate(doc, rc, options.sets, options.bin_dir);
+  } catch (const floe::core::InputError& e) {
+    std::cerr << e.what() << "\n";
+    return floe::core::kExitUsage;
+  }
+  fs::path dir = options.out_dir.empty()
+                     ? fs::path("runs") / (fs::path(options.config_file).stem().string() + "-" + stamp_now())
+                     : fs::path(options.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << dir.string() << ": cannot create the run folder: " << ec.message() << "\n";
+    return floe::core::kExitUsage;
+  }
+  write_file_atomic(dir / "config.yaml", "# effective configuration of this run (overrides applied)\n" + doc.dump() + "\n");
+  Supervisor sup(options, doc, rc, dir);
+  int code = 1;
+  try {
+    code = sup.run();
+  } catch (const std::exception& e) {
+    std::cerr << "[launch] error: " << e.what() << "\n";
+  }
+  if (post_run) {
+    try {
+      post_run(dir.string());
+    } catch (const std::exception& e) {
+      std::cerr << "[launch] post-run step failed: " << e.what() << "\n";
+    }
+  }
+  return code;
+}
+
+}  // namespace floe::runtime

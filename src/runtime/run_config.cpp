@@ -1,0 +1,151 @@
+#include "floe/runtime/run_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <set>
+
+namespace floe::runtime {
+
+using floe::core::ConfigError;
+using floe::core::ConfigReader;
+
+std::int64_t seconds_to_utime(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e6)); }
+
+std::int64_t ClockConfig::tick_us() const { return seconds_to_utime(tick_s); }
+std::int64_t ClockConfig::end_utime() const { return seconds_to_utime(end_time_s); }
+
+const ProcessEntry* RunConfig::find(const std::string& name) const {
+  for (const auto& p : processes)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+std::vector<std::string> RunConfig::participants() const {
+  std::vector<std::string> out;
+  for (const auto& p : processes)
+    if (p.lockstep && p.name != clock.master) out.push_back(p.name);
+  return out;
+}
+
+const std::vector<std::string>& run_level_keys() {
+  static const std::vector<std::string> keys{"lcm_url", "seed", "clock", "processes"};
+  return keys;
+}
+
+namespace {
+
+void load_clock(ConfigReader r, ClockConfig& c) {
+  r.optional_enum("mode", c.mode, {{"lockstep", ClockMode::Lockstep}, {"realtime", ClockMode::Realtime}});
+  r.optional("tick", c.tick_s, floe::core::in_range(1e-4, 10.0));
+  r.optional("end_time", c.end_time_s, floe::core::in_range(0.0, 1e7));
+  r.optional("time_warp", c.time_warp, floe::core::in_range(1.0, 1e4));
+  r.optional("barrier_timeout", c.barrier_timeout_s, floe::core::in_range(0.01, 3600.0));
+  r.optional("retry_interval", c.retry_interval_s, floe::core::in_range(0.001, 60.0));
+  r.optional("startup_timeout", c.startup_timeout_s, floe::core::in_range(0.01, 3600.0));
+  r.optional("master", c.master);
+  r.optional("event_driven", c.event_driven);
+  if (c.tick_us() <= 0) r.fail("tick", "a tick of at least 1 us", std::to_string(c.tick_s));
+  if (c.end_utime() % c.tick_us() != 0)
+    r.fail("end_time", "a whole number of ticks (tick = " + std::to_string(c.tick_s) + " s)",
+           "'" + std::to_string(c.end_time_s) + "'");
+  r.finish();
+}
+
+void load_process(ConfigReader r, ProcessEntry& p) {
+  r.required("exec", p.exec, floe::core::non_empty());
+  r.optional("after", p.after);
+  r.optional_enum("on_exit", p.on_exit, {{"abort", OnExit::Abort}, {"restart", OnExit::Restart}});
+  r.optional("lockstep", p.lockstep);
+  r.optional("ready_timeout", p.ready_timeout_s, floe::core::in_range(0.01, 3600.0));
+  r.optional("max_restarts", p.max_restarts, floe::core::int_in_range(0, 1000));
+  r.optional("args", p.args);
+  r.finish();
+}
+
+// Orders processes so that each comes after everything in its `after` list;
+// ties keep the file's order.
+std::vector<ProcessEntry> start_order(const ConfigReader& r, const std::vector<ProcessEntry>& in) {
+  std::map<std::string, const ProcessEntry*> by_name;
+  for (const auto& p : in) by_name[p.name] = &p;
+  for (const auto& p : in)
+    for (const auto& a : p.after)
+      if (!by_name.count(a))
+        throw ConfigError(r.file() + ": processes." + p.name + ".after: expected names of processes in this file, got '" +
+                          a + "'");
+  std::vector<ProcessEntry> out;
+  std::set<std::string> placed, visiting;
+  std::function<void(const ProcessEntry&)> visit = [&](const ProcessEntry& p) {
+    if (placed.count(p.name)) return;
+    if (visiting.count(p.name))
+      throw ConfigError(r.file() + ": processes." + p.name + ".after: expected no cycle, got one through '" + p.name + "'");
+    visiting.insert(p.name);
+    for (const auto& a : p.after) visit(*by_name[a]);
+    visiting.erase(p.name);
+    placed.insert(p.name);
+    out.push_back(p);
+  };
+  for (const auto& p : in) visit(p);
+  return out;
+}
+
+}  // namespace
+
+RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
+  RunConfig rc;
+  rc.file = doc.file();
+  ConfigReader top = doc.reader();
+  top.optional("lcm_url", rc.lcm_url, floe::core::Check<std::string>{
+      "an LCM URL (udpm://..., memq://, file://...)", [](const std::string& u) {
+        return u.rfind("udpm://", 0) == 0 || u.rfind("memq://", 0) == 0 || u.rfind("file://", 0) == 0;
+      }});
+  // LCM's default TTL is 0; an explicit non-zero TTL would let traffic off the machine.
+  if (rc.lcm_url.rfind("udpm://", 0) == 0 && rc.lcm_url.find("ttl=") != std::string::npos &&
+      rc.lcm_url.find("ttl=0") == std::string::npos)
+    top.fail("lcm_url", "ttl=0 (floe never sends LCM traffic off this machine)", "'" + rc.lcm_url + "'");
+  std::int64_t seed = static_cast<std::int64_t>(rc.seed);
+  top.optional("seed", seed, floe::core::int64_at_least(0));
+  rc.seed = static_cast<std::uint64_t>(seed);
+  load_clock(top.optional_section("clock"), rc.clock);
+
+  std::vector<ProcessEntry> entries;
+  ConfigReader procs = top.optional_section("processes");
+  for (const auto& name : procs.keys()) {
+    ProcessEntry p;
+    p.name = name;
+    load_process(procs.section(name), p);
+    entries.push_back(p);
+  }
+  rc.processes = start_order(procs, entries);
+  if (rc.clock.mode == ClockMode::Lockstep && !rc.processes.empty() && !rc.find(rc.clock.master))
+    top.fail("clock", "master to name a process of this file", "'" + rc.clock.master + "'");
+  return rc;
+}
+
+std::int64_t period_for_rate(const ConfigReader& r, const std::string& key, double rate_hz, const ClockConfig& clock) {
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) r.fail(key, "a rate > 0 Hz", std::to_string(rate_hz));
+  const double period_s = 1.0 / rate_hz;
+  const std::int64_t period_us = seconds_to_utime(period_s);
+  if (period_us <= 0) r.fail(key, "a rate below 1 MHz", std::to_string(rate_hz) + " Hz");
+  const bool whole_ticks =
+      period_us % clock.tick_us() == 0 && std::fabs(static_cast<double>(period_us) - period_s * 1e6) < 1e-3;
+  if (clock.mode == ClockMode::Lockstep && !whole_ticks) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "a rate whose period is a whole number of lockstep ticks (tick = %g s)", clock.tick_s);
+    char got[64];
+    std::snprintf(got, sizeof got, "%g Hz (period %g s)", rate_hz, period_s);
+    r.fail(key, buf, got);
+  }
+  return period_us;
+}
+
+std::int64_t read_rate(ConfigReader& r, const std::string& key, double& rate_hz, const ClockConfig& clock,
+                       bool required) {
+  if (required)
+    r.required(key, rate_hz, floe::core::positive());
+  else
+    r.optional(key, rate_hz, floe::core::positive());
+  return period_for_rate(r, key, rate_hz, clock);
+}
+
+}  // namespace floe::runtime

@@ -1,0 +1,3 @@
+floe_add_unit_test(runtime_unit_tests
+  SOURCES run_config_test.cpp schedule_test.cpp messages_test.cpp in_process_test.cpp
+  LIBS floe_runtime)
