@@ -1,0 +1,104 @@
+// floe plan: solve a planning-problem file (shared/spec/planning-problem.md)
+// with the same library code the planner processes use, and print the answer.
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <vector>
+
+#include "command.hpp"
+#include "floe/core/args.hpp"
+#include "floe/planning/multistart.hpp"
+#include "floe/planning/problem_file.hpp"
+#include "floe/planning/solver.hpp"
+
+namespace {
+
+const char* const kUsage =
+    "usage: floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs]\n"
+    "                 [--ipopt key=value ...] [--verbose]\n"
+    "\n"
+    "Solves one LTP or STP problem file and writes the answer JSON to stdout:\n"
+    "  {status, objective, iterations, solve_time_s, inputs, states, max_constraint_violation}\n"
+    "states are the returned inputs re-simulated through the RK4 model; objective and\n"
+    "max_constraint_violation are measured on them.\n"
+    "\n"
+    "  --repeat K        solve K times (K >= 1); solve_time_s is the median wall time of\n"
+    "                    the solve alone (loading the file excluded)\n"
+    "  --multistart M    LTP: solve from M initial guesses (the default guess first, then\n"
+    "                    turns, dives, climbs, S-turns), keep the best feasible answer;\n"
+    "                    iterations and solve_time_s are totals over the starts\n"
+    "  --hessian MODE    exact (default) or lbfgs (Ipopt limited-memory quasi-Newton)\n"
+    "  --ipopt key=value extra Ipopt option (repeatable), e.g. --ipopt mu_strategy=adaptive\n"
+    "  --verbose         per-start results of a multistart on stderr\n"
+    "\n"
+    "Defaults: Ipopt tol 1e-6, max_iter 500, MUMPS. Exit 0 with an answer (any status,\n"
+    "infeasible included); 2 on a malformed file or bad arguments, naming the field.\n";
+
+double wall_seconds() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+int run_plan(const std::vector<std::string>& argv) {
+  using namespace floe::planning;
+  floe::core::Args args(argv, kUsage);
+  if (args.help_requested()) {
+    std::cout << kUsage;
+    return 0;
+  }
+  const int repeat = args.integer("--repeat", 1);
+  const int multistart = args.integer("--multistart", 1);
+  const auto hessian = args.option("--hessian");
+  const auto ipopt_options = args.options("--ipopt");
+  const bool verbose = args.flag("--verbose");
+  const auto files = args.positionals(1, 1);
+  if (repeat < 1) throw floe::core::UsageError("--repeat: expected an integer >= 1, got " + std::to_string(repeat));
+  if (multistart < 1)
+    throw floe::core::UsageError("--multistart: expected an integer >= 1, got " + std::to_string(multistart));
+
+  SolverOptions options;
+  if (hessian) {
+    if (*hessian == "exact")
+      options.hessian = HessianMode::Exact;
+    else if (*hessian == "lbfgs")
+      options.hessian = HessianMode::LimitedMemory;
+    else
+      throw floe::core::UsageError("--hessian: expected exact or lbfgs, got '" + *hessian + "'");
+  }
+  for (const auto& o : ipopt_options) options.ipopt.push_back(parse_ipopt_option(o));
+  options.clock = wall_seconds;
+
+  const ProblemFile file = load_problem_file(files[0]);
+  if (multistart > 1 && file.kind != ProblemKind::Ltp)
+    throw floe::core::UsageError("--multistart: only LTP problems have a multistart, got kind stp");
+
+  NlpSolver solver(options);
+  std::vector<double> times;
+  Solution answer;
+  for (int i = 0; i < repeat; ++i) {
+    if (file.kind == ProblemKind::Stp) {
+      answer = solver.solve(*file.stp);
+    } else if (multistart == 1) {
+      answer = solver.solve(*file.ltp);
+    } else {
+      const MultistartResult result = solve_multistart(solver, *file.ltp, multistart);
+      answer = result.best;
+      if (verbose && i == 0) {
+        for (std::size_t s = 0; s < result.starts.size(); ++s)
+          std::cerr << "floe plan: start " << s << " (" << result.starts[s].name << "): "
+                    << to_string(result.starts[s].solution.status) << " objective "
+                    << result.starts[s].solution.objective << " iterations " << result.starts[s].solution.iterations
+                    << (static_cast<int>(s) == result.winner ? "  <- best" : "") << "\n";
+      }
+    }
+    times.push_back(answer.solve_time_s);
+  }
+  std::sort(times.begin(), times.end());
+  answer.solve_time_s = 0.5 * (times[(times.size() - 1) / 2] + times[times.size() / 2]);  // median
+  std::cout << answer_json(answer) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+FLOE_COMMAND("plan", "solve an LTP/STP planning-problem file with Ipopt, print the answer JSON", run_plan);

@@ -1,0 +1,73 @@
+// Multistart against the LTP's local optima (paper Section 3.2: the
+// GP reward makes the NLP strongly non-convex).
+//
+// A start is an input sequence nu_0..nu_{N-1}; each is solved from its own
+// starting point (inputs clamped, rolled out, states clamped) and the
+// feasible solution (is_feasible) with the lowest objective wins; ties go to
+// the earlier start, so the result is deterministic.
+//
+// The guesses, in order (dpsi: heading change, right = +psi = starboard;
+// pitch: nose up > 0 climbs, nose down < 0 dives, held for half the
+// horizon then levelled):
+//   default          [u_lo, 0, 0] (the spec's single-start guess)
+//   right90, left90  turn at up to the rate bound by +-90 deg, then straight
+//   dive, climb      pitch to 3/4 of the pitch bound for N/2 steps, level
+//   right180, left180
+//   right45_dive, left45_climb, left45_dive, right45_climb
+//   s_right, s_left  S-turns: +-r_max/2 sin(2 pi k / N)
+//   right135, left135
+// and past those, seeded random smooth sequences (random_smooth_inputs).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "floe/planning/problem.hpp"
+#include "floe/planning/solver.hpp"
+
+namespace floe::planning {
+
+struct InitialGuess {
+  std::string name;
+  InputMatrix inputs;  // 3 x N
+};
+
+// A steered guess: from `state`, turn by `heading_change` (rad) at up to the
+// yaw-rate bound, and pitch to `pitch` (rad) for `pitch_steps` steps, then
+// level, each step's input found by simulating the model.
+InputMatrix steered_inputs(const State& state, const Constraints& constraints, const Horizon& horizon,
+                           double heading_change, double pitch, int pitch_steps);
+
+// Smooth random inputs: yaw and pitch rates from a random walk of random
+// knots, within the bounds (deterministic for a seed).
+InputMatrix random_smooth_inputs(const Constraints& constraints, const Horizon& horizon, std::uint64_t seed);
+
+// The first `count` guesses of the list above (`first` replaces the default
+// as start 0 when given, e.g. a warm start or the file's initial_inputs).
+std::vector<InitialGuess> initial_guesses(const State& state, const Constraints& constraints,
+                                          const Horizon& horizon, int count,
+                                          const InputMatrix* first = nullptr);
+
+struct StartReport {
+  std::string name;
+  Solution solution;
+};
+
+struct MultistartResult {
+  Solution best;                   // the winner, or the least bad start when none is feasible
+  int winner = -1;                 // index into starts of a feasible winner; -1: none feasible
+  std::vector<StartReport> starts;
+  int total_iterations = 0;
+  double total_time_s = 0.0;
+};
+
+// Solves from every guess in order.
+MultistartResult solve_multistart(NlpSolver& solver, const ShootingProblem& problem,
+                                  const std::vector<InitialGuess>& guesses, double feasibility_tol = 1e-6);
+
+// `floe plan --multistart M`: M guesses incl. the spec's single-start guess;
+// `best` carries the totals of iterations and solve time over the starts.
+MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, int count);
+
+}  // namespace floe::planning

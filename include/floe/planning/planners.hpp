@@ -1,0 +1,113 @@
+// The planners as the processes use them: pure library code, no LCM, no
+// clocks (mission time `t` is passed in, in seconds).
+//
+// LtpPlanner (paper Section 3.2): every call solves the LTP from a set of
+// starts - the previous plan shifted to `t` (warm start) first, then the
+// configured guesses (multistart.hpp) - and keeps the best feasible one.
+// A failed, infeasible or late solve never blanks the plan: the previous
+// plan stays in force, shifted to `t` (padded at its end with the safe
+// fallback inputs, fallback.hpp), and the failure is reported.
+//
+// StpPlanner (paper Section 3.3): every call solves the STP. On failure it
+// uses the rest of its last feasible solution (from the step that `t` has
+// reached), and when that runs out the safe fallback sequence from the
+// current state - never the unconstrained reference.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "floe/planning/fallback.hpp"
+#include "floe/planning/multistart.hpp"
+#include "floe/planning/problem.hpp"
+#include "floe/planning/solver.hpp"
+
+namespace floe::planning {
+
+// A plan in mission time: inputs nu_0.. applied from t0, t0 + dt, ...
+struct Plan {
+  double t0 = 0.0;                // s, mission time of initial_state
+  double dt = 2.0;                // s
+  State initial_state = State::Zero();  // eta_0 at t0
+  InputMatrix inputs;             // 3 x N
+  StateMatrix states;             // 5 x N, eta_1..eta_N (the inputs rolled out from initial_state)
+  int steps() const { return static_cast<int>(inputs.cols()); }
+};
+
+// The plan from step `shift` on, starting at t0 + shift dt, with the same
+// number of steps: the missing tail is the safe fallback from the plan's
+// last state. shift <= 0 returns the plan unchanged.
+Plan shift_plan(const Plan& plan, int shift, const Constraints& constraints, const FallbackSettings& fallback = {});
+
+// Whole steps of `plan` elapsed at time t (floor, >= 0, a 1e-9 s tolerance).
+int steps_elapsed(const Plan& plan, double t);
+
+enum class PlanSource {
+  Solve,     // a fresh feasible solve
+  Previous,  // the previous plan (shifted), the solve failed
+  Fallback,  // the safe fallback sequence (no feasible plan to fall back on)
+};
+const char* to_string(PlanSource source);
+
+struct LtpPlannerSettings {
+  int guesses = 8;                 // alternative starts incl. the default (multistart.hpp), >= 1
+  bool warm_start = true;          // start 0 = the previous plan shifted to t
+  double feasibility_tol = 1e-6;   // max re-simulated violation of an accepted plan
+  FallbackSettings fallback;
+};
+
+struct LtpPlanResult {
+  Plan plan;                        // the plan in force from now on
+  PlanSource source = PlanSource::Fallback;
+  SolveStatus status = SolveStatus::Error;  // of the best start (the winner's, or the least bad one's)
+  int winner = -1;                  // index into starts, -1: none feasible
+  std::string winner_name;
+  std::vector<StartReport> starts;
+  int total_iterations = 0;
+  double total_time_s = 0.0;        // sum of the starts' solve_time_s
+  std::string message;              // why the previous plan or the fallback is in force
+};
+
+class LtpPlanner {
+ public:
+  LtpPlanner(SolverOptions options, LtpPlannerSettings settings = {});
+  // `problem.state` is the planner state at time t; `previous` the plan in
+  // force (none at the start of a mission).
+  LtpPlanResult plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous);
+  // A caller that finds a result late (realtime: it arrived after its
+  // deadline) turns it into the previous plan kept in force.
+  static LtpPlanResult reject_late(const LtpPlanResult& late, double t, const std::optional<Plan>& previous,
+                                   const Constraints& constraints, const LtpPlannerSettings& settings = {});
+
+ private:
+  NlpSolver solver_;
+  LtpPlannerSettings settings_;
+};
+
+struct StpPlannerSettings {
+  double feasibility_tol = 1e-6;
+  FallbackSettings fallback;
+};
+
+struct StpStepResult {
+  Plan plan;                        // inputs to apply from t (plan.inputs.col(0) now)
+  PlanSource source = PlanSource::Fallback;
+  Solution solution;                // this call's solve
+  std::string message;
+};
+
+class StpPlanner {
+ public:
+  StpPlanner(SolverOptions options, StpPlannerSettings settings = {});
+  StpStepResult step(const StpProblem& problem, double t);
+  const std::optional<Plan>& last_feasible() const { return last_; }
+  void reset() { last_.reset(); }
+
+ private:
+  NlpSolver solver_;
+  StpPlannerSettings settings_;
+  std::optional<Plan> last_;
+};
+
+}  // namespace floe::planning

@@ -1,0 +1,124 @@
+// Planner problems: the data of one LTP or STP solve (paper Sections 3.2,
+// 3.3, 4.2, 4.5; file format in shared/spec/planning-problem.md).
+//
+// Common to both planners, over the horizon k = 1..N (eta_0 = `state` fixed):
+//   eta_{k} = f(eta_{k-1}, nu_{k-1}, dt)                     (model.hpp, RK4)
+//   x_lo <= x_k <= x_hi, y, z, theta likewise; psi free       (state bounds)
+//   u_lo <= u_k <= u_hi, q, r likewise                        (input bounds, k = 0..N-1)
+//   z_k >= t_ice + a_ice,max  (ice draft + minimum clearance; paper 4.2 (1))
+//   (p_k - c_i)^T P_i (p_k - c_i) >= 1, P_i = diag(1/a^2, 1/b^2, 1/c^2)
+//                                  for every ridge i        (paper 4.2 (2))
+// Ridges are axis-aligned in NED (the paper's and the spec's have no yaw).
+//
+// LTP objective (paper (5), Q = diag(w_var, w_mean), R = diag(w_input)):
+//   sum_{k=1..N} -(w_var V(p_k)^2 + w_mean m(p_k)^2) + sum_{k=0..N-1} nu_k^T R nu_k
+// with m, V the GP posterior mean and latent variance at p_k = eta_k[0:3].
+// STP objective (paper (6), Gamma = diag(w_tracking)):
+//   sum_{j=0..N-1} (nu_j - nu_ref_j)^T Gamma (nu_j - nu_ref_j),
+//   nu_ref_j = reference.inputs[min(floor((offset + j dt) / reference.dt), len - 1)].
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "floe/gp/gaussian_process.hpp"
+#include "floe/planning/model.hpp"
+
+namespace floe::planning {
+
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+  double clamp(double v) const { return v < lo ? lo : (v > hi ? hi : v); }
+  double violation(double v) const { return v < lo ? lo - v : (v > hi ? v - hi : 0.0); }
+};
+
+// Defaults: the paper's Table 1.
+struct Bounds {
+  Interval x{0.0, 300.0};           // north (m)
+  Interval y{0.0, 300.0};           // east (m)
+  Interval z{0.0, 30.0};            // depth (m)
+  Interval theta{-0.261799, 0.261799};  // pitch (rad), |theta| < pi/2 required
+  Interval u{2.0, 2.0};             // surge speed (m/s)
+  Interval q{-0.150098, 0.150098};  // pitch rate (rad/s)
+  Interval r{-0.150098, 0.150098};  // yaw rate (rad/s)
+};
+
+struct Ridge {
+  Eigen::Vector3d center{100.0, 100.0, 0.0};    // NED (m)
+  Eigen::Vector3d semi_axes{75.0, 7.5, 15.0};   // a, b, c along x, y, z (m)
+  // (p - c)^T P (p - c): >= 1 outside the ellipsoid.
+  double level(const Eigen::Vector3d& p) const;
+};
+
+struct Constraints {
+  Bounds bounds;
+  double ice_draft = 2.0;        // t_ice: ice thickness below the surface (m, depth)
+  double min_clearance = 5.0;    // a_ice,max: required distance below the ice (m)
+  std::vector<Ridge> ridges;
+
+  // Smallest admissible depth: max(z_lo, t_ice + a_ice,max) (m).
+  double z_min() const;
+  // True when the box is empty (e.g. the ice margin lies below z_hi).
+  bool bounds_empty() const;
+
+  // Largest violation, in each constraint's own unit (m, rad, m/s, rad/s;
+  // 1 - level for a ridge), over inputs nu_0..nu_{N-1} and states eta_1..eta_N.
+  double max_violation(const InputMatrix& inputs, const StateMatrix& states) const;
+  double max_state_violation(const State& eta) const;
+  Input clamp_input(const Input& nu) const;
+  State clamp_state(const State& eta) const;  // x, y, z, theta to the bounds (z to z_min() too)
+};
+
+struct Horizon {
+  int steps = 20;    // N
+  double dt = 2.0;   // s
+};
+
+struct LtpWeights {
+  double variance = 1000.0;           // w_var
+  double mean = 0.0;                  // w_mean (the paper's mission: 5 n^0.7)
+  Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
+};
+
+struct LtpProblem {
+  floe::gp::GaussianProcess gp;
+  State state = State::Zero();        // eta_0
+  Constraints constraints;
+  Horizon horizon;
+  LtpWeights weights;
+  std::optional<InputMatrix> initial_inputs;  // 3 x N warm start
+};
+
+struct StpReference {
+  InputMatrix inputs;   // 3 x len, the LTP plan's inputs
+  double dt = 2.0;      // s between reference inputs
+  double offset = 0.0;  // s from the reference's first input to this STP's step 0
+  // Column used at STP step j (the spec's rule).
+  Eigen::Index index(int j, double stp_dt) const;
+};
+
+struct StpProblem {
+  State state = State::Zero();
+  Constraints constraints;
+  Horizon horizon{10, 0.2};
+  StpReference reference;
+  Eigen::Vector3d tracking{1.0, 1.0, 1.0};  // diag Gamma
+  std::optional<InputMatrix> initial_inputs;
+};
+
+// The spec's default initial guess: constant [u_lo, 0, 0] (0 clamped to the
+// bounds), N columns.
+InputMatrix default_initial_inputs(const Constraints& constraints, int steps);
+
+// The STP's per-step reference inputs nu_ref_0 .. nu_ref_{N-1}.
+InputMatrix stp_reference_inputs(const StpProblem& problem);
+
+// Objectives on given inputs and their states eta_1..eta_N (the answer's
+// `objective`, including the fixed u^2 input term).
+double ltp_objective(const LtpProblem& problem, const InputMatrix& inputs, const StateMatrix& states);
+double stp_objective(const StpProblem& problem, const InputMatrix& inputs);
+
+}  // namespace floe::planning

@@ -1,0 +1,97 @@
+// One planner solve with Ipopt (MUMPS), and the honest answer of the spec:
+// the returned inputs are Ipopt's inputs clamped to their bounds, `states`
+// are those inputs re-simulated through the RK4 model from eta_0 (not
+// Ipopt's state variables), and `objective` and `max_constraint_violation`
+// are measured on them.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "floe/planning/model.hpp"
+#include "floe/planning/problem.hpp"
+#include "floe/planning/shooting_nlp.hpp"
+
+namespace floe::planning {
+
+enum class SolveStatus { Solved, Acceptable, Infeasible, IterationLimit, TimeLimit, Error };
+const char* to_string(SolveStatus status);
+
+enum class HessianMode { Exact, LimitedMemory };
+
+struct SolverOptions {
+  double tol = 1e-6;                 // Ipopt tol (spec default)
+  int max_iter = 500;                // Ipopt max_iter (spec default); the lockstep bound
+  // Ipopt's constr_viol_tol (its default is 1e-4): the answers are judged on
+  // re-simulated states, so the defects must be tiny when Ipopt says solved.
+  double constr_viol_tol = 1e-8;
+  double max_cpu_time = 0.0;         // s of CPU per solve; 0: no limit (Ipopt's max_cpu_time)
+  double max_wall_time = 0.0;        // s of wall time per solve; 0: no limit; needs `clock`
+  HessianMode hessian = HessianMode::Exact;
+  std::string mu_strategy = "monotone";  // Ipopt mu_strategy: monotone | adaptive
+  int print_level = 0;
+  std::vector<std::pair<std::string, std::string>> ipopt;  // extra "key=value" options, applied last
+  // Wall clock in seconds supplied by the caller (the library reads no clock):
+  // used for solve_time_s and the wall-time limit. Empty: solve_time_s = 0.
+  std::function<double()> clock;
+};
+
+// "key=value" -> {key, value}; InputError when there is no '='.
+std::pair<std::string, std::string> parse_ipopt_option(const std::string& assignment);
+
+// The spec's answer.
+struct Solution {
+  SolveStatus status = SolveStatus::Error;
+  double objective = 0.0;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+  InputMatrix inputs;        // nu_0 .. nu_{N-1}, within their bounds
+  StateMatrix states;        // eta_1 .. eta_N re-simulated from `inputs`
+  double max_constraint_violation = 0.0;
+  std::string ipopt_status;  // Ipopt's own SolverReturn name, for logs
+};
+
+// A status with a usable plan: solved or acceptable AND the re-simulated
+// plan violates nothing by more than `tolerance`.
+bool is_feasible(const Solution& solution, double tolerance = 1e-6);
+
+// Holds one configured IpoptApplication and reuses it for every solve.
+class NlpSolver {
+ public:
+  explicit NlpSolver(SolverOptions options = {});
+  ~NlpSolver();
+  NlpSolver(const NlpSolver&) = delete;
+  NlpSolver& operator=(const NlpSolver&) = delete;
+
+  const SolverOptions& options() const { return options_; }
+
+  // Solves from `initial_inputs` (3 x N; clamped to the input bounds, rolled
+  // out through the model, states clamped to their bounds).
+  Solution solve(const ShootingProblem& problem, const InputMatrix& initial_inputs);
+
+  // Single-start solves of the spec: default guess, or `initial_inputs` when given.
+  Solution solve(const LtpProblem& problem);
+  Solution solve(const StpProblem& problem);
+
+  // Runs Ipopt's derivative checker on `problem` from `initial_inputs`
+  // (second order) and returns its report (the journal at print level 5).
+  std::string derivative_check(const ShootingProblem& problem, const InputMatrix& initial_inputs,
+                               double perturbation = 1e-8, double tolerance = 1e-4);
+
+ private:
+  struct Impl;
+  SolverOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The starting point of a solve: inputs clamped, rolled out, states clamped.
+void starting_point(const ShootingProblem& problem, const InputMatrix& initial_inputs, InputMatrix& inputs,
+                    StateMatrix& states);
+
+// The answer built from any inputs (honest re-simulation and measurements).
+Solution evaluate_inputs(const ShootingProblem& problem, const InputMatrix& inputs, SolveStatus status);
+
+}  // namespace floe::planning

@@ -1,0 +1,161 @@
+#include "floe/planning/planners.hpp"
+
+#include <cmath>
+
+namespace floe::planning {
+
+namespace {
+
+Plan make_plan(double t0, double dt, const State& initial, const InputMatrix& inputs) {
+  Plan p;
+  p.t0 = t0;
+  p.dt = dt;
+  p.initial_state = initial;
+  p.inputs = inputs;
+  p.states = rollout(initial, inputs, dt);
+  return p;
+}
+
+// `inputs` resized to n columns: cut, or padded with its last column.
+InputMatrix fit_columns(const InputMatrix& inputs, int n) {
+  InputMatrix out(3, n);
+  for (int k = 0; k < n; ++k) out.col(k) = inputs.col(std::min<Eigen::Index>(k, inputs.cols() - 1));
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(PlanSource source) {
+  switch (source) {
+    case PlanSource::Solve: return "solve";
+    case PlanSource::Previous: return "previous";
+    case PlanSource::Fallback: return "fallback";
+  }
+  return "fallback";
+}
+
+int steps_elapsed(const Plan& plan, double t) {
+  const double s = std::floor((t - plan.t0) / plan.dt + 1e-9 / plan.dt);
+  return s > 0.0 ? static_cast<int>(s) : 0;
+}
+
+Plan shift_plan(const Plan& plan, int shift, const Constraints& constraints, const FallbackSettings& fallback) {
+  const int n = plan.steps();
+  if (shift <= 0 || n == 0) return plan;
+  const State end = plan.states.col(n - 1);
+  const InputMatrix tail = safe_fallback_inputs(end, constraints, shift, plan.dt, fallback);
+  const StateMatrix tail_states = rollout(end, tail, plan.dt);
+  InputMatrix inputs(3, n + shift);
+  StateMatrix states(5, n + shift);
+  inputs << plan.inputs, tail;
+  states << plan.states, tail_states;
+  Plan out;
+  out.t0 = plan.t0 + shift * plan.dt;
+  out.dt = plan.dt;
+  out.initial_state = states.col(shift - 1);
+  out.inputs = inputs.middleCols(shift, n);
+  out.states = states.middleCols(shift, n);
+  return out;
+}
+
+// ---- LTP --------------------------------------------------------------------
+
+LtpPlanner::LtpPlanner(SolverOptions options, LtpPlannerSettings settings)
+    : solver_(std::move(options)), settings_(settings) {}
+
+LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous) {
+  const ShootingProblem sp = make_shooting_problem(problem);
+  const int n = problem.horizon.steps;
+  std::vector<InitialGuess> guesses;
+  std::optional<Plan> shifted;
+  if (previous && previous->steps() > 0) shifted = shift_plan(*previous, steps_elapsed(*previous, t), problem.constraints, settings_.fallback);
+  if (settings_.warm_start && shifted) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
+  for (auto& g : initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses,
+                                 problem.initial_inputs ? &*problem.initial_inputs : nullptr))
+    guesses.push_back(std::move(g));
+
+  const MultistartResult ms = solve_multistart(solver_, sp, guesses, settings_.feasibility_tol);
+  LtpPlanResult result;
+  result.status = ms.best.status;
+  result.winner = ms.winner;
+  result.starts = ms.starts;
+  result.total_iterations = ms.total_iterations;
+  result.total_time_s = ms.total_time_s;
+  if (ms.winner >= 0) {
+    result.winner_name = ms.starts[static_cast<std::size_t>(ms.winner)].name;
+    result.source = PlanSource::Solve;
+    result.plan = make_plan(t, problem.horizon.dt, problem.state, ms.best.inputs);
+    return result;
+  }
+  result.message = std::string("no feasible start (best status ") + to_string(ms.best.status) + ")";
+  if (shifted) {
+    result.source = PlanSource::Previous;
+    result.plan = *shifted;
+    result.message += ": the previous plan stays in force";
+  } else {
+    result.source = PlanSource::Fallback;
+    result.plan = make_plan(t, problem.horizon.dt, problem.state,
+                            safe_fallback_inputs(problem.state, problem.constraints, n, problem.horizon.dt,
+                                                 settings_.fallback));
+    result.message += ": no previous plan, the safe fallback is in force";
+  }
+  return result;
+}
+
+LtpPlanResult LtpPlanner::reject_late(const LtpPlanResult& late, double t, const std::optional<Plan>& previous,
+                                      const Constraints& constraints, const LtpPlannerSettings& settings) {
+  LtpPlanResult result = late;
+  result.winner = -1;
+  result.winner_name.clear();
+  result.message = "the solve was late";
+  if (previous && previous->steps() > 0) {
+    result.source = PlanSource::Previous;
+    result.plan = shift_plan(*previous, steps_elapsed(*previous, t), constraints, settings.fallback);
+    result.message += ": the previous plan stays in force";
+  } else {
+    // The late plan's own start state is the best knowledge of where the vehicle was.
+    const Plan& p = late.plan;
+    result.source = PlanSource::Fallback;
+    result.plan = make_plan(p.t0, p.dt, p.initial_state,
+                            safe_fallback_inputs(p.initial_state, constraints, std::max(1, p.steps()), p.dt,
+                                                 settings.fallback));
+    result.plan = shift_plan(result.plan, steps_elapsed(result.plan, t), constraints, settings.fallback);
+    result.message += ": no previous plan, the safe fallback is in force";
+  }
+  return result;
+}
+
+// ---- STP --------------------------------------------------------------------
+
+StpPlanner::StpPlanner(SolverOptions options, StpPlannerSettings settings)
+    : solver_(std::move(options)), settings_(settings) {}
+
+StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
+  const ShootingProblem sp = make_shooting_problem(problem);
+  const int n = problem.horizon.steps;
+  // Tracking: the reference itself is the natural first guess.
+  const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
+  StpStepResult result;
+  result.solution = solver_.solve(sp, guess);
+  if (is_feasible(result.solution, settings_.feasibility_tol)) {
+    result.source = PlanSource::Solve;
+    result.plan = make_plan(t, problem.horizon.dt, problem.state, result.solution.inputs);
+    last_ = result.plan;
+    return result;
+  }
+  result.message = std::string("STP solve ") + to_string(result.solution.status);
+  if (last_ && steps_elapsed(*last_, t) < last_->steps()) {
+    result.source = PlanSource::Previous;
+    result.plan = shift_plan(*last_, steps_elapsed(*last_, t), problem.constraints, settings_.fallback);
+    result.message += ": the rest of the last feasible solution is in force";
+  } else {
+    result.source = PlanSource::Fallback;
+    result.plan = make_plan(t, problem.horizon.dt, problem.state,
+                            safe_fallback_inputs(problem.state, problem.constraints, n, problem.horizon.dt,
+                                                 settings_.fallback));
+    result.message += ": the safe fallback is in force";
+  }
+  return result;
+}
+
+}  // namespace floe::planning

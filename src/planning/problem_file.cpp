@@ -1,0 +1,283 @@
+#include "floe/planning/problem_file.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "floe/core/angles.hpp"
+#include "floe/core/json.hpp"
+
+namespace floe::planning {
+
+namespace {
+
+using floe::core::ConfigError;
+using floe::core::ConfigReader;
+
+constexpr double kHalfPi = floe::core::kPi / 2.0;
+
+// The node as short flow-style YAML for the "got ..." part ("[3, 2]").
+std::string flow(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  std::string text = out.c_str();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return node.IsScalar() ? "'" + text + "'" : text;
+}
+
+template <std::size_t N>
+std::array<double, N> read_numbers(const ConfigReader& r, const std::string& key) {
+  if (!r.has(key)) r.fail(key, floe::core::type_name<std::array<double, N>>(), "nothing (the key is missing)");
+  const YAML::Node node = r.raw(key);
+  std::array<double, N> a{};
+  if (!floe::core::convert_node(node, a)) r.fail(key, floe::core::type_name<std::array<double, N>>(), flow(node));
+  return a;
+}
+
+Eigen::Vector3d read_vector3(const ConfigReader& r, const std::string& key, bool positive) {
+  const auto a = read_numbers<3>(r, key);
+  if (positive && !(a[0] > 0 && a[1] > 0 && a[2] > 0))
+    r.fail(key, "a sequence of 3 numbers > 0", flow(r.raw(key)));
+  return Eigen::Vector3d(a[0], a[1], a[2]);
+}
+
+Eigen::Vector3d read_weights3(const ConfigReader& r, const std::string& key) {
+  const auto a = read_numbers<3>(r, key);
+  if (!(a[0] >= 0 && a[1] >= 0 && a[2] >= 0)) r.fail(key, "a sequence of 3 numbers >= 0", flow(r.raw(key)));
+  return Eigen::Vector3d(a[0], a[1], a[2]);
+}
+
+Interval read_interval(const ConfigReader& r, const std::string& key, double limit = INFINITY) {
+  const auto a = read_numbers<2>(r, key);
+  if (a[0] > a[1]) r.fail(key, "[lo, hi] with lo <= hi", flow(r.raw(key)));
+  if (std::isfinite(limit) && !(a[0] > -limit && a[1] < limit))
+    r.fail(key, "[lo, hi] with -pi/2 < lo <= hi < pi/2", flow(r.raw(key)));
+  return Interval{a[0], a[1]};
+}
+
+// Rows [u, q, r]; `rows` >= 0 demands that many.
+InputMatrix read_input_rows(const ConfigReader& r, const std::string& key, int rows, const std::string& rows_text) {
+  const YAML::Node node = r.raw(key);
+  if (!node.IsSequence() || node.size() == 0)
+    r.fail(key, rows >= 0 ? rows_text : "a non-empty sequence of [u, q, r] rows", flow(node));
+  if (rows >= 0 && static_cast<int>(node.size()) != rows)
+    r.fail(key, rows_text, std::to_string(node.size()) + " rows");
+  InputMatrix m(3, static_cast<Eigen::Index>(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    std::array<double, 3> a{};
+    if (!floe::core::convert_node(node[i], a))
+      throw ConfigError(r.file() + ": " + r.path_of(key) + "[" + std::to_string(i) +
+                        "]: expected [u, q, r] (a sequence of 3 finite numbers), got " + flow(node[i]));
+    m.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(a[0], a[1], a[2]);
+  }
+  return m;
+}
+
+Constraints read_constraints(const ConfigReader& root) {
+  Constraints c;
+  ConfigReader b = root.section("bounds");
+  c.bounds.x = read_interval(b, "x");
+  c.bounds.y = read_interval(b, "y");
+  c.bounds.z = read_interval(b, "z");
+  c.bounds.theta = read_interval(b, "theta", kHalfPi);
+  c.bounds.u = read_interval(b, "u");
+  c.bounds.q = read_interval(b, "q");
+  c.bounds.r = read_interval(b, "r");
+  b.finish();
+
+  ConfigReader ice = root.section("ice");
+  ice.required("draft", c.ice_draft);
+  ice.required("min_clearance", c.min_clearance, floe::core::nonnegative());
+  ice.finish();
+
+  root.sequence("ridges", [&](ConfigReader& item, std::size_t) {
+    Ridge ridge;
+    ridge.center = read_vector3(item, "center", false);
+    ridge.semi_axes = read_vector3(item, "semi_axes", true);
+    c.ridges.push_back(ridge);
+  });
+  return c;
+}
+
+State read_state(const ConfigReader& root) {
+  const auto a = read_numbers<5>(root, "state");
+  if (!(std::abs(a[3]) < kHalfPi))
+    root.fail("state", "[x, y, z, theta, psi] with |theta| < pi/2", flow(root.raw("state")));
+  State s;
+  s << a[0], a[1], a[2], a[3], a[4];
+  return s;
+}
+
+Horizon read_horizon(const ConfigReader& root) {
+  Horizon h;
+  ConfigReader r = root.section("horizon");
+  r.required("steps", h.steps, floe::core::int_in_range(1, 100000));
+  r.required("dt", h.dt, floe::core::positive());
+  r.finish();
+  return h;
+}
+
+std::optional<InputMatrix> read_initial_inputs(const ConfigReader& root, int steps) {
+  if (!root.has("initial_inputs")) {
+    root.raw("initial_inputs");  // an explicit null counts as absent
+    return std::nullopt;
+  }
+  return read_input_rows(root, "initial_inputs", steps,
+                         std::to_string(steps) + " rows of [u, q, r] (horizon.steps)");
+}
+
+}  // namespace
+
+ProblemFile parse_problem(const floe::core::ConfigDocument& document) {
+  ConfigReader root = document.reader();
+  ProblemFile file;
+  root.required_enum("kind", file.kind, std::vector<std::pair<std::string, ProblemKind>>{{"ltp", ProblemKind::Ltp}, {"stp", ProblemKind::Stp}});
+
+  if (file.kind == ProblemKind::Ltp) {
+    LtpProblem p;
+    ConfigReader gp = root.section("gp");
+    p.gp = floe::gp::load_gp_object(gp);
+    gp.finish();
+    p.state = read_state(root);
+    p.constraints = read_constraints(root);
+    p.horizon = read_horizon(root);
+    ConfigReader w = root.section("weights");
+    w.required("variance", p.weights.variance, floe::core::nonnegative());
+    w.required("mean", p.weights.mean, floe::core::nonnegative());
+    p.weights.input = read_weights3(w, "input");
+    w.finish();
+    p.initial_inputs = read_initial_inputs(root, p.horizon.steps);
+    file.ltp = std::move(p);
+  } else {
+    StpProblem p;
+    // The STP needs no GP; a `gp` object (a common field) is still checked.
+    if (root.has("gp")) {
+      ConfigReader gp = root.section("gp");
+      floe::gp::load_gp_object(gp);
+      gp.finish();
+    } else {
+      root.raw("gp");
+    }
+    p.state = read_state(root);
+    p.constraints = read_constraints(root);
+    p.horizon = read_horizon(root);
+    ConfigReader ref = root.section("reference");
+    p.reference.inputs = read_input_rows(ref, "inputs", -1, "");
+    ref.required("dt", p.reference.dt, floe::core::positive());
+    ref.required("offset", p.reference.offset, floe::core::nonnegative());
+    ref.finish();
+    ConfigReader w = root.section("weights");
+    p.tracking = read_weights3(w, "tracking");
+    w.finish();
+    p.initial_inputs = read_initial_inputs(root, p.horizon.steps);
+    file.stp = std::move(p);
+  }
+  root.finish();
+  return file;
+}
+
+ProblemFile load_problem_file(const std::string& path) {
+  return parse_problem(floe::core::ConfigDocument::load_file(path));
+}
+
+floe::gp::GaussianProcess GpData::build() const {
+  floe::gp::GaussianProcess gp(hyper, prior);
+  for (Eigen::Index i = 0; i < X.cols(); ++i) gp.add_sample(X.col(i), y[i]);
+  return gp;
+}
+
+namespace {
+
+void write_vec(floe::core::JsonWriter& w, const std::string& key, const Eigen::VectorXd& v) { w.field(key, v); }
+
+void write_interval(floe::core::JsonWriter& w, const std::string& key, const Interval& i) {
+  w.field(key, std::vector<double>{i.lo, i.hi});
+}
+
+void write_common(floe::core::JsonWriter& w, const GpData& gp, const State& state, const Constraints& c,
+                  const Horizon& h) {
+  w.key("gp").begin_object();
+  w.field("signal_std", gp.hyper.signal_std);
+  write_vec(w, "lengthscales", gp.hyper.lengthscales);
+  w.field("noise_std", gp.hyper.noise_std);
+  w.key("prior_mean").begin_object();
+  if (gp.prior.kind == floe::gp::PriorMean::Kind::Gaussian) {
+    w.field("type", "gaussian");
+    w.field("amplitude", gp.prior.amplitude);
+    write_vec(w, "center", gp.prior.center);
+    write_vec(w, "lengthscales", gp.prior.lengthscales);
+  } else {
+    w.field("type", "constant");
+    w.field("value", gp.prior.value);
+  }
+  w.end_object();
+  w.key("X").rows(gp.X.transpose());
+  write_vec(w, "y", gp.y);
+  w.end_object();
+  write_vec(w, "state", state);
+  w.key("bounds").begin_object();
+  write_interval(w, "x", c.bounds.x);
+  write_interval(w, "y", c.bounds.y);
+  write_interval(w, "z", c.bounds.z);
+  write_interval(w, "theta", c.bounds.theta);
+  write_interval(w, "u", c.bounds.u);
+  write_interval(w, "q", c.bounds.q);
+  write_interval(w, "r", c.bounds.r);
+  w.end_object();
+  w.key("ice").begin_object().field("draft", c.ice_draft).field("min_clearance", c.min_clearance).end_object();
+  w.key("ridges").begin_array();
+  for (const Ridge& r : c.ridges) {
+    w.begin_object();
+    write_vec(w, "center", r.center);
+    write_vec(w, "semi_axes", r.semi_axes);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("horizon").begin_object().field("steps", h.steps).field("dt", h.dt).end_object();
+}
+
+}  // namespace
+
+std::string problem_json(const LtpProblem& p, const GpData& gp) {
+  floe::core::JsonWriter w;
+  w.begin_object().field("kind", "ltp");
+  write_common(w, gp, p.state, p.constraints, p.horizon);
+  w.key("weights").begin_object().field("variance", p.weights.variance).field("mean", p.weights.mean);
+  write_vec(w, "input", p.weights.input);
+  w.end_object();
+  if (p.initial_inputs) w.key("initial_inputs").rows(p.initial_inputs->transpose());
+  w.end_object();
+  return w.str();
+}
+
+std::string problem_json(const StpProblem& p, const GpData& gp) {
+  floe::core::JsonWriter w;
+  w.begin_object().field("kind", "stp");
+  write_common(w, gp, p.state, p.constraints, p.horizon);
+  w.key("reference").begin_object();
+  w.key("inputs").rows(p.reference.inputs.transpose());
+  w.field("dt", p.reference.dt).field("offset", p.reference.offset);
+  w.end_object();
+  w.key("weights").begin_object();
+  write_vec(w, "tracking", p.tracking);
+  w.end_object();
+  if (p.initial_inputs) w.key("initial_inputs").rows(p.initial_inputs->transpose());
+  w.end_object();
+  return w.str();
+}
+
+std::string answer_json(const Solution& s) {
+  floe::core::JsonWriter w;
+  w.begin_object();
+  w.field("status", to_string(s.status));
+  w.field("objective", s.objective);
+  w.field("iterations", s.iterations);
+  w.field("solve_time_s", s.solve_time_s);
+  w.key("inputs").rows(s.inputs.transpose());
+  w.key("states").rows(s.states.transpose());
+  w.field("max_constraint_violation", s.max_constraint_violation);
+  w.end_object();
+  return w.str();
+}
+
+}  // namespace floe::planning

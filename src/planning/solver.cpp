@@ -1,0 +1,235 @@
+#include "floe/planning/solver.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include "floe/core/error.hpp"
+
+namespace floe::planning {
+
+namespace {
+
+SolveStatus map_status(Ipopt::SolverReturn r) {
+  switch (r) {
+    case Ipopt::SUCCESS: return SolveStatus::Solved;
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return SolveStatus::Acceptable;
+    // Ipopt cannot make progress: the point is as good as it gets for the
+    // tolerances; is_feasible() still checks the re-simulated plan.
+    case Ipopt::STOP_AT_TINY_STEP: return SolveStatus::Acceptable;
+    case Ipopt::LOCAL_INFEASIBILITY: return SolveStatus::Infeasible;
+    case Ipopt::MAXITER_EXCEEDED: return SolveStatus::IterationLimit;
+    case Ipopt::CPUTIME_EXCEEDED: return SolveStatus::TimeLimit;
+    case Ipopt::USER_REQUESTED_STOP: return SolveStatus::TimeLimit;  // only the wall-time callback stops
+    default: return SolveStatus::Error;
+  }
+}
+
+const char* solver_return_name(Ipopt::SolverReturn r) {
+  switch (r) {
+    case Ipopt::SUCCESS: return "SUCCESS";
+    case Ipopt::MAXITER_EXCEEDED: return "MAXITER_EXCEEDED";
+    case Ipopt::CPUTIME_EXCEEDED: return "CPUTIME_EXCEEDED";
+    case Ipopt::STOP_AT_TINY_STEP: return "STOP_AT_TINY_STEP";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "STOP_AT_ACCEPTABLE_POINT";
+    case Ipopt::LOCAL_INFEASIBILITY: return "LOCAL_INFEASIBILITY";
+    case Ipopt::USER_REQUESTED_STOP: return "USER_REQUESTED_STOP";
+    case Ipopt::FEASIBLE_POINT_FOUND: return "FEASIBLE_POINT_FOUND";
+    case Ipopt::DIVERGING_ITERATES: return "DIVERGING_ITERATES";
+    case Ipopt::RESTORATION_FAILURE: return "RESTORATION_FAILURE";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION: return "ERROR_IN_STEP_COMPUTATION";
+    case Ipopt::INVALID_NUMBER_DETECTED: return "INVALID_NUMBER_DETECTED";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM: return "TOO_FEW_DEGREES_OF_FREEDOM";
+    case Ipopt::INVALID_OPTION: return "INVALID_OPTION";
+    case Ipopt::OUT_OF_MEMORY: return "OUT_OF_MEMORY";
+    case Ipopt::INTERNAL_ERROR: return "INTERNAL_ERROR";
+    default: return "UNASSIGNED";
+  }
+}
+
+// Ipopt options are typed; a "key=value" from the command line is tried as
+// each type in turn (Ipopt refuses the wrong ones).
+bool set_any_option(Ipopt::OptionsList& list, const std::string& key, const std::string& value) {
+  try {
+    std::size_t used = 0;
+    const long iv = std::stol(value, &used);
+    if (used == value.size() && list.SetIntegerValue(key, static_cast<Ipopt::Index>(iv), true, true)) return true;
+  } catch (const std::exception&) {
+  }
+  try {
+    std::size_t used = 0;
+    const double dv = std::stod(value, &used);
+    if (used == value.size() && list.SetNumericValue(key, dv, true, true)) return true;
+  } catch (const std::exception&) {
+  }
+  return list.SetStringValue(key, value, true, true);
+}
+
+void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
+  Ipopt::OptionsList& list = *app.Options();
+  list.SetStringValue("sb", "yes");
+  list.SetIntegerValue("print_level", o.print_level);
+  list.SetNumericValue("tol", o.tol);
+  list.SetIntegerValue("max_iter", o.max_iter);
+  list.SetNumericValue("constr_viol_tol", o.constr_viol_tol);
+  if (o.max_cpu_time > 0.0) list.SetNumericValue("max_cpu_time", o.max_cpu_time);
+  list.SetStringValue("mu_strategy", o.mu_strategy);
+  list.SetStringValue("linear_solver", "mumps");
+  list.SetStringValue("hessian_approximation", o.hessian == HessianMode::Exact ? "exact" : "limited-memory");
+  for (const auto& [key, value] : o.ipopt)
+    if (!set_any_option(list, key, value))
+      throw floe::core::InputError("--ipopt " + key + "=" + value + ": expected an Ipopt option and a value of its type, got one Ipopt rejects");
+}
+
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolverOptions& options, bool console) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(console);
+  // Initialize from an empty stream: a stray ./ipopt.opt must not change a solve.
+  std::istringstream no_options_file;
+  if (app->Initialize(no_options_file) != Ipopt::Solve_Succeeded)
+    throw std::runtime_error("Ipopt failed to initialise");
+  apply_options(*app, options);
+  return app;
+}
+
+}  // namespace
+
+const char* to_string(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::Solved: return "solved";
+    case SolveStatus::Acceptable: return "acceptable";
+    case SolveStatus::Infeasible: return "infeasible";
+    case SolveStatus::IterationLimit: return "iteration_limit";
+    case SolveStatus::TimeLimit: return "time_limit";
+    case SolveStatus::Error: return "error";
+  }
+  return "error";
+}
+
+std::pair<std::string, std::string> parse_ipopt_option(const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == assignment.size())
+    throw floe::core::InputError("--ipopt " + assignment + ": expected key=value, got '" + assignment + "'");
+  return {assignment.substr(0, eq), assignment.substr(eq + 1)};
+}
+
+bool is_feasible(const Solution& solution, double tolerance) {
+  return (solution.status == SolveStatus::Solved || solution.status == SolveStatus::Acceptable) &&
+         solution.max_constraint_violation <= tolerance;
+}
+
+void starting_point(const ShootingProblem& problem, const InputMatrix& initial_inputs, InputMatrix& inputs,
+                    StateMatrix& states) {
+  const Constraints& c = problem.constraints;
+  inputs.resize(3, problem.steps);
+  for (int k = 0; k < problem.steps; ++k) inputs.col(k) = c.clamp_input(initial_inputs.col(k));
+  states = rollout(problem.initial_state, inputs, problem.dt);
+  for (int k = 0; k < problem.steps; ++k) states.col(k) = c.clamp_state(states.col(k));
+}
+
+Solution evaluate_inputs(const ShootingProblem& problem, const InputMatrix& inputs, SolveStatus status) {
+  Solution s;
+  s.status = status;
+  s.inputs.resize(3, problem.steps);
+  for (int k = 0; k < problem.steps; ++k) s.inputs.col(k) = problem.constraints.clamp_input(inputs.col(k));
+  s.states = rollout(problem.initial_state, s.inputs, problem.dt);
+  s.objective = shooting_objective(problem, s.inputs, s.states);
+  s.max_constraint_violation = problem.constraints.max_violation(s.inputs, s.states);
+  return s;
+}
+
+struct NlpSolver::Impl {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+};
+
+NlpSolver::NlpSolver(SolverOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {
+  impl_->app = make_application(options_, true);
+}
+
+NlpSolver::~NlpSolver() = default;
+
+Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& initial_inputs) {
+  if (initial_inputs.cols() != problem.steps)
+    throw std::invalid_argument("NlpSolver::solve: initial inputs do not span the horizon");
+  const auto now = [this] { return options_.clock ? options_.clock() : 0.0; };
+  const double t0 = now();
+  InputMatrix inputs0;
+  StateMatrix states0;
+  starting_point(problem, initial_inputs, inputs0, states0);
+  if (problem.constraints.bounds_empty()) {
+    // Nothing satisfies the bounds (e.g. the ice margin is below z_hi): the
+    // answer is "infeasible", not an error, and Ipopt is not asked.
+    Solution s = evaluate_inputs(problem, inputs0, SolveStatus::Infeasible);
+    s.ipopt_status = "EMPTY_BOUNDS";
+    s.solve_time_s = now() - t0;
+    return s;
+  }
+
+  auto* nlp = new ShootingNlp(problem, inputs0, states0);
+  Ipopt::SmartPtr<Ipopt::TNLP> holder(nlp);
+  nlp->set_exact_hessian(options_.hessian == HessianMode::Exact);
+  if (options_.max_wall_time > 0.0 && options_.clock) {
+    const double deadline = t0 + options_.max_wall_time;
+    nlp->set_iteration_callback([this, deadline](int) { return options_.clock() < deadline; });
+  }
+  Ipopt::ApplicationReturnStatus app_status = Ipopt::Internal_Error;
+  try {
+    app_status = impl_->app->OptimizeTNLP(holder);
+  } catch (const std::exception&) {
+    app_status = Ipopt::Internal_Error;
+  }
+  const double t1 = now();
+
+  const bool finalized = nlp->solver_return() != Ipopt::UNASSIGNED && nlp->solution_inputs().cols() == problem.steps;
+  Solution s = evaluate_inputs(problem, finalized ? nlp->solution_inputs() : inputs0,
+                               finalized ? map_status(nlp->solver_return()) : SolveStatus::Error);
+  s.iterations = nlp->iterations();
+  s.solve_time_s = t1 - t0;
+  s.ipopt_status = finalized ? solver_return_name(nlp->solver_return())
+                             : "APPLICATION_STATUS_" + std::to_string(static_cast<int>(app_status));
+  return s;
+}
+
+Solution NlpSolver::solve(const LtpProblem& problem) {
+  const ShootingProblem s = make_shooting_problem(problem);
+  return solve(s, problem.initial_inputs ? *problem.initial_inputs
+                                         : default_initial_inputs(problem.constraints, problem.horizon.steps));
+}
+
+Solution NlpSolver::solve(const StpProblem& problem) {
+  const ShootingProblem s = make_shooting_problem(problem);
+  return solve(s, problem.initial_inputs ? *problem.initial_inputs
+                                         : default_initial_inputs(problem.constraints, problem.horizon.steps));
+}
+
+std::string NlpSolver::derivative_check(const ShootingProblem& problem, const InputMatrix& initial_inputs,
+                                        double perturbation, double tolerance) {
+  SolverOptions o = options_;
+  o.max_iter = 0;
+  o.ipopt.push_back({"derivative_test", "second-order"});
+  const auto text = [](double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+  };
+  o.ipopt.push_back({"derivative_test_perturbation", text(perturbation)});
+  o.ipopt.push_back({"derivative_test_tol", text(tolerance)});
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_application(o, false);
+  std::ostringstream report;
+  Ipopt::SmartPtr<Ipopt::StreamJournal> journal = new Ipopt::StreamJournal("derivative_check", Ipopt::J_ITERSUMMARY);
+  journal->SetOutputStream(&report);
+  app->Jnlst()->AddJournal(Ipopt::GetRawPtr(journal));
+
+  InputMatrix inputs0;
+  StateMatrix states0;
+  starting_point(problem, initial_inputs, inputs0, states0);
+  auto* nlp = new ShootingNlp(problem, inputs0, states0);
+  Ipopt::SmartPtr<Ipopt::TNLP> holder(nlp);
+  nlp->set_exact_hessian(true);
+  app->OptimizeTNLP(holder);
+  return report.str();
+}
+
+}  // namespace floe::planning

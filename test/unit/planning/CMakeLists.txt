@@ -1,0 +1,10 @@
+# The planners need the GP library for the LTP (floe_planning links it); the
+# whole suite is skipped at configure time while floe_gp does not exist.
+if(TARGET floe_gp AND TARGET floe_planning)
+  floe_add_unit_test(planning_unit_tests
+    SOURCES model_test.cpp nlp_test.cpp solve_test.cpp planners_test.cpp plan_cli_test.cpp
+    LIBS floe_planning)
+  # plan_cli_test runs FLOE_BIN_DIR/floe (built by the default target).
+else()
+  message(STATUS "planning tests skipped: floe_gp is not built")
+endif()

@@ -1,0 +1,267 @@
+// The TNLP's hand-coded derivatives (objective gradient, constraint
+// Jacobian, Hessian of the Lagrangian with random multipliers) against
+// central finite differences at random points, the declared sparsity
+// against dense finite differences, and Ipopt's own derivative checker.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <regex>
+
+#include "floe/planning/generator.hpp"
+#include "floe/planning/multistart.hpp"
+#include "floe/planning/shooting_nlp.hpp"
+#include "floe/planning/solver.hpp"
+
+namespace fp = floe::planning;
+using Ipopt::Index;
+
+namespace {
+
+// A smooth position cost with known derivatives, independent of the GP:
+// c(p) = -sum_j a_j exp(-|p - c_j|^2 / (2 s_j^2)) (bumps in NED m).
+class BumpCost : public fp::PositionCost {
+ public:
+  void evaluate(const Eigen::Matrix3Xd& pos, int order, Eigen::VectorXd& v, Eigen::Matrix3Xd& g,
+                std::vector<Eigen::Matrix3d>& h) const override {
+    v.setZero(pos.cols());
+    if (order >= 1) g.setZero(3, pos.cols());
+    if (order >= 2) h.assign(static_cast<std::size_t>(pos.cols()), Eigen::Matrix3d::Zero());
+    const Eigen::Vector3d c[2] = {{120, 140, 12}, {200, 90, 18}};
+    const double a[2] = {3.0, 2.0}, s[2] = {40.0, 25.0};
+    for (Eigen::Index k = 0; k < pos.cols(); ++k)
+      for (int j = 0; j < 2; ++j) {
+        const Eigen::Vector3d d = pos.col(k) - c[j];
+        const double e = -a[j] * std::exp(-d.squaredNorm() / (2 * s[j] * s[j]));
+        v[k] += e;
+        if (order >= 1) g.col(k) += -e * d / (s[j] * s[j]);
+        if (order >= 2)
+          h[static_cast<std::size_t>(k)] +=
+              e * (d * d.transpose() / std::pow(s[j], 4) - Eigen::Matrix3d::Identity() / (s[j] * s[j]));
+      }
+  }
+};
+
+struct Dense {
+  Eigen::VectorXd grad;
+  Eigen::MatrixXd jac;
+  Eigen::MatrixXd hess;  // symmetric
+};
+
+// Random point near a rollout of random inputs (defects non-zero on purpose).
+Eigen::VectorXd random_point(const fp::ShootingNlp& nlp, std::mt19937_64& rng) {
+  const auto& p = nlp.problem();
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  fp::InputMatrix in(3, p.steps);
+  for (int k = 0; k < p.steps; ++k) in.col(k) = fp::Input(2.0 + 0.2 * U(rng), 0.15 * U(rng), 0.15 * U(rng));
+  fp::StateMatrix st = fp::rollout(p.initial_state, in, p.dt);
+  for (int k = 0; k < p.steps; ++k) {
+    st.col(k).head<3>() += Eigen::Vector3d(U(rng), U(rng), U(rng));
+    st(3, k) += 0.02 * U(rng);
+    st(4, k) += 0.05 * U(rng);
+  }
+  return nlp.pack(in, st);
+}
+
+double eval_f(fp::ShootingNlp& nlp, const Eigen::VectorXd& x) {
+  double f = 0;
+  EXPECT_TRUE(nlp.eval_f(static_cast<Index>(x.size()), x.data(), true, f));
+  return f;
+}
+Eigen::VectorXd eval_g(fp::ShootingNlp& nlp, const Eigen::VectorXd& x) {
+  Eigen::VectorXd g(nlp.num_constraints());
+  EXPECT_TRUE(nlp.eval_g(static_cast<Index>(x.size()), x.data(), true, nlp.num_constraints(), g.data()));
+  return g;
+}
+
+Dense analytic(fp::ShootingNlp& nlp, const Eigen::VectorXd& x, double sigma, const Eigen::VectorXd& lambda) {
+  const Index n = nlp.num_variables(), m = nlp.num_constraints();
+  Dense d;
+  d.grad.resize(n);
+  double f = 0;
+  // The same call order as Ipopt (f, grad, g, jac, h at one x) exercises the caches.
+  nlp.eval_f(n, x.data(), true, f);
+  nlp.eval_grad_f(n, x.data(), false, d.grad.data());
+  Eigen::VectorXd g(m);
+  nlp.eval_g(n, x.data(), false, m, g.data());
+  std::vector<Index> ir(static_cast<std::size_t>(nlp.jacobian_nonzeros())), jc(ir.size());
+  std::vector<double> jv(ir.size());
+  nlp.eval_jac_g(n, nullptr, false, m, nlp.jacobian_nonzeros(), ir.data(), jc.data(), nullptr);
+  nlp.eval_jac_g(n, x.data(), false, m, nlp.jacobian_nonzeros(), nullptr, nullptr, jv.data());
+  d.jac = Eigen::MatrixXd::Zero(m, n);
+  for (std::size_t e = 0; e < jv.size(); ++e) d.jac(ir[e], jc[e]) += jv[e];
+  std::vector<Index> hr(static_cast<std::size_t>(nlp.hessian_nonzeros())), hc(hr.size());
+  std::vector<double> hv(hr.size());
+  nlp.eval_h(n, nullptr, false, sigma, m, nullptr, false, nlp.hessian_nonzeros(), hr.data(), hc.data(), nullptr);
+  nlp.eval_h(n, x.data(), false, sigma, m, lambda.data(), true, nlp.hessian_nonzeros(), nullptr, nullptr, hv.data());
+  d.hess = Eigen::MatrixXd::Zero(n, n);
+  for (std::size_t e = 0; e < hv.size(); ++e) {
+    EXPECT_GE(hr[e], hc[e]) << "Hessian entry above the diagonal";
+    d.hess(hr[e], hc[e]) += hv[e];
+    if (hr[e] != hc[e]) d.hess(hc[e], hr[e]) += hv[e];
+  }
+  return d;
+}
+
+// The Lagrangian's gradient sigma grad f + J^T lambda, analytic.
+Eigen::VectorXd lagrangian_gradient(fp::ShootingNlp& nlp, const Eigen::VectorXd& x, double sigma,
+                                    const Eigen::VectorXd& lambda) {
+  const Dense d = analytic(nlp, x, sigma, lambda);
+  return sigma * d.grad + d.jac.transpose() * lambda;
+}
+
+double step_for(double v) { return 1e-6 * std::max(1.0, std::abs(v)); }
+
+void check_derivatives(fp::ShootingNlp& nlp, std::uint64_t seed, int points) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const Index n = nlp.num_variables(), m = nlp.num_constraints();
+  for (int trial = 0; trial < points; ++trial) {
+    const Eigen::VectorXd x = random_point(nlp, rng);
+    Eigen::VectorXd lambda(m);
+    for (Index i = 0; i < m; ++i) lambda[i] = 10.0 * U(rng);
+    const double sigma = 0.5 + std::abs(U(rng));
+    const Dense d = analytic(nlp, x, sigma, lambda);
+
+    Eigen::VectorXd fd_grad(n);
+    Eigen::MatrixXd fd_jac(m, n), fd_hess(n, n);
+    for (Index j = 0; j < n; ++j) {
+      const double h = step_for(x[j]);
+      Eigen::VectorXd xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      fd_grad[j] = (eval_f(nlp, xp) - eval_f(nlp, xm)) / (2 * h);
+      fd_jac.col(j) = (eval_g(nlp, xp) - eval_g(nlp, xm)) / (2 * h);
+      fd_hess.col(j) = (lagrangian_gradient(nlp, xp, sigma, lambda) - lagrangian_gradient(nlp, xm, sigma, lambda)) / (2 * h);
+    }
+    const double gscale = std::max(1.0, d.grad.cwiseAbs().maxCoeff());
+    const double jscale = std::max(1.0, d.jac.cwiseAbs().maxCoeff());
+    const double hscale = std::max(1.0, d.hess.cwiseAbs().maxCoeff());
+    for (Index j = 0; j < n; ++j) {
+      EXPECT_NEAR(d.grad[j], fd_grad[j], 1e-6 * gscale) << "grad_f[" << j << "] trial " << trial;
+      for (Index i = 0; i < m; ++i) EXPECT_NEAR(d.jac(i, j), fd_jac(i, j), 1e-6 * jscale) << "jac(" << i << ", " << j << ")";
+      for (Index i = 0; i < n; ++i) EXPECT_NEAR(d.hess(i, j), fd_hess(i, j), 2e-5 * hscale) << "hess(" << i << ", " << j << ")";
+    }
+    // No finite-difference nonzero outside the declared structure.
+    std::vector<Index> ir(static_cast<std::size_t>(nlp.jacobian_nonzeros())), jc(ir.size());
+    nlp.eval_jac_g(n, nullptr, false, m, nlp.jacobian_nonzeros(), ir.data(), jc.data(), nullptr);
+    Eigen::MatrixXi jac_pattern = Eigen::MatrixXi::Zero(m, n);
+    for (std::size_t e = 0; e < ir.size(); ++e) jac_pattern(ir[e], jc[e]) = 1;
+    std::vector<Index> hr(static_cast<std::size_t>(nlp.hessian_nonzeros())), hc(hr.size());
+    nlp.eval_h(n, nullptr, false, 1.0, m, nullptr, false, nlp.hessian_nonzeros(), hr.data(), hc.data(), nullptr);
+    Eigen::MatrixXi hess_pattern = Eigen::MatrixXi::Zero(n, n);
+    for (std::size_t e = 0; e < hr.size(); ++e) hess_pattern(hr[e], hc[e]) = hess_pattern(hc[e], hr[e]) = 1;
+    for (Index j = 0; j < n; ++j) {
+      for (Index i = 0; i < m; ++i) {
+        if (!jac_pattern(i, j)) {
+          EXPECT_LT(std::abs(fd_jac(i, j)), 1e-7 * jscale) << "jac(" << i << ", " << j << ") outside the structure";
+        }
+      }
+      for (Index i = 0; i < n; ++i) {
+        if (!hess_pattern(i, j)) {
+          EXPECT_LT(std::abs(fd_hess(i, j)), 1e-6 * hscale) << "hess(" << i << ", " << j << ") outside the structure";
+        }
+      }
+    }
+  }
+}
+
+std::unique_ptr<fp::ShootingNlp> make_nlp(const fp::ShootingProblem& p) {
+  const fp::InputMatrix in = fp::default_initial_inputs(p.constraints, p.steps);
+  return std::make_unique<fp::ShootingNlp>(p, in, fp::rollout(p.initial_state, in, p.dt));
+}
+
+fp::ShootingProblem small_problem(std::shared_ptr<const fp::PositionCost> cost, int steps) {
+  fp::ShootingProblem p;
+  p.initial_state << 110, 120, 14, 0.05, 0.3;
+  p.steps = steps;
+  p.dt = 2.0;
+  p.constraints.ridges = {fp::Ridge{{100, 100, 0}, {75, 7.5, 15}}, fp::Ridge{{150, 200, 0}, {75, 7.5, 15}}};
+  p.input_weights = Eigen::Vector3d(1.0, 2.0, 3.0);
+  p.input_reference = fp::InputMatrix::Constant(3, steps, 0.01);
+  p.position_cost = std::move(cost);
+  return p;
+}
+
+int derivative_checker_errors(const std::string& report) {
+  if (report.find("No errors detected by derivative checker") != std::string::npos) return 0;
+  std::smatch m;
+  if (std::regex_search(report, m, std::regex("Derivative checker detected ([0-9]+) error")))
+    return std::stoi(m[1]);
+  return -1;  // the checker did not run
+}
+
+}  // namespace
+
+TEST(ShootingNlp, StructureSizes) {
+  const auto nlp = make_nlp(small_problem(nullptr, 6));
+  EXPECT_EQ(nlp->num_variables(), 48);
+  EXPECT_EQ(nlp->num_constraints(), 5 * 6 + 2 * 6);
+  // Jacobian: step 0 has 16 entries, later steps 27, ridges 3 each.
+  EXPECT_EQ(nlp->jacobian_nonzeros(), 16 + 5 * 27 + 3 * 12);
+  // Hessian: 6 (step 0) + 15 per later step + 3 (diagonal, ridges only) per state.
+  EXPECT_EQ(nlp->hessian_nonzeros(), 6 + 5 * 15 + 3 * 6);
+  const auto with_cost = make_nlp(small_problem(std::make_shared<BumpCost>(), 6));
+  EXPECT_EQ(with_cost->hessian_nonzeros(), 6 + 5 * 15 + 6 * 6);
+}
+
+TEST(ShootingNlp, DerivativesWithoutPositionCost) {
+  const auto nlp = make_nlp(small_problem(nullptr, 5));
+  check_derivatives(*nlp, 1, 4);
+}
+
+TEST(ShootingNlp, DerivativesWithAnalyticPositionCost) {
+  const auto nlp = make_nlp(small_problem(std::make_shared<BumpCost>(), 5));
+  check_derivatives(*nlp, 2, 4);
+}
+
+TEST(ShootingNlp, DerivativesOfTheLtpWithTheGp) {
+  for (const int n : {0, 60}) {
+    const fp::GeneratedLtp g = fp::generate_ltp(n, 11 + static_cast<std::uint64_t>(n));
+    fp::ShootingProblem p = fp::make_shooting_problem(g.problem);
+    // A shorter horizon keeps the dense FD cheap; the structure is per step.
+    p.steps = 6;
+    p.input_reference = fp::InputMatrix::Zero(3, 6);
+    const auto nlp = make_nlp(p);
+    check_derivatives(*nlp, 3 + static_cast<std::uint64_t>(n), 3);
+  }
+}
+
+TEST(ShootingNlp, DerivativesOfTheStp) {
+  const fp::GeneratedStp g = fp::generate_stp(0, 5);
+  const auto nlp = make_nlp(fp::make_shooting_problem(g.problem));
+  check_derivatives(*nlp, 4, 3);
+}
+
+TEST(ShootingNlp, CachesFollowNewX) {
+  // Evaluating at x1 then x2 with new_x must not reuse x1's GP predictions.
+  const fp::GeneratedLtp g = fp::generate_ltp(40, 3);
+  const fp::ShootingProblem p = fp::make_shooting_problem(g.problem);
+  auto a = make_nlp(p), b = make_nlp(p);
+  std::mt19937_64 rng(9);
+  const Eigen::VectorXd x1 = random_point(*a, rng), x2 = random_point(*a, rng);
+  const Index n = a->num_variables();
+  Eigen::VectorXd g1(n), g2(n), g2_fresh(n);
+  double f = 0;
+  a->eval_f(n, x1.data(), true, f);
+  a->eval_grad_f(n, x1.data(), false, g1.data());
+  a->eval_grad_f(n, x2.data(), true, g2.data());
+  b->eval_grad_f(n, x2.data(), true, g2_fresh.data());
+  EXPECT_EQ((g2 - g2_fresh).norm(), 0.0);
+  EXPECT_GT((g1 - g2).norm(), 0.0);
+}
+
+TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
+  fp::SolverOptions options;
+  fp::NlpSolver solver(options);
+  std::vector<std::pair<std::string, fp::ShootingProblem>> problems;
+  problems.push_back({"stp", fp::make_shooting_problem(fp::generate_stp(0, 21).problem)});
+  problems.push_back({"ltp n=0", fp::make_shooting_problem(fp::generate_ltp(0, 22).problem)});
+  problems.push_back({"ltp n=80", fp::make_shooting_problem(fp::generate_ltp(80, 23).problem)});
+  problems.push_back({"bumps", small_problem(std::make_shared<BumpCost>(), 8)});
+  for (const auto& [name, p] : problems) {
+    const fp::InputMatrix start = fp::steered_inputs(p.initial_state, p.constraints, fp::Horizon{p.steps, p.dt}, 0.8, -0.1, 3);
+    const std::string report = solver.derivative_check(p, start);
+    EXPECT_EQ(derivative_checker_errors(report), 0) << name << ":\n" << report.substr(0, 4000);
+  }
+}

@@ -1,0 +1,172 @@
+// `floe plan` end to end: answers on stdout, and every kind of bad input
+// -> exit 2 with one line naming the file and the field.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "floe/core/config.hpp"
+#include "floe/planning/generator.hpp"
+#include "floe/planning/problem_file.hpp"
+
+namespace fp = floe::planning;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class PlanCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("floe_plan_cli_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir_);
+    const fp::GeneratedLtp g = fp::generate_ltp(20, 3);
+    ltp_ = fp::problem_json(g.problem, g.gp);
+    const fp::GeneratedStp s = fp::generate_stp(0, 4);
+    stp_ = fp::problem_json(s.problem, s.gp);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  CliRun run(const std::string& args) {
+    const std::string out = (dir_ / "out.txt").string(), err = (dir_ / "err.txt").string();
+    const int status = std::system((std::string("'") + FLOE_BIN_DIR + "/floe' plan " + args + " > '" + out + "' 2> '" + err + "'").c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream o(out), e(err);
+    std::stringstream so, se;
+    so << o.rdbuf();
+    se << e.rdbuf();
+    r.out = so.str();
+    r.err = se.str();
+    return r;
+  }
+  // The LTP file with one substring replaced (must occur).
+  std::string ltp_with(const std::string& from, const std::string& to) {
+    std::string t = ltp_;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return t;
+  }
+  void expect_error(const std::string& name, const std::string& text, const std::string& field) {
+    const std::string path = write(name, text);
+    const CliRun r = run("'" + path + "'");
+    EXPECT_EQ(r.code, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(field), std::string::npos) << name << " should name " << field << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+
+  std::filesystem::path dir_;
+  std::string ltp_, stp_;
+};
+
+}  // namespace
+
+TEST_F(PlanCli, AnswersInTheSpecFormat) {
+  const CliRun r = run("'" + write("p.json", ltp_) + "' --repeat 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = floe::core::ConfigDocument::from_string(r.out, "answer");
+  const std::vector<std::string> keys = {"status", "objective", "iterations", "solve_time_s", "inputs", "states",
+                                         "max_constraint_violation"};
+  std::vector<std::string> got;
+  for (const auto& kv : a.root()) got.push_back(kv.first.as<std::string>());
+  EXPECT_EQ(got, keys);
+  EXPECT_EQ(a.root()["status"].as<std::string>(), "solved");
+  EXPECT_EQ(a.root()["inputs"].size(), 20u);
+  EXPECT_EQ(a.root()["states"].size(), 20u);
+  EXPECT_EQ(a.root()["states"][0].size(), 5u);
+  EXPECT_GT(a.root()["solve_time_s"].as<double>(), 0.0);
+
+  const CliRun s = run("'" + write("s.json", stp_) + "' --hessian lbfgs --ipopt mu_strategy=adaptive");
+  ASSERT_EQ(s.code, 0) << s.err;
+  EXPECT_NE(s.out.find("\"inputs\""), std::string::npos);
+
+  const CliRun m = run("'" + write("m.json", ltp_) + "' --multistart 3 --verbose");
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_NE(m.err.find("start 2"), std::string::npos) << m.err;
+}
+
+TEST_F(PlanCli, Help) {
+  const CliRun r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--multistart"), std::string::npos);
+}
+
+TEST_F(PlanCli, MalformedJson) { expect_error("bad.json", "{\"kind\": \"ltp\", \"gp\": [1, 2", "bad.json"); }
+
+TEST_F(PlanCli, BoundsLoAboveHi) {
+  expect_error("u.json", ltp_with("\"u\":[2,2]", "\"u\":[3,2]"), "bounds.u: expected [lo, hi] with lo <= hi, got [3, 2]");
+}
+
+TEST_F(PlanCli, NotANumber) {
+  const std::string t = std::regex_replace(ltp_, std::regex("\"draft\":[-+0-9.eE]+"), "\"draft\":NaN");
+  ASSERT_NE(t, ltp_);
+  expect_error("nan.json", t, "ice.draft");
+}
+
+TEST_F(PlanCli, NanInAnArray) {
+  const std::string t = std::regex_replace(ltp_, std::regex("\"q\":\\[[^,]+,"), "\"q\":[NaN,");
+  ASSERT_NE(t, ltp_);
+  expect_error("nan2.json", t, "bounds.q: expected a sequence of 2 finite numbers, got [NaN,");
+}
+
+TEST_F(PlanCli, WrongSizes) {
+  expect_error("state.json", ltp_with("\"state\":[", "\"state\":[1,"), "state");
+  // initial_inputs with 2 rows for a 20-step horizon.
+  std::string t = ltp_;
+  t.insert(t.rfind('}'), ",\"initial_inputs\":[[2,0,0],[2,0,0]]");
+  expect_error("rows.json", t, "initial_inputs: expected 20 rows");
+  std::string s = stp_;
+  const auto at = s.find("\"inputs\":[[");
+  ASSERT_NE(at, std::string::npos);
+  s.insert(at + 11, "1,");  // first reference row 4 wide
+  expect_error("ref.json", s, "reference.inputs[0]");
+}
+
+TEST_F(PlanCli, UnknownKeyAndMissingKey) {
+  expect_error("unknown.json", ltp_with("\"kind\":\"ltp\"", "\"kind\":\"ltp\",\"colour\":1"), "colour");
+  expect_error("missing.json", ltp_with("\"horizon\":{\"steps\":20,", "\"horizon\":{"), "horizon.steps");
+  expect_error("kind.json", ltp_with("\"kind\":\"ltp\"", "\"kind\":\"mtp\""), "kind");
+}
+
+TEST_F(PlanCli, BadArguments) {
+  const std::string p = write("p.json", ltp_);
+  for (const std::string& args : std::vector<std::string>{"--repeat 0 '" + p + "'", "--hessian newton '" + p + "'", "--ipopt tol '" + p + "'",
+                                 "--ipopt no_such_option=3 '" + p + "'", "--bogus '" + p + "'", std::string()}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+  }
+  const CliRun m = run("--multistart 4 '" + write("s.json", stp_) + "'");
+  EXPECT_EQ(m.code, 2);
+}
+
+TEST_F(PlanCli, InfeasibleProblemIsAnAnswer) {
+  const fp::GeneratedLtp g = fp::generate_ltp(20, 3);
+  fp::LtpProblem p = g.problem;
+  p.constraints.ice_draft = 40.0;  // ice margin below the deepest allowed depth
+  const CliRun inf = run("'" + write("inf2.json", fp::problem_json(p, g.gp)) + "'");
+  ASSERT_EQ(inf.code, 0) << inf.err;
+  EXPECT_NE(inf.out.find("\"status\":\"infeasible\""), std::string::npos) << inf.out;
+
+  // Starting inside a ridge, too deep inside to leave it in one step.
+  fp::LtpProblem q = g.problem;
+  q.state << 100, 100, 5, 0, 0.0;
+  const CliRun ridge = run("'" + write("inf3.json", fp::problem_json(q, g.gp)) + "'");
+  ASSERT_EQ(ridge.code, 0) << ridge.err;
+  EXPECT_NE(ridge.out.find("\"status\":\"infeasible\""), std::string::npos) << ridge.out;
+}
