@@ -13,6 +13,7 @@
 #include <floe_msgs/planner_reference_t.hpp>
 #include <floe_msgs/process_status_t.hpp>
 #include <floe_msgs/ridge_detections_t.hpp>
+#include <floe_msgs/safety_status_t.hpp>
 #include <floe_msgs/tick_done_t.hpp>
 #include <floe_msgs/tick_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
@@ -42,7 +43,8 @@ void fill(floe_msgs::vehicle_state_t& m) {
 }
 void fill(floe_msgs::actuator_command_t& m) {
   m.rudder_rad = 0.2; m.stern_rad = -0.1; m.rpm = 1100; m.desired_speed = 2; m.desired_pitch = 0.05;
-  m.desired_heading = 0.7; for (int i = 0; i < 3; ++i) m.position_error[i] = v(i);
+  m.desired_heading = 0.7; m.active = true;
+  for (int i = 0; i < 3; ++i) { m.position_error[i] = v(i); m.reference_position[i] = v(i + 3); m.reference_velocity[i] = v(i + 6); }
 }
 void fill(floe_msgs::chla_sample_t& m) { m.seq = 5; for (int i = 0; i < 3; ++i) m.position[i] = v(i); m.value = 0.87; }
 void fill(floe_msgs::ice_altitude_t& m) { m.valid = true; m.altitude = 8.5; m.vehicle_depth = 11; m.max_range = 100; }
@@ -69,7 +71,7 @@ void fill(floe_msgs::gp_model_t& m) {
   m.prior_kind = 1; m.prior_value = 0; m.prior_amplitude = 1; m.prior_center[0] = 150; m.prior_center[1] = 150;
   m.prior_center[2] = 10; m.prior_lengthscales[0] = 125; m.prior_lengthscales[1] = 125; m.prior_lengthscales[2] = 6.3;
   m.num_removed = 1; m.removed_ids = {4}; m.num_samples = 2; m.sample_ids = {10, 11};
-  m.positions = {{1, 2, 3}, {4, 5, 6}}; m.values = {0.5, 0.6}; m.total_samples = 9;
+  m.positions = {{1, 2, 3}, {4, 5, 6}}; m.values = {0.5, 0.6}; m.counts = {1, 2}; m.total_samples = 9;
 }
 void fill(floe_msgs::gp_map_t& m) {
   m.version = 3; m.origin[0] = 0; m.spacing[0] = m.spacing[1] = m.spacing[2] = 10; m.nx = 2; m.ny = 2; m.nz = 1;
@@ -79,6 +81,13 @@ void fill(floe_msgs::mission_event_t& m) {
   m.seq = 1; m.source = "sim"; m.kind = floe_msgs::mission_event_t::COLLISION_RIDGE;
   m.severity = floe_msgs::mission_event_t::SEV_ERROR; m.ridge = 1; for (int i = 0; i < 3; ++i) m.position[i] = v(i);
   m.value = 0.8; m.text = "inside ridge 1";
+}
+void fill(floe_msgs::safety_status_t& m) {
+  m.checks = 100; m.clearance = 7.5; m.ridge_value = 3.2; m.min_clearance = 5.1; m.min_clearance_utime = 50000;
+  for (int i = 0; i < 3; ++i) m.min_clearance_position[i] = v(i);
+  m.min_ridge_value = 1.4; m.min_ridge_utime = 70000; m.min_ridge_index = 1; m.clearance_warnings = 2;
+  m.ice_collisions = 0; m.ridge_collisions = 1; m.box_exits = 0; m.time_in_warning_s = 1.5;
+  m.time_in_collision_s = 0.25; m.time_outside_box_s = 0; m.min_clearance_required = 5;
 }
 void fill(floe_msgs::demo_payload_t& m) { m.source = "a"; m.task = "t"; m.count = 4; m.value = 0.25; }
 
@@ -134,6 +143,7 @@ TEST(Messages, EveryTypeRoundTripsOverMemq) {
   round_trip<floe_msgs::gp_model_t>();
   round_trip<floe_msgs::gp_map_t>();
   round_trip<floe_msgs::mission_event_t>();
+  round_trip<floe_msgs::safety_status_t>();
   round_trip<floe_msgs::demo_payload_t>();
 
   // Every .lcm file of the repo is covered, and each starts with utime.

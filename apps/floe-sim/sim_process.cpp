@@ -1,0 +1,229 @@
+// floe-sim: the REMUS-100 on CVODE in the simulated world, its sensors and
+// the safety monitor; the lockstep time master of a mission.
+//
+//   sim:
+//     rate: 20                 # Hz: integrate, publish the vehicle state, check safety
+//     safety_rate: 1           # Hz: publish the monitor's running statistics
+//     sensors: {...}           # world::load_sensor_config (chla, dvl, ridges, navigation)
+//     safety: {...}            # world::load_safety_config (min_clearance, ...)
+//     stop_on_collision: false # end the mission at the first collision
+//   world:   {...}             # shared with the planners and the report
+//   vehicle: {...}             # initial state, integrator, current
+//
+// Each step integrates [t_prev, t] with the command in force over it (the
+// latest command stamped before t: zero-order hold from the tick it was
+// computed in). Sensors sample the true state at their own rates.
+#include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_sample_t.hpp>
+#include <floe_msgs/ice_altitude_t.hpp>
+#include <floe_msgs/mission_event_t.hpp>
+#include <floe_msgs/ridge_detections_t.hpp>
+#include <floe_msgs/safety_status_t.hpp>
+#include <floe_msgs/vehicle_state_t.hpp>
+
+#include <memory>
+#include <optional>
+
+#include "floe/runtime/convert.hpp"
+#include "floe/runtime/process.hpp"
+#include "floe/vehicle/config.hpp"
+#include "floe/vehicle/integrator.hpp"
+#include "floe/world/safety.hpp"
+#include "floe/world/sensors.hpp"
+#include "floe/world/world.hpp"
+
+namespace {
+
+using floe::runtime::Process;
+using floe::runtime::ProcessContext;
+using floe::runtime::utime_to_seconds;
+
+std::int8_t event_kind(floe::world::SafetyEventKind k, bool cleared) {
+  using E = floe_msgs::mission_event_t;
+  switch (k) {
+    case floe::world::SafetyEventKind::ClearanceWarning: return cleared ? E::CLEARANCE_CLEARED : E::CLEARANCE_WARNING;
+    case floe::world::SafetyEventKind::CollisionIce: return E::COLLISION_ICE;
+    case floe::world::SafetyEventKind::CollisionRidge: return E::COLLISION_RIDGE;
+    case floe::world::SafetyEventKind::LeftBox: return E::LEFT_BOX;
+  }
+  return E::INFO;
+}
+
+class SimProcess : public Process {
+ public:
+  explicit SimProcess(const ProcessContext& ctx) : Process(ctx) {
+    floe::world::WorldConfig world_cfg;
+    floe::world::load_world_config(document().optional_section("world"), world_cfg);
+    floe::vehicle::load_vehicle_config(document().optional_section("vehicle"), vehicle_cfg_);
+    auto r = section();
+    floe::world::load_sensor_config(r.optional_section("sensors"), sensors_);
+    floe::world::load_safety_config(r.optional_section("safety"), safety_cfg_);
+    r.optional("stop_on_collision", stop_on_collision_);
+
+    // The world is drawn from the RUN seed (not this process's), so every
+    // process and the report rebuild the same canopy.
+    world_ = floe::world::build_world(world_cfg, floe::core::derive_seed(run_config().seed, "world.ice"));
+    model_ = std::make_unique<floe::vehicle::Remus100>(vehicle_cfg_.params, vehicle_cfg_.current);
+    integrator_ = std::make_unique<floe::vehicle::VehicleIntegrator>(*model_, vehicle_cfg_.integrator,
+                                                                     vehicle_cfg_.initial, 0.0);
+    monitor_ = std::make_unique<floe::world::SafetyMonitor>(world_, safety_cfg_);
+    chla_ = std::make_unique<floe::world::ChlaSensor>(sensors_.chla, seed("chla"));
+    dvl_ = std::make_unique<floe::world::Dvl>(sensors_.dvl, seed("dvl"));
+    ridges_ = std::make_unique<floe::world::RidgeDetector>(sensors_.ridges);
+    nav_ = std::make_unique<floe::world::NavigationSensor>(sensors_.navigation, seed("navigation"));
+
+    subscribe<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND", [this](const floe_msgs::actuator_command_t& m) {
+      command_.rudder_rad = m.rudder_rad;
+      command_.stern_rad = m.stern_rad;
+      command_.rpm = m.rpm;
+    });
+    publishes<floe_msgs::vehicle_state_t>("VEHICLE_STATE");
+    publishes<floe_msgs::vehicle_state_t>("VEHICLE_TRUTH");
+    publishes<floe_msgs::chla_sample_t>("CHLA_SAMPLE");
+    publishes<floe_msgs::ice_altitude_t>("ICE_ALTITUDE");
+    publishes<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS");
+    publishes<floe_msgs::safety_status_t>("SAFETY_STATUS");
+
+    // The step task first: sensors due at the same tick then see the state at t.
+    add_task_from_config(r, "rate", 20.0, "step", [this](std::int64_t t) { step(t); });
+    auto sensors_reader = r.optional_section("sensors");
+    add_sensor_task(sensors_reader, "chla.rate", sensors_.chla.rate_hz, "chla", [this](std::int64_t t) { sample_chla(t); });
+    add_sensor_task(sensors_reader, "dvl.rate", sensors_.dvl.rate_hz, "dvl", [this](std::int64_t t) { sample_dvl(t); });
+    add_sensor_task(sensors_reader, "ridges.rate", sensors_.ridges.rate_hz, "ridges",
+                    [this](std::int64_t t) { detect_ridges(t); });
+    add_task_from_config(r, "safety_rate", 1.0, "safety_status", [this](std::int64_t t) { publish_safety(t); });
+    r.finish();
+  }
+
+  void on_finish(bool) override { publish_safety(now()); }
+
+ private:
+  void add_sensor_task(const floe::core::ConfigReader& r, const std::string& key, double rate, const std::string& name,
+                       std::function<void(std::int64_t)> fn) {
+    add_task(name, rate, floe::runtime::period_for_rate(r, key, rate, run_config().clock), std::move(fn));
+  }
+
+  // Integrates the truth to mission time t (idempotent within a tick).
+  void advance(std::int64_t t) {
+    const double ts = utime_to_seconds(t);
+    if (ts <= integrator_->time()) return;
+    integrator_->set_command(command_);
+    integrator_->advance_to(ts);
+  }
+
+  floe::core::MotionState truth() const { return integrator_->motion_state(); }
+
+  void step(std::int64_t t) {
+    advance(t);
+    const auto& x = integrator_->state();
+    const floe::core::MotionState true_state = truth();
+    floe_msgs::vehicle_state_t m{};
+    m.utime = t;
+    m.rudder_rad = x[floe::vehicle::kDeltaR];
+    m.stern_rad = x[floe::vehicle::kDeltaS];
+    m.rpm = x[floe::vehicle::kRpm];
+    floe::runtime::fill_vehicle_state(m, true_state);
+    publish("VEHICLE_TRUTH", m);
+    floe::runtime::fill_vehicle_state(m, nav_->measure(true_state, utime_to_seconds(t)));
+    publish("VEHICLE_STATE", m);
+
+    const Eigen::Vector3d p = true_state.eta.head<3>();
+    for (const auto& e : monitor_->check(utime_to_seconds(t), p)) {
+      const double pos[3] = {e.position.x(), e.position.y(), e.position.z()};
+      const bool collision = e.kind == floe::world::SafetyEventKind::CollisionIce ||
+                             e.kind == floe::world::SafetyEventKind::CollisionRidge;
+      const std::int8_t severity = e.cleared ? floe_msgs::mission_event_t::SEV_INFO
+                                   : collision ? floe_msgs::mission_event_t::SEV_ERROR
+                                               : floe_msgs::mission_event_t::SEV_WARNING;
+      publish_event(event_kind(e.kind, e.cleared), severity, e.text, e.value, pos, e.ridge);
+      if (collision && !e.cleared && stop_on_collision_) request_stop(e.text);
+    }
+  }
+
+  void sample_chla(std::int64_t t) {
+    advance(t);
+    const auto s = chla_->measure(world_.chla, truth(), utime_to_seconds(t));
+    floe_msgs::chla_sample_t m{};
+    m.utime = t;
+    m.seq = chla_seq_++;
+    for (int i = 0; i < 3; ++i) m.position[i] = s.position[i];
+    m.value = s.value;
+    publish("CHLA_SAMPLE", m);
+  }
+
+  void sample_dvl(std::int64_t t) {
+    advance(t);
+    const auto d = dvl_->measure(world_.ice, truth(), utime_to_seconds(t));
+    floe_msgs::ice_altitude_t m{};
+    m.utime = t;
+    m.valid = d.valid;
+    m.altitude = d.altitude_m;
+    m.vehicle_depth = d.vehicle_depth_m;
+    m.max_range = sensors_.dvl.max_range_m;
+    publish("ICE_ALTITUDE", m);
+  }
+
+  void detect_ridges(std::int64_t t) {
+    advance(t);
+    const auto found = ridges_->detect(world_.ridges, truth(), utime_to_seconds(t));
+    floe_msgs::ridge_detections_t m{};
+    m.utime = t;
+    m.num_ridges = static_cast<std::int32_t>(found.size());
+    for (const auto& d : found) {
+      m.id.push_back(d.index);
+      m.center.push_back({d.ridge.center.x(), d.ridge.center.y(), d.ridge.center.z()});
+      m.semi_axes.push_back({d.ridge.semi_axes.x(), d.ridge.semi_axes.y(), d.ridge.semi_axes.z()});
+      m.yaw.push_back(d.ridge.yaw);
+    }
+    publish("RIDGE_DETECTIONS", m);
+  }
+
+  void publish_safety(std::int64_t t) {
+    const auto& s = monitor_->stats();
+    floe_msgs::safety_status_t m{};
+    m.utime = t;
+    m.checks = s.checks;
+    const Eigen::Vector3d p = truth().eta.head<3>();
+    const double ts = integrator_->time();
+    m.clearance = world_.ice_clearance(p, ts);
+    m.ridge_value = world_.min_ridge_value(p, ts);
+    m.min_clearance = s.min_clearance_m;
+    m.min_clearance_utime = floe::runtime::seconds_to_utime(s.t_min_clearance_s);
+    for (int i = 0; i < 3; ++i) m.min_clearance_position[i] = s.p_min_clearance[i];
+    m.min_ridge_value = s.min_ridge_value;
+    m.min_ridge_utime = floe::runtime::seconds_to_utime(s.t_min_ridge_value_s);
+    m.min_ridge_index = s.min_ridge_index;
+    m.clearance_warnings = s.clearance_warnings;
+    m.ice_collisions = s.ice_collisions;
+    m.ridge_collisions = s.ridge_collisions;
+    m.box_exits = s.box_exits;
+    m.time_in_warning_s = s.time_in_warning_s;
+    m.time_in_collision_s = s.time_in_collision_s;
+    m.time_outside_box_s = s.time_outside_box_s;
+    m.min_clearance_required = safety_cfg_.min_clearance_m;
+    publish("SAFETY_STATUS", m);
+  }
+
+  floe::vehicle::VehicleConfig vehicle_cfg_;
+  floe::world::SensorConfig sensors_;
+  floe::world::SafetyConfig safety_cfg_;
+  bool stop_on_collision_ = false;
+  floe::world::World world_;
+  std::unique_ptr<floe::vehicle::Remus100> model_;
+  std::unique_ptr<floe::vehicle::VehicleIntegrator> integrator_;
+  std::unique_ptr<floe::world::SafetyMonitor> monitor_;
+  std::unique_ptr<floe::world::ChlaSensor> chla_;
+  std::unique_ptr<floe::world::Dvl> dvl_;
+  std::unique_ptr<floe::world::RidgeDetector> ridges_;
+  std::unique_ptr<floe::world::NavigationSensor> nav_;
+  floe::core::ActuatorCommand command_;
+  std::int64_t chla_seq_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return floe::runtime::process_main<SimProcess>(
+      argc, argv, "floe-sim",
+      "REMUS-100 simulator (CVODE) in the ice world, with sensors and the safety monitor; the lockstep time master.");
+}

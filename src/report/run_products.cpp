@@ -1,0 +1,445 @@
+#include "floe/report/run_products.hpp"
+
+#include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_sample_t.hpp>
+#include <floe_msgs/gp_model_t.hpp>
+#include <floe_msgs/mission_event_t.hpp>
+#include <floe_msgs/plan_t.hpp>
+#include <floe_msgs/planner_reference_t.hpp>
+#include <floe_msgs/process_status_t.hpp>
+#include <floe_msgs/safety_status_t.hpp>
+#include <floe_msgs/tick_t.hpp>
+#include <floe_msgs/vehicle_state_t.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "floe/core/config.hpp"
+#include "floe/core/json.hpp"
+#include "floe/runtime/log.hpp"
+#include "floe/world/world.hpp"
+
+namespace fs = std::filesystem;
+
+namespace floe::report {
+
+namespace {
+
+using floe::runtime::decode_record;
+using floe::runtime::LogRecord;
+
+double seconds(std::int64_t utime) { return static_cast<double>(utime) * 1e-6; }
+
+struct Stats {
+  std::size_t n = 0;
+  double median = NAN, p95 = NAN, max = NAN, mean = NAN;
+};
+
+Stats stats_of(std::vector<double> v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    const double pos = q * static_cast<double>(v.size() - 1);
+    const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  s.median = at(0.5);
+  s.p95 = at(0.95);
+  s.max = v.back();
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  return s;
+}
+
+void write_stats(floe::core::JsonWriter& w, const std::string& key, const Stats& s) {
+  w.key(key).begin_object();
+  w.field("n", s.n).field("median", s.median).field("p95", s.p95).field("max", s.max).field("mean", s.mean);
+  w.end_object();
+}
+
+struct PlannerLog {
+  std::vector<double> solve_times;
+  std::vector<double> iterations;
+  std::vector<std::pair<double, double>> solve_time_vs_samples;  // (n, s)
+  std::map<int, std::size_t> statuses;
+  std::size_t failures = 0;       // solves that did not give a new plan
+  std::size_t fallbacks = 0;      // plans in force that are not fresh solutions
+  std::size_t non_warm_wins = 0;  // a start other than 0 won
+  std::size_t plans = 0;
+};
+
+const char* status_name(int s) {
+  switch (s) {
+    case floe_msgs::plan_t::SOLVED: return "solved";
+    case floe_msgs::plan_t::ACCEPTABLE: return "acceptable";
+    case floe_msgs::plan_t::INFEASIBLE: return "infeasible";
+    case floe_msgs::plan_t::ITERATION_LIMIT: return "iteration_limit";
+    case floe_msgs::plan_t::TIME_LIMIT: return "time_limit";
+    case floe_msgs::plan_t::ERROR: return "error";
+    case floe_msgs::plan_t::FALLBACK: return "fallback";
+    default: return "unknown";
+  }
+}
+
+const char* event_kind_name(std::int8_t k) {
+  switch (k) {
+    case floe_msgs::mission_event_t::INFO: return "info";
+    case floe_msgs::mission_event_t::CLEARANCE_WARNING: return "clearance_warning";
+    case floe_msgs::mission_event_t::CLEARANCE_CLEARED: return "clearance_cleared";
+    case floe_msgs::mission_event_t::COLLISION_ICE: return "collision_ice";
+    case floe_msgs::mission_event_t::COLLISION_RIDGE: return "collision_ridge";
+    case floe_msgs::mission_event_t::LEFT_BOX: return "left_box";
+    case floe_msgs::mission_event_t::FAULT: return "fault";
+    case floe_msgs::mission_event_t::PLANNER_FAILURE: return "planner_failure";
+    case floe_msgs::mission_event_t::END_OF_MISSION: return "end_of_mission";
+    default: return "unknown";
+  }
+}
+
+std::string csv_text(std::string s) {
+  for (char& c : s)
+    if (c == ',' || c == '\n') c = ';';
+  return s;
+}
+
+struct RunLog {
+  std::vector<floe_msgs::vehicle_state_t> truth;
+  std::map<std::int64_t, floe_msgs::actuator_command_t> commands;
+  std::vector<floe_msgs::planner_reference_t> references;
+  std::vector<floe_msgs::chla_sample_t> samples;
+  std::vector<floe_msgs::mission_event_t> events;
+  std::optional<floe_msgs::safety_status_t> safety;
+  std::map<std::string, floe_msgs::process_status_t> last_status;
+  std::map<std::string, PlannerLog> planners;
+  std::map<int, std::size_t> reference_sources;
+  std::vector<floe_msgs::gp_model_t> gp_models;
+  std::int64_t ticks = 0, last_utime = 0;
+  std::int64_t first_tick_wall = -1, last_wall = -1;
+};
+
+RunLog read_run_log(const std::string& path) {
+  RunLog L;
+  floe::runtime::for_each_log_record(path, [&](const LogRecord& r) {
+    const std::string& c = r.channel;
+    if (c == "FLOE_TICK") {
+      floe_msgs::tick_t t;
+      if (!decode_record(r, t)) return;
+      if (L.first_tick_wall < 0) L.first_tick_wall = r.timestamp_us;
+      L.last_wall = r.timestamp_us;
+      L.ticks = std::max(L.ticks, t.seq + 1);
+      L.last_utime = std::max(L.last_utime, t.utime);
+    } else if (c == "VEHICLE_TRUTH") {
+      floe_msgs::vehicle_state_t m;
+      if (decode_record(r, m)) L.truth.push_back(m);
+    } else if (c == "ACTUATOR_COMMAND") {
+      floe_msgs::actuator_command_t m;
+      if (decode_record(r, m)) L.commands[m.utime] = m;
+    } else if (c == "PLANNER_REFERENCE") {
+      floe_msgs::planner_reference_t m;
+      if (decode_record(r, m)) {
+        L.references.push_back(m);
+        ++L.reference_sources[m.source];
+      }
+    } else if (c == "CHLA_SAMPLE") {
+      floe_msgs::chla_sample_t m;
+      if (decode_record(r, m)) L.samples.push_back(m);
+    } else if (c == "MISSION_EVENT") {
+      floe_msgs::mission_event_t m;
+      if (!decode_record(r, m)) return;
+      L.events.push_back(m);
+      if (m.kind == floe_msgs::mission_event_t::END_OF_MISSION) {
+        L.last_utime = std::max(L.last_utime, m.utime);
+        L.last_wall = r.timestamp_us;
+      }
+    } else if (c == "SAFETY_STATUS") {
+      floe_msgs::safety_status_t m;
+      if (decode_record(r, m) && (!L.safety || m.utime >= L.safety->utime)) L.safety = m;
+    } else if (c == "FLOE_STATUS") {
+      floe_msgs::process_status_t m;
+      if (decode_record(r, m)) L.last_status[m.name] = m;
+    } else if (c == "LTP_PLAN" || c == "STP_PLAN") {
+      floe_msgs::plan_t m;
+      if (!decode_record(r, m)) return;
+      PlannerLog& p = L.planners[c == "LTP_PLAN" ? "ltp" : "stp"];
+      ++p.plans;
+      ++p.statuses[m.status];
+      if (m.in_force_is_new) {
+        p.solve_times.push_back(m.solve_time_s);
+        p.iterations.push_back(m.iterations);
+        p.solve_time_vs_samples.emplace_back(m.gp_samples, m.solve_time_s);
+        if (m.winning_start > 0) ++p.non_warm_wins;
+      } else {
+        ++p.failures;
+      }
+      if (m.status == floe_msgs::plan_t::FALLBACK) ++p.fallbacks;
+    } else if (c == "GP_MODEL") {
+      floe_msgs::gp_model_t m;
+      if (decode_record(r, m)) L.gp_models.push_back(std::move(m));
+    }
+  });
+  return L;
+}
+
+ProductOptions options_from_config(const fs::path& dir, floe::world::WorldConfig& world, bool& have_world) {
+  ProductOptions o;
+  have_world = false;
+  const fs::path cfg = dir / "config.yaml";
+  if (!fs::exists(cfg)) return o;
+  try {
+    const auto doc = floe::core::ConfigDocument::load_file(cfg.string());
+    if (doc.reader().has("report")) {
+      auto r = doc.section("report");
+      r.optional("settle_time", o.settle_time_s, floe::core::nonnegative());
+      r.optional("hotspot_level", o.hotspot_level, floe::core::Check<double>{});
+    }
+    if (doc.reader().has("world")) {
+      floe::world::load_world_config(doc.section("world"), world);
+      have_world = true;
+    }
+  } catch (const std::exception&) {
+    // The summary still gets written from the log alone.
+  }
+  return o;
+}
+
+}  // namespace
+
+void write_run_products(const std::string& run_dir) {
+  floe::world::WorldConfig world;
+  bool have_world = false;
+  write_run_products(run_dir, options_from_config(run_dir, world, have_world));
+}
+
+void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
+  const fs::path dir(run_dir);
+  const fs::path log = dir / "run.lcmlog";
+  if (!fs::exists(log)) throw std::runtime_error(log.string() + ": no log in the run folder");
+  floe::world::WorldConfig world_cfg;
+  bool have_world = false;
+  options_from_config(dir, world_cfg, have_world);
+  const floe::world::ChlaField chla(world_cfg.chla_blobs);
+  const RunLog L = read_run_log(log.string());
+
+  // ---- trajectory.csv: truth joined with the command of the same tick ----
+  std::vector<double> err3, errz, err3_settled, errz_settled;
+  std::int64_t active_since = -1;
+  int stern_changes = 0, rudder_changes = 0;
+  double last_stern_sign = 0, last_rudder_sign = 0;
+  double active_time_s = 0;
+  {
+    std::ofstream out(dir / "trajectory.csv");
+    out << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,rpm,cmd_rudder,cmd_stern,cmd_rpm,"
+           "ref_x,ref_y,ref_z,ref_vx,ref_vy,ref_vz,err_x,err_y,err_z,active\n";
+    char buf[64];
+    auto num = [&](double v) {
+      std::snprintf(buf, sizeof buf, "%.9g", v);
+      return std::string(buf);
+    };
+    for (const auto& s : L.truth) {
+      out << num(seconds(s.utime));
+      for (double v : s.eta) out << "," << num(v);
+      for (double v : s.nu) out << "," << num(v);
+      out << "," << num(s.rudder_rad) << "," << num(s.stern_rad) << "," << num(s.rpm);
+      const auto it = L.commands.find(s.utime);
+      if (it == L.commands.end() || !it->second.active) {
+        out << ",,,,,,,,,,,,,0\n";
+        continue;
+      }
+      const auto& c = it->second;
+      if (active_since < 0) active_since = s.utime;
+      double e[3];
+      for (int i = 0; i < 3; ++i) e[i] = s.eta[i] - c.reference_position[i];
+      out << "," << num(c.rudder_rad) << "," << num(c.stern_rad) << "," << num(c.rpm);
+      for (double v : c.reference_position) out << "," << num(v);
+      for (double v : c.reference_velocity) out << "," << num(v);
+      for (double v : e) out << "," << num(v);
+      out << ",1\n";
+      const double n3 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+      err3.push_back(n3);
+      errz.push_back(std::fabs(e[2]));
+      if (seconds(s.utime - active_since) >= opt.settle_time_s) {
+        err3_settled.push_back(n3);
+        errz_settled.push_back(std::fabs(e[2]));
+      }
+      // Fin chattering: sign changes of the commanded deflections (ignoring tiny ones).
+      const double ss = std::fabs(c.stern_rad) < 1e-4 ? 0.0 : (c.stern_rad > 0 ? 1.0 : -1.0);
+      if (ss != 0 && last_stern_sign != 0 && ss != last_stern_sign) ++stern_changes;
+      if (ss != 0) last_stern_sign = ss;
+      const double rs = std::fabs(c.rudder_rad) < 1e-4 ? 0.0 : (c.rudder_rad > 0 ? 1.0 : -1.0);
+      if (rs != 0 && last_rudder_sign != 0 && rs != last_rudder_sign) ++rudder_changes;
+      if (rs != 0) last_rudder_sign = rs;
+      active_time_s = seconds(s.utime - active_since);
+    }
+  }
+  // ---- samples.csv ----
+  std::vector<double> values;
+  double first_hot = NAN;
+  std::size_t hot = 0;
+  {
+    std::ofstream out(dir / "samples.csv");
+    out << "t,seq,x,y,z,value,true_value\n";
+    char line[256];
+    for (const auto& s : L.samples) {
+      const Eigen::Vector3d p(s.position[0], s.position[1], s.position[2]);
+      std::snprintf(line, sizeof line, "%.6f,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", seconds(s.utime),
+                    static_cast<long long>(s.seq), p.x(), p.y(), p.z(), s.value, chla.value(p));
+      out << line;
+      values.push_back(s.value);
+      if (s.value >= opt.hotspot_level) {
+        ++hot;
+        if (std::isnan(first_hot)) first_hot = seconds(s.utime);
+      }
+    }
+  }
+  // ---- events.csv ----
+  {
+    std::ofstream out(dir / "events.csv");
+    out << "t,source,kind,severity,ridge,x,y,z,value,text\n";
+    char line[160];
+    for (const auto& e : L.events) {
+      std::snprintf(line, sizeof line, "%.6f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,", seconds(e.utime), e.source.c_str(),
+                    event_kind_name(e.kind), e.severity, e.ridge, e.position[0], e.position[1], e.position[2], e.value);
+      out << line << csv_text(e.text) << "\n";
+    }
+  }
+
+  // ---- summary.json ----
+  floe::core::JsonWriter w(true);
+  w.begin_object();
+  {
+    const double mission_s = seconds(L.last_utime);
+    const double wall_s = L.first_tick_wall < 0 ? 0.0 : static_cast<double>(L.last_wall - L.first_tick_wall) * 1e-6;
+    w.key("run").begin_object();
+    std::string verdict;
+    try {
+      const auto run = floe::core::ConfigDocument::load_file((dir / "run.json").string());
+      if (run.root()["verdict"]) verdict = run.root()["verdict"].as<std::string>();
+    } catch (const std::exception&) {
+    }
+    w.field("verdict", verdict);
+    w.field("mission_time_s", mission_s);
+    w.field("wall_time_s", wall_s);
+    w.field("real_time_factor", wall_s > 0 ? mission_s / wall_s : 0.0);
+    w.field("ticks", L.ticks);
+    w.field("ticks_per_wall_second", wall_s > 0 ? static_cast<double>(L.ticks) / wall_s : 0.0);
+    w.end_object();
+  }
+  if (L.safety) {
+    const auto& s = *L.safety;
+    w.key("safety").begin_object();
+    w.field("source", std::string("floe-sim safety monitor on the true vehicle"));
+    w.field("checks", s.checks);
+    w.field("min_clearance_required_m", s.min_clearance_required);
+    w.field("min_ice_clearance_m", s.min_clearance);
+    w.field("min_ice_clearance_t", seconds(s.min_clearance_utime));
+    w.field("min_ridge_value", s.min_ridge_value);
+    w.field("min_ridge_value_t", seconds(s.min_ridge_utime));
+    w.field("min_ridge_index", s.min_ridge_index);
+    w.field("clearance_warnings", s.clearance_warnings);
+    w.field("ice_collisions", s.ice_collisions);
+    w.field("ridge_collisions", s.ridge_collisions);
+    w.field("collisions", s.ice_collisions + s.ridge_collisions);
+    w.field("box_exits", s.box_exits);
+    w.field("time_in_warning_s", s.time_in_warning_s);
+    w.field("time_in_collision_s", s.time_in_collision_s);
+    w.end_object();
+  }
+  if (!err3.empty()) {
+    auto rms = [](const std::vector<double>& v) {
+      double s = 0;
+      for (double x : v) s += x * x;
+      return v.empty() ? NAN : std::sqrt(s / static_cast<double>(v.size()));
+    };
+    auto mx = [](const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); };
+    w.key("tracking").begin_object();
+    w.field("what", std::string("|p_true - p_ref| at the same mission time (m)"));
+    w.field("active_from_t", seconds(active_since));
+    w.field("settle_time_s", opt.settle_time_s);
+    w.field("rms_m", rms(err3)).field("max_m", mx(err3));
+    w.field("rms_depth_m", rms(errz)).field("max_depth_m", mx(errz));
+    w.field("settled_rms_m", rms(err3_settled)).field("settled_max_m", mx(err3_settled));
+    w.field("settled_rms_depth_m", rms(errz_settled)).field("settled_max_depth_m", mx(errz_settled));
+    w.end_object();
+    w.key("actuators").begin_object();
+    const double minutes = std::max(active_time_s, 1e-9) / 60.0;
+    w.field("stern_sign_changes", stern_changes).field("stern_sign_changes_per_min", stern_changes / minutes);
+    w.field("rudder_sign_changes", rudder_changes).field("rudder_sign_changes_per_min", rudder_changes / minutes);
+    w.end_object();
+  }
+  {
+    const Stats v = stats_of(values);
+    w.key("samples").begin_object();
+    w.field("count", v.n);
+    w.field("mean_chla", v.mean);
+    w.field("max_chla", v.max);
+    w.field("hotspot_level", opt.hotspot_level);
+    w.field("time_to_first_hotspot_sample_s", first_hot);
+    w.field("fraction_at_or_above_hotspot", v.n ? static_cast<double>(hot) / static_cast<double>(v.n) : NAN);
+    w.end_object();
+  }
+  if (!L.planners.empty()) {
+    w.key("planners").begin_object();
+    for (const auto& [name, p] : L.planners) {
+      w.key(name).begin_object();
+      w.field("plans", p.plans);
+      write_stats(w, "solve_time_s", stats_of(p.solve_times));
+      write_stats(w, "iterations", stats_of(p.iterations));
+      w.field("failures", p.failures);
+      w.field("fallbacks", p.fallbacks);
+      w.field("non_warm_start_wins", p.non_warm_wins);
+      w.key("statuses").begin_object();
+      for (const auto& [s, n] : p.statuses) w.field(status_name(s), n);
+      w.end_object();
+      w.end_object();
+    }
+    w.end_object();
+    if (!L.reference_sources.empty()) {
+      w.key("reference_sources").begin_object();
+      static const char* names[] = {"stp_solution", "stp_previous", "safe_fallback", "scripted", "hold"};
+      for (const auto& [s, n] : L.reference_sources) w.field(s >= 0 && s < 5 ? names[s] : "unknown", n);
+      w.end_object();
+    }
+  }
+  w.key("processes").begin_object();
+  for (const auto& [name, s] : L.last_status) {
+    w.key(name).begin_object();
+    w.field("warnings", static_cast<std::int64_t>(s.num_warnings));
+    w.field("last_warning", s.last_warning);
+    w.field("error", s.error);
+    std::int64_t overruns = 0;
+    w.key("tasks").begin_array();
+    for (int i = 0; i < s.num_tasks; ++i) {
+      overruns += s.task_overruns[i];
+      w.begin_object();
+      w.field("name", s.task_name[i]).field("rate_hz", s.task_rate_hz[i]).field("runs", s.task_runs[i]);
+      w.field("max_duration_s", s.task_max_duration_s[i]).field("overruns", s.task_overruns[i]);
+      w.end_object();
+    }
+    w.end_array();
+    w.field("deadline_misses", overruns);
+    w.end_object();
+  }
+  w.end_object();
+  w.key("events").begin_array();
+  for (const auto& e : L.events) {
+    w.begin_object();
+    w.field("t", seconds(e.utime)).field("source", e.source).field("kind", std::string(event_kind_name(e.kind)));
+    w.field("text", e.text);
+    w.end_object();
+  }
+  w.end_array();
+  w.end_object();
+  std::ofstream(dir / "summary.json") << w.str() << "\n";
+}
+
+}  // namespace floe::report
