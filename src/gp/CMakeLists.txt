@@ -1,5 +1,6 @@
 add_library(floe_gp
   gaussian_process.cpp
+  fit.cpp
   linalg.cpp
   load.cpp)
 target_include_directories(floe_gp PUBLIC ${FLOE_SOURCE_DIR}/include)

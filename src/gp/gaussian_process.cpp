@@ -228,15 +228,19 @@ struct GaussianProcess::Impl {
   void recompute_kinv_diag() {
     kinv_diag.assign(n(), 0.0);
     if (!keep_kinv_diag() || n() == 0) return;
-    const std::size_t m = n();
-    AlignedBuffer inv;
-    const std::size_t ld = round_up(m, 8);
-    inv.reserve(m * ld);
-    std::fill(inv.data(), inv.data() + m * ld, 0.0);
-    for (std::size_t i = 0; i < m; ++i) inv.data()[i * ld + i] = 1.0;
-    detail::forward_solve(lbuf.data(), cap, m, inv.data(), ld, m);
-    for (std::size_t i = 0; i < m; ++i)
-      for (std::size_t j = 0; j <= i; ++j) kinv_diag[j] += inv.data()[i * ld + j] * inv.data()[i * ld + j];
+    detail::inverse_diagonal(lbuf.data(), cap, n(), kinv_diag.data());
+  }
+
+  // Lower triangle of row i of C + s2 I (columns 0..i) into `out`.
+  void kernel_row(std::size_t i, double s2, double* out) const {
+    const double* x = &xs[3 * i];
+    for (std::size_t j = 0; j < i; ++j) {
+      const double* y = &xs[3 * j];
+      const double d0 = x[0] - y[0], d1 = x[1] - y[1], d2 = x[2] - y[2];
+      out[j] = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
+    }
+    detail::exp_scaled(out, i, sigma2);
+    out[i] = sigma2 + s2;
   }
 
   // Full factorisation at jitter `start_jitter`, raised until every pivot is
@@ -245,21 +249,14 @@ struct GaussianProcess::Impl {
     const std::size_t m = n();
     jitter = start_jitter;
     ensure_capacity(m, 0);
+    std::vector<double> work;
     for (;;) {
-      Eigen::MatrixXd K(m, m);
-      for (std::size_t j = 0; j < m; ++j)
-        for (std::size_t i = j; i < m; ++i) K(i, j) = kernel(&xs[3 * i], &xs[3 * j]);
       const double s2 = diag_noise();
-      for (std::size_t i = 0; i < m; ++i) K(i, i) = sigma2 + s2;
-      Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(K);
-      ++stats.refactorizations;
-      bool ok = llt.info() == Eigen::Success;
+      for (std::size_t i = 0; i < m; ++i) kernel_row(i, s2, row(i));
       double min_pivot = std::numeric_limits<double>::infinity();
-      if (ok)
-        for (std::size_t i = 0; i < m; ++i) min_pivot = std::min(min_pivot, K(i, i) * K(i, i));
+      const bool ok = detail::cholesky(lbuf.data(), cap, m, work, min_pivot);
+      ++stats.refactorizations;
       if (ok && (m == 0 || min_pivot >= options.numerics.min_pivot_ratio * s2)) {
-        for (std::size_t i = 0; i < m; ++i)
-          for (std::size_t j = 0; j <= i; ++j) row(i)[j] = K(i, j);
         stats.min_pivot = std::min(stats.min_pivot, min_pivot);
         break;
       }
@@ -303,7 +300,12 @@ struct GaussianProcess::Impl {
     const std::size_t m = n();
     ensure_capacity(m + 1, m);
     double* l = row(m);
-    for (std::size_t i = 0; i < m; ++i) l[i] = kernel(&xs[3 * i], p.data());
+    for (std::size_t i = 0; i < m; ++i) {
+      const double* x = &xs[3 * i];
+      const double d0 = x[0] - p[0], d1 = x[1] - p[1], d2 = x[2] - p[2];
+      l[i] = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
+    }
+    detail::exp_scaled(l, m, sigma2);
     detail::forward_solve_vector(lbuf.data(), cap, m, l);
     double ll = 0.0;
     for (std::size_t i = 0; i < m; ++i) ll += l[i] * l[i];
@@ -456,69 +458,109 @@ void GaussianProcess::Impl::predict(const double* pts, std::size_t count, Deriva
     predict_chunk(pts + 3 * s, std::min(kChunk, count - s), deriv, out + s);
 }
 
+namespace {
+
+// Per-point sums over the samples, w_ij = weight_ij k_ij, d_ij = p_j - x_i:
+//   S0 = sum w, S1_a = sum w d_a, S2_ab = sum w d_a d_b (ab = xx xy xz yy yz zz).
+// Structure of arrays over the points so the inner loops vectorise.
+struct PointSums {
+  double s0[kChunk], s1[3][kChunk], s2[6][kChunk];
+  void clear() {
+    std::fill(&s0[0], &s0[0] + kChunk, 0.0);
+    std::fill(&s1[0][0], &s1[0][0] + 3 * kChunk, 0.0);
+    std::fill(&s2[0][0], &s2[0][0] + 6 * kChunk, 0.0);
+  }
+};
+
+template <bool Grad, bool Hess>
+inline void accumulate_row(PointSums& S, const double* k, const double* weight, double scalar_weight,
+                           const double* px, const double* py, const double* pz, const double* x, std::size_t ldk) {
+  for (std::size_t j = 0; j < ldk; ++j) {
+    const double w = (weight ? weight[j] : scalar_weight) * k[j];
+    S.s0[j] += w;
+    if constexpr (Grad) {
+      const double d0 = px[j] - x[0], d1 = py[j] - x[1], d2 = pz[j] - x[2];
+      S.s1[0][j] += w * d0;
+      S.s1[1][j] += w * d1;
+      S.s1[2][j] += w * d2;
+      if constexpr (Hess) {
+        S.s2[0][j] += w * d0 * d0;
+        S.s2[1][j] += w * d0 * d1;
+        S.s2[2][j] += w * d0 * d2;
+        S.s2[3][j] += w * d1 * d1;
+        S.s2[4][j] += w * d1 * d2;
+        S.s2[5][j] += w * d2 * d2;
+      }
+    }
+  }
+}
+
+Eigen::Matrix3d symmetric(const PointSums& S, std::size_t j) {
+  Eigen::Matrix3d m;
+  m << S.s2[0][j], S.s2[1][j], S.s2[2][j], S.s2[1][j], S.s2[3][j], S.s2[4][j], S.s2[2][j], S.s2[4][j], S.s2[5][j];
+  return m;
+}
+
+}  // namespace
+
 void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Derivatives deriv,
                                           PointPrediction* out) const {
   const bool grad = deriv != Derivatives::None;
   const bool hess = deriv == Derivatives::Hessian;
   const std::size_t m = n();
+  const std::size_t ldk = round_up(nc, 4);
   const Eigen::Matrix3d lambda = inv_l2.asDiagonal();
 
-  // Prior part and the alpha sums: s0 = sum a_i k_i, s1 = sum a_i k_i d_i, S2 = sum a_i k_i d_i d_i^T.
-  double s0[kChunk], s1[kChunk][3], S2[kChunk][6];
-  for (std::size_t j = 0; j < nc; ++j) {
-    s0[j] = 0;
-    for (int a = 0; a < 3; ++a) s1[j][a] = 0;
-    for (int a = 0; a < 6; ++a) S2[j][a] = 0;
+  alignas(64) double px[kChunk], py[kChunk], pz[kChunk];
+  for (std::size_t j = 0; j < ldk; ++j) {
+    const bool real = j < nc;
+    px[j] = real ? pts[3 * j] : 0.0;
+    py[j] = real ? pts[3 * j + 1] : 0.0;
+    pz[j] = real ? pts[3 * j + 2] : 0.0;
   }
+
+  PointSums A;  // alpha sums (mean)
+  A.clear();
+  PointSums Bs;  // beta sums (variance)
+  Bs.clear();
+  double q[kChunk] = {};   // |L^-1 k|^2
+  double uu[6][kChunk] = {};  // (L^-1 dk/dp)^T (L^-1 dk/dp), Hessian only
 
   if (m > 0) {
     Workspace& ws = workspace();
-    const std::size_t ldk = round_up(nc, 4);
     const std::size_t ldr = hess ? round_up(ldk + 3 * nc, 4) : ldk;
     ws.kernel.reserve(m * ldk);
     ws.rhs.reserve(m * ldr);
     double* kern = ws.kernel.data();
     double* rhs = ws.rhs.data();
 
-    // Exponents, then one vectorised exp over the block.
+    // k_ij = sigma^2 exp(e_ij): exponents first (clamped at -600 so no
+    // denormal can reach the solves), then one vectorised exp over the block.
     for (std::size_t i = 0; i < m; ++i) {
-      const double* x = &xs[3 * i];
+      const double x0 = xs[3 * i], x1 = xs[3 * i + 1], x2 = xs[3 * i + 2];
       double* ki = kern + i * ldk;
-      for (std::size_t j = 0; j < nc; ++j) {
-        const double* p = pts + 3 * j;
-        const double d0 = p[0] - x[0], d1 = p[1] - x[1], d2 = p[2] - x[2];
-        ki[j] = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
+      for (std::size_t j = 0; j < ldk; ++j) {
+        const double d0 = px[j] - x0, d1 = py[j] - x1, d2 = pz[j] - x2;
+        const double e = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
+        ki[j] = e < -600.0 ? -600.0 : e;  // NaN passes through
       }
-      for (std::size_t j = nc; j < ldk; ++j) ki[j] = -1e300;
     }
-    Eigen::Map<Eigen::ArrayXd> kmap(kern, static_cast<Eigen::Index>(m * ldk));
-    kmap = sigma2 * kmap.exp();
-    // Flush what would underflow into denormals in the solves (and the padding).
-    for (std::size_t q = 0; q < m * ldk; ++q)
-      if (!(kern[q] >= 1e-280)) kern[q] = std::isnan(kern[q]) ? kern[q] : 0.0;
+    detail::exp_scaled(kern, m * ldk, sigma2);
+    if (nc < ldk)
+      for (std::size_t i = 0; i < m; ++i)
+        for (std::size_t j = nc; j < ldk; ++j) kern[i * ldk + j] = 0.0;
 
     for (std::size_t i = 0; i < m; ++i) {
-      const double* x = &xs[3 * i];
       const double* ki = kern + i * ldk;
-      const double ai = alpha[i];
-      for (std::size_t j = 0; j < nc; ++j) {
-        const double w = ai * ki[j];
-        s0[j] += w;
-        if (!grad) continue;
-        const double* p = pts + 3 * j;
-        const double d[3] = {p[0] - x[0], p[1] - x[1], p[2] - x[2]};
-        for (int a = 0; a < 3; ++a) s1[j][a] += w * d[a];
-        if (!hess) continue;
-        S2[j][0] += w * d[0] * d[0];
-        S2[j][1] += w * d[0] * d[1];
-        S2[j][2] += w * d[0] * d[2];
-        S2[j][3] += w * d[1] * d[1];
-        S2[j][4] += w * d[1] * d[2];
-        S2[j][5] += w * d[2] * d[2];
-      }
+      if (hess)
+        accumulate_row<true, true>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
+      else if (grad)
+        accumulate_row<true, false>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
+      else
+        accumulate_row<false, false>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
     }
 
-    // Right-hand sides: [k | dk/dp (Hessian only)], padding zero.
+    // Right-hand sides: [k | dk/dp (Hessian only), point-major], padding zero.
     for (std::size_t i = 0; i < m; ++i) {
       const double* ki = kern + i * ldk;
       double* ri = rhs + i * ldr;
@@ -526,102 +568,65 @@ void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Der
       if (!hess) continue;
       const double* x = &xs[3 * i];
       for (std::size_t j = 0; j < nc; ++j) {
-        const double* p = pts + 3 * j;
-        for (int a = 0; a < 3; ++a) ri[ldk + 3 * j + a] = -ki[j] * inv_l2[a] * (p[a] - x[a]);
+        ri[ldk + 3 * j] = -ki[j] * inv_l2[0] * (px[j] - x[0]);
+        ri[ldk + 3 * j + 1] = -ki[j] * inv_l2[1] * (py[j] - x[1]);
+        ri[ldk + 3 * j + 2] = -ki[j] * inv_l2[2] * (pz[j] - x[2]);
       }
       for (std::size_t c = ldk + 3 * nc; c < ldr; ++c) ri[c] = 0.0;
     }
     detail::forward_solve(lbuf.data(), cap, m, rhs, ldr, ldr);
 
-    double q[kChunk];  // |L^-1 k|^2
-    double uu[kChunk][6];
-    for (std::size_t j = 0; j < nc; ++j) {
-      q[j] = 0;
-      for (int a = 0; a < 6; ++a) uu[j][a] = 0;
-    }
     for (std::size_t i = 0; i < m; ++i) {
       const double* ri = rhs + i * ldr;
-      for (std::size_t j = 0; j < nc; ++j) q[j] += ri[j] * ri[j];
+      for (std::size_t j = 0; j < ldk; ++j) q[j] += ri[j] * ri[j];
       if (!hess) continue;
       for (std::size_t j = 0; j < nc; ++j) {
         const double* u = ri + ldk + 3 * j;
-        uu[j][0] += u[0] * u[0];
-        uu[j][1] += u[0] * u[1];
-        uu[j][2] += u[0] * u[2];
-        uu[j][3] += u[1] * u[1];
-        uu[j][4] += u[1] * u[2];
-        uu[j][5] += u[2] * u[2];
+        uu[0][j] += u[0] * u[0];
+        uu[1][j] += u[0] * u[1];
+        uu[2][j] += u[0] * u[2];
+        uu[3][j] += u[1] * u[1];
+        uu[4][j] += u[1] * u[2];
+        uu[5][j] += u[2] * u[2];
       }
-    }
-    for (std::size_t j = 0; j < nc; ++j) {
-      const double v = sigma2 - q[j];
-      out[j].variance = v > 0 ? v : (std::isnan(v) ? v : 0.0);
     }
 
     if (grad) {
       detail::backward_solve(lbuf.data(), cap, m, rhs, ldr, ldk);  // beta = K^-1 k
-      double t0[kChunk], t1[kChunk][3], T2[kChunk][6];
-      for (std::size_t j = 0; j < nc; ++j) {
-        t0[j] = 0;
-        for (int a = 0; a < 3; ++a) t1[j][a] = 0;
-        for (int a = 0; a < 6; ++a) T2[j][a] = 0;
-      }
       for (std::size_t i = 0; i < m; ++i) {
-        const double* x = &xs[3 * i];
         const double* ki = kern + i * ldk;
         const double* bi = rhs + i * ldr;
-        for (std::size_t j = 0; j < nc; ++j) {
-          const double w = bi[j] * ki[j];
-          const double* p = pts + 3 * j;
-          const double d[3] = {p[0] - x[0], p[1] - x[1], p[2] - x[2]};
-          for (int a = 0; a < 3; ++a) t1[j][a] += w * d[a];
-          if (!hess) continue;
-          t0[j] += w;
-          T2[j][0] += w * d[0] * d[0];
-          T2[j][1] += w * d[0] * d[1];
-          T2[j][2] += w * d[0] * d[2];
-          T2[j][3] += w * d[1] * d[1];
-          T2[j][4] += w * d[1] * d[2];
-          T2[j][5] += w * d[2] * d[2];
-        }
-      }
-      for (std::size_t j = 0; j < nc; ++j) {
-        // dV/dp = 2 Lambda sum beta_i k_i d_i
-        out[j].variance_gradient = 2.0 * Eigen::Vector3d(t1[j]).cwiseProduct(inv_l2);
-        if (!hess) continue;
-        Eigen::Matrix3d T, U;
-        T << T2[j][0], T2[j][1], T2[j][2], T2[j][1], T2[j][3], T2[j][4], T2[j][2], T2[j][4], T2[j][5];
-        U << uu[j][0], uu[j][1], uu[j][2], uu[j][1], uu[j][3], uu[j][4], uu[j][2], uu[j][4], uu[j][5];
-        // d2V/dp2 = -2 [ J^T K^-1 J + Lambda T Lambda - t0 Lambda ]
-        out[j].variance_hessian = -2.0 * (U + lambda * T * lambda - t0[j] * lambda);
+        if (hess)
+          accumulate_row<true, true>(Bs, ki, bi, 0.0, px, py, pz, &xs[3 * i], ldk);
+        else
+          accumulate_row<true, false>(Bs, ki, bi, 0.0, px, py, pz, &xs[3 * i], ldk);
       }
     }
-  } else {
-    for (std::size_t j = 0; j < nc; ++j) out[j].variance = sigma2;
   }
 
   for (std::size_t j = 0; j < nc; ++j) {
-    const Eigen::Vector3d p(pts + 3 * j);
+    const Eigen::Vector3d p(px[j], py[j], pz[j]);
     PointPrediction& o = out[j];
-    o.mean = prior.value_at(p) + s0[j];
-    if (m == 0 || !grad) {
-      o.variance_gradient.setZero();
-      o.variance_hessian.setZero();
-    }
-    if (!grad) {
-      o.mean_gradient.setZero();
-      o.mean_hessian.setZero();
-      continue;
-    }
-    o.mean_gradient = prior.gradient(p) - Eigen::Vector3d(s1[j]).cwiseProduct(inv_l2);
-    if (!hess) {
-      o.mean_hessian.setZero();
-      o.variance_hessian.setZero();
-      continue;
-    }
-    Eigen::Matrix3d S;
-    S << S2[j][0], S2[j][1], S2[j][2], S2[j][1], S2[j][3], S2[j][4], S2[j][2], S2[j][4], S2[j][5];
-    o.mean_hessian = prior.hessian(p) + lambda * S * lambda - s0[j] * lambda;
+    const double v = sigma2 - q[j];
+    o.variance = v > 0 ? v : (std::isnan(v) ? v : 0.0);
+    o.mean = prior.value_at(p) + A.s0[j];
+    o.mean_gradient.setZero();
+    o.variance_gradient.setZero();
+    o.mean_hessian.setZero();
+    o.variance_hessian.setZero();
+    if (!grad) continue;
+    // dm/dp = dm0/dp - Lambda sum a_i k_i d_i;  dV/dp = 2 Lambda sum beta_i k_i d_i
+    const Eigen::Vector3d a1(A.s1[0][j], A.s1[1][j], A.s1[2][j]);
+    const Eigen::Vector3d b1(Bs.s1[0][j], Bs.s1[1][j], Bs.s1[2][j]);
+    o.mean_gradient = prior.gradient(p) - a1.cwiseProduct(inv_l2);
+    o.variance_gradient = 2.0 * b1.cwiseProduct(inv_l2);
+    if (!hess) continue;
+    // d2m/dp2 = d2m0/dp2 + Lambda S2 Lambda - S0 Lambda
+    o.mean_hessian = prior.hessian(p) + lambda * symmetric(A, j) * lambda - A.s0[j] * lambda;
+    // d2V/dp2 = -2 [ (L^-1 J)^T (L^-1 J) + Lambda T2 Lambda - T0 Lambda ]
+    Eigen::Matrix3d U;
+    U << uu[0][j], uu[1][j], uu[2][j], uu[1][j], uu[3][j], uu[4][j], uu[2][j], uu[4][j], uu[5][j];
+    o.variance_hessian = -2.0 * (U + lambda * symmetric(Bs, j) * lambda - Bs.s0[j] * lambda);
   }
 }
 

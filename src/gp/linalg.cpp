@@ -1,12 +1,23 @@
 #include "linalg.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define FLOE_GP_HAVE_AVX2_KERNELS 1
+#endif
+
 namespace floe::gp::detail {
 
-// Generic kernels: plain loops in a fixed order.
 namespace {
 
-void forward_solve_generic(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
-                           std::size_t m) {
+// ---- generic kernels: plain loops in a fixed order --------------------------
+
+void forward_generic(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m) {
   for (std::size_t i = 0; i < n; ++i) {
     const double* li = L + i * ldl;
     double* bi = B + i * ldb;
@@ -20,32 +31,219 @@ void forward_solve_generic(const double* L, std::size_t ldl, std::size_t n, doub
   }
 }
 
-void backward_solve_generic(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
-                            std::size_t m) {
-  // Column-oriented: once row i of X is known, remove its contribution from
-  // rows j < i through row i of L (contiguous).
-  for (std::size_t i = n; i-- > 0;) {
-    const double* li = L + i * ldl;
+void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m,
+                      std::size_t row_min) {
+  // Row i needs rows > i only: x_i = (b_i - sum_{j>i} L_ji x_j) / L_ii, j increasing.
+  for (std::size_t i = n; i-- > row_min;) {
     double* bi = B + i * ldb;
-    const double d = li[i];
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double lji = L[j * ldl + i];
+      const double* bj = B + j * ldb;
+      for (std::size_t c = 0; c < m; ++c) bi[c] -= lji * bj[c];
+    }
+    const double d = L[i * ldl + i];
     for (std::size_t c = 0; c < m; ++c) bi[c] /= d;
-    for (std::size_t j = 0; j < i; ++j) {
-      const double lij = li[j];
-      double* bj = B + j * ldb;
-      for (std::size_t c = 0; c < m; ++c) bj[c] -= lij * bi[c];
+  }
+}
+
+#ifdef FLOE_GP_HAVE_AVX2_KERNELS
+// ---- AVX2 + FMA kernels -------------------------------------------------------
+// Register blocks of 4 rows x (4 V) columns. Each element of X sees the same
+// operation sequence whatever the number of columns, so a point's prediction
+// does not depend on the other points of its batch.
+
+#define FLOE_AVX2 __attribute__((target("avx2,fma")))
+
+// Forward: rows [i0, i0 + R) of X from rows [0, i0) (already solved), columns [c0, c0 + 4V).
+template <int R, int V>
+FLOE_AVX2 inline void forward_block(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
+                                    std::size_t c0) {
+  __m256d acc[R][V];
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < V; ++v) acc[r][v] = _mm256_loadu_pd(B + (i0 + r) * ldb + c0 + 4 * v);
+  const double* lrow[R];
+  for (int r = 0; r < R; ++r) lrow[r] = L + (i0 + r) * ldl;
+  for (std::size_t j = 0; j < i0; ++j) {
+    __m256d x[V];
+    for (int v = 0; v < V; ++v) x[v] = _mm256_loadu_pd(B + j * ldb + c0 + 4 * v);
+    for (int r = 0; r < R; ++r) {
+      const __m256d l = _mm256_broadcast_sd(lrow[r] + j);
+      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fnmadd_pd(l, x[v], acc[r][v]);
     }
   }
+  // The triangle inside the block.
+  for (int r = 0; r < R; ++r) {
+    for (int q = 0; q < r; ++q) {
+      const __m256d l = _mm256_broadcast_sd(lrow[r] + i0 + q);
+      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fnmadd_pd(l, acc[q][v], acc[r][v]);
+    }
+    const __m256d d = _mm256_broadcast_sd(lrow[r] + i0 + r);
+    for (int v = 0; v < V; ++v) {
+      acc[r][v] = _mm256_div_pd(acc[r][v], d);
+      _mm256_storeu_pd(B + (i0 + r) * ldb + c0 + 4 * v, acc[r][v]);
+    }
+  }
+}
+
+// Backward, right-looking: rows [i0, i0 + R) of X are final once every row
+// below has been subtracted; solve them, then subtract them from the rows
+// above through rows i0 .. i0+R-1 of L (contiguous).
+template <int R, int V>
+FLOE_AVX2 inline void backward_block(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
+                                     std::size_t c0, std::size_t row_min) {
+  __m256d x[R][V];
+  for (int r = 0; r < R; ++r)
+    for (int v = 0; v < V; ++v) x[r][v] = _mm256_loadu_pd(B + (i0 + r) * ldb + c0 + 4 * v);
+  for (int r = R - 1; r >= 0; --r) {
+    for (int q = R - 1; q > r; --q) {
+      const __m256d l = _mm256_broadcast_sd(L + (i0 + q) * ldl + i0 + r);
+      for (int v = 0; v < V; ++v) x[r][v] = _mm256_fnmadd_pd(l, x[q][v], x[r][v]);
+    }
+    const __m256d d = _mm256_broadcast_sd(L + (i0 + r) * ldl + i0 + r);
+    for (int v = 0; v < V; ++v) {
+      x[r][v] = _mm256_div_pd(x[r][v], d);
+      _mm256_storeu_pd(B + (i0 + r) * ldb + c0 + 4 * v, x[r][v]);
+    }
+  }
+  const double* lrow[R];
+  for (int r = 0; r < R; ++r) lrow[r] = L + (i0 + r) * ldl;
+  for (std::size_t j = row_min; j < i0; ++j) {
+    double* bj = B + j * ldb + c0;
+    __m256d acc[V];
+    for (int v = 0; v < V; ++v) acc[v] = _mm256_loadu_pd(bj + 4 * v);
+    for (int r = R - 1; r >= 0; --r) {
+      const __m256d l = _mm256_broadcast_sd(lrow[r] + j);
+      for (int v = 0; v < V; ++v) acc[v] = _mm256_fnmadd_pd(l, x[r][v], acc[v]);
+    }
+    for (int v = 0; v < V; ++v) _mm256_storeu_pd(bj + 4 * v, acc[v]);
+  }
+}
+
+// All column panels of one row block, so the block's rows of L are read from
+// memory once and then served from L1 for every panel.
+template <int R>
+FLOE_AVX2 inline void forward_rows(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
+                                   std::size_t m) {
+  std::size_t c = 0;
+  for (; c + 12 <= m; c += 12) forward_block<R, 3>(L, ldl, i0, B, ldb, c);
+  if (m - c == 8) forward_block<R, 2>(L, ldl, i0, B, ldb, c), c += 8;
+  if (m - c >= 4) forward_block<R, 1>(L, ldl, i0, B, ldb, c);
+}
+
+template <int R>
+FLOE_AVX2 inline void backward_rows(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
+                                    std::size_t m, std::size_t row_min) {
+  std::size_t c = 0;
+  for (; c + 12 <= m; c += 12) backward_block<R, 3>(L, ldl, i0, B, ldb, c, row_min);
+  if (m - c == 8) backward_block<R, 2>(L, ldl, i0, B, ldb, c, row_min), c += 8;
+  if (m - c >= 4) backward_block<R, 1>(L, ldl, i0, B, ldb, c, row_min);
+}
+
+// Columns beyond the last multiple of 4 fall back to the generic loops (no
+// FMA): callers pad m to a multiple of 4 so that every column gets the same
+// operation sequence.
+FLOE_AVX2 void forward_avx2(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
+                            std::size_t m) {
+  const std::size_t m4 = m / 4 * 4;
+  if (m4 > 0) {
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) forward_rows<4>(L, ldl, i, B, ldb, m4);
+    for (; i < n; ++i) forward_rows<1>(L, ldl, i, B, ldb, m4);
+  }
+  if (m4 < m) forward_generic(L, ldl, n, B + m4, ldb, m - m4);
+}
+
+FLOE_AVX2 void backward_avx2(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
+                             std::size_t m, std::size_t row_min) {
+  const std::size_t m4 = m / 4 * 4;
+  if (m4 > 0) {
+    // Blocks of 4 rows from the bottom; the rows left at the top one at a time.
+    std::size_t end = n;  // rows [end, n) are solved and subtracted
+    while (end >= row_min + 4) {
+      backward_rows<4>(L, ldl, end - 4, B, ldb, m4, row_min);
+      end -= 4;
+    }
+    while (end > row_min) {
+      backward_rows<1>(L, ldl, end - 1, B, ldb, m4, row_min);
+      --end;
+    }
+  }
+  if (m4 < m) backward_generic(L, ldl, n, B + m4, ldb, m - m4, row_min);
+}
+
+// out = scale * exp(x), Cephes' rational approximation (~1 ulp), 4 at a time.
+FLOE_AVX2 void exp_scaled_avx2(double* x, std::size_t count, double scale) {
+  const __m256d hi = _mm256_set1_pd(708.0), lo = _mm256_set1_pd(-708.0);
+  const __m256d log2e = _mm256_set1_pd(1.4426950408889634073599), half = _mm256_set1_pd(0.5);
+  const __m256d c1 = _mm256_set1_pd(6.93145751953125E-1), c2 = _mm256_set1_pd(1.42860682030941723212E-6);
+  const __m256d p0 = _mm256_set1_pd(1.26177193074810590878E-4), p1 = _mm256_set1_pd(3.02994407707441961300E-2),
+                p2 = _mm256_set1_pd(9.99999999999999999910E-1);
+  const __m256d q0 = _mm256_set1_pd(3.00198505138664455042E-6), q1 = _mm256_set1_pd(2.52448340349684104192E-3),
+                q2 = _mm256_set1_pd(2.27265548208155028766E-1), q3 = _mm256_set1_pd(2.00000000000000000009E0);
+  const __m256d one = _mm256_set1_pd(1.0), two = _mm256_set1_pd(2.0), s = _mm256_set1_pd(scale);
+  std::size_t i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const __m256d in = _mm256_loadu_pd(x + i);
+    __m256d v = _mm256_min_pd(_mm256_max_pd(in, lo), hi);
+    const __m256d k = _mm256_floor_pd(_mm256_fmadd_pd(v, log2e, half));
+    v = _mm256_fnmadd_pd(k, c1, v);
+    v = _mm256_fnmadd_pd(k, c2, v);
+    const __m256d xx = _mm256_mul_pd(v, v);
+    const __m256d px = _mm256_mul_pd(v, _mm256_fmadd_pd(_mm256_fmadd_pd(p0, xx, p1), xx, p2));
+    const __m256d qx = _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(q0, xx, q1), xx, q2), xx, q3);
+    __m256d r = _mm256_fmadd_pd(two, _mm256_div_pd(px, _mm256_sub_pd(qx, px)), one);
+    // 2^k through the exponent field.
+    const __m128i k32 = _mm256_cvtpd_epi32(k);
+    const __m256i k64 = _mm256_cvtepi32_epi64(k32);
+    const __m256i bits = _mm256_slli_epi64(_mm256_add_epi64(k64, _mm256_set1_epi64x(1023)), 52);
+    r = _mm256_mul_pd(r, _mm256_castsi256_pd(bits));
+    r = _mm256_mul_pd(r, s);
+    const __m256d nan = _mm256_cmp_pd(in, in, _CMP_UNORD_Q);
+    _mm256_storeu_pd(x + i, _mm256_blendv_pd(r, in, nan));
+  }
+  for (; i < count; ++i) x[i] = scale * std::exp(x[i]);
+}
+#endif
+
+void exp_scaled_generic(double* x, std::size_t count, double scale) {
+  for (std::size_t i = 0; i < count; ++i) x[i] = scale * std::exp(x[i]);
+}
+
+struct Kernels {
+  void (*forward)(const double*, std::size_t, std::size_t, double*, std::size_t, std::size_t);
+  void (*backward)(const double*, std::size_t, std::size_t, double*, std::size_t, std::size_t, std::size_t);
+  void (*exp_scaled)(double*, std::size_t, double);
+  const char* name;
+};
+
+Kernels choose() {
+  const char* force = std::getenv("FLOE_GP_KERNELS");
+  const bool generic = force && std::strcmp(force, "generic") == 0;
+#ifdef FLOE_GP_HAVE_AVX2_KERNELS
+  if (!generic && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    return {forward_avx2, backward_avx2, exp_scaled_avx2, "avx2-fma"};
+#endif
+  (void)generic;
+  return {forward_generic, backward_generic, exp_scaled_generic, "generic"};
+}
+
+Kernels& kernels() {
+  static Kernels k = choose();
+  return k;
 }
 
 }  // namespace
 
 void forward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m) {
-  forward_solve_generic(L, ldl, n, B, ldb, m);
+  kernels().forward(L, ldl, n, B, ldb, m);
 }
 
-void backward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m) {
-  backward_solve_generic(L, ldl, n, B, ldb, m);
+void backward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m,
+                    std::size_t row_min) {
+  kernels().backward(L, ldl, n, B, ldb, m, row_min);
 }
+
+void exp_scaled(double* x, std::size_t count, double scale) { kernels().exp_scaled(x, count, scale); }
 
 void forward_solve_vector(const double* L, std::size_t ldl, std::size_t n, double* b) {
   for (std::size_t i = 0; i < n; ++i) {
@@ -73,6 +271,109 @@ void backward_solve_vector(const double* L, std::size_t ldl, std::size_t n, doub
   }
 }
 
-const char* kernel_name() { return "generic"; }
+namespace {
+double dot(const double* a, const double* b, std::size_t len) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  std::size_t j = 0;
+  for (; j + 4 <= len; j += 4) {
+    s0 += a[j] * b[j];
+    s1 += a[j + 1] * b[j + 1];
+    s2 += a[j + 2] * b[j + 2];
+    s3 += a[j + 3] * b[j + 3];
+  }
+  for (; j < len; ++j) s0 += a[j] * b[j];
+  return (s0 + s1) + (s2 + s3);
+}
+}  // namespace
+
+bool cholesky(double* A, std::size_t lda, std::size_t n, std::vector<double>& work, double& min_pivot) {
+  constexpr std::size_t bs = 64;
+  min_pivot = std::numeric_limits<double>::infinity();
+  for (std::size_t r0 = 0; r0 < n; r0 += bs) {
+    const std::size_t b = std::min(bs, n - r0);
+    if (r0 > 0) {
+      // Off-diagonal block: L[R, 0:r0]^T = L11^-1 A[R, 0:r0]^T (one solve, b right-hand sides).
+      const std::size_t ldx = (b + 3) / 4 * 4;
+      work.assign(r0 * ldx, 0.0);
+      for (std::size_t c = 0; c < b; ++c) {
+        const double* a = A + (r0 + c) * lda;
+        for (std::size_t j = 0; j < r0; ++j) work[j * ldx + c] = a[j];
+      }
+      forward_solve(A, lda, r0, work.data(), ldx, ldx);
+      for (std::size_t c = 0; c < b; ++c) {
+        double* a = A + (r0 + c) * lda;
+        for (std::size_t j = 0; j < r0; ++j) a[j] = work[j * ldx + c];
+      }
+    }
+    // Diagonal block, left-looking over all previous columns.
+    for (std::size_t c = r0; c < r0 + b; ++c) {
+      double* ac = A + c * lda;
+      for (std::size_t d = r0; d < c; ++d) {
+        const double* ad = A + d * lda;
+        ac[d] = (ac[d] - dot(ac, ad, d)) / ad[d];
+      }
+      const double pivot = ac[c] - dot(ac, ac, c);
+      min_pivot = std::min(min_pivot, pivot);
+      if (!(pivot > 0)) return false;
+      ac[c] = std::sqrt(pivot);
+    }
+  }
+  return true;
+}
+
+namespace {
+// Column block [j0, j0 + b) of L^-1 in X (n x ldx, rows >= j0 meaningful).
+void inverse_block(const double* L, std::size_t ldl, std::size_t n, std::size_t j0, std::size_t b,
+                   std::vector<double>& X, std::size_t ldx) {
+  X.assign(n * ldx, 0.0);
+  for (std::size_t c = 0; c < b; ++c) X[(j0 + c) * ldx + c] = 1.0;
+  forward_solve(L + j0 * ldl + j0, ldl, n - j0, X.data() + j0 * ldx, ldx, ldx);
+}
+}  // namespace
+
+void inverse_diagonal(const double* L, std::size_t ldl, std::size_t n, double* diag) {
+  constexpr std::size_t bs = 64;
+  std::vector<double> X;
+  for (std::size_t j0 = 0; j0 < n; j0 += bs) {
+    const std::size_t b = std::min(bs, n - j0), ldx = (b + 3) / 4 * 4;
+    inverse_block(L, ldl, n, j0, b, X, ldx);
+    for (std::size_t c = 0; c < b; ++c) {
+      double s = 0.0;
+      for (std::size_t i = j0 + c; i < n; ++i) s += X[i * ldx + c] * X[i * ldx + c];
+      diag[j0 + c] = s;
+    }
+  }
+}
+
+void spd_inverse(const double* L, std::size_t ldl, std::size_t n, double* Kinv, std::size_t ldk) {
+  constexpr std::size_t bs = 64;
+  std::vector<double> X;
+  for (std::size_t j0 = 0; j0 < n; j0 += bs) {
+    const std::size_t b = std::min(bs, n - j0), ldx = (b + 3) / 4 * 4;
+    inverse_block(L, ldl, n, j0, b, X, ldx);
+    backward_solve(L, ldl, n, X.data(), ldx, ldx, j0);
+    for (std::size_t c = 0; c < b; ++c)
+      for (std::size_t i = j0 + c; i < n; ++i) {
+        Kinv[i * ldk + j0 + c] = X[i * ldx + c];
+        Kinv[(j0 + c) * ldk + i] = X[i * ldx + c];
+      }
+  }
+}
+
+const char* kernel_name() { return kernels().name; }
+
+bool use_kernels(const char* name) {
+  if (std::strcmp(name, "generic") == 0) {
+    kernels() = {forward_generic, backward_generic, exp_scaled_generic, "generic"};
+    return true;
+  }
+#ifdef FLOE_GP_HAVE_AVX2_KERNELS
+  if (std::strcmp(name, "avx2-fma") == 0 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    kernels() = {forward_avx2, backward_avx2, exp_scaled_avx2, "avx2-fma"};
+    return true;
+  }
+#endif
+  return false;
+}
 
 }  // namespace floe::gp::detail

@@ -7,17 +7,40 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 namespace floe::gp::detail {
 
 // L X = B, X overwrites B.
 void forward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m);
-// L^T X = B, X overwrites B.
-void backward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m);
+// L^T X = B, X overwrites B; only rows [row_min, n) of X are computed (they
+// do not depend on the rows above), the others are left as they were.
+void backward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m,
+                    std::size_t row_min = 0);
+// x[i] = scale * exp(x[i]) (AVX2: Cephes' rational form, within ~2 ulp of
+// std::exp; arguments clamped to [-708, 708]; NaN stays NaN).
+void exp_scaled(double* x, std::size_t count, double scale);
 // Single right-hand side b (contiguous).
 void forward_solve_vector(const double* L, std::size_t ldl, std::size_t n, double* b);
 void backward_solve_vector(const double* L, std::size_t ldl, std::size_t n, double* b);
-// Name of the kernel set in use ("avx2-fma" or "generic").
+// In-place Cholesky factorisation of the symmetric matrix whose lower
+// triangle is in A (row-major, stride lda): A = L L^T, L overwrites the lower
+// triangle (the upper one is not touched). Blocked, left-looking: each block
+// of 64 rows is one forward_solve with 64 right-hand sides, so it runs at the
+// kernels' speed. min_pivot: smallest d^2 = L_ii^2 seen. false (A partly
+// overwritten) when a pivot is not > 0. `work` is scratch.
+bool cholesky(double* A, std::size_t lda, std::size_t n, std::vector<double>& work, double& min_pivot);
+
+// From the factor L of K: diag(K^-1) (column sums of squares of L^-1, ~n^3/3
+// flops) or all of K^-1 (row-major, stride ldk, both triangles, ~2n^3/3 flops).
+void inverse_diagonal(const double* L, std::size_t ldl, std::size_t n, double* diag);
+void spd_inverse(const double* L, std::size_t ldl, std::size_t n, double* Kinv, std::size_t ldk);
+
+// Name of the kernel set in use: "avx2-fma" when the CPU has AVX2 and FMA,
+// else "generic" (also forced by the environment FLOE_GP_KERNELS=generic).
+// Multi-right-hand-side solves want m a multiple of 4 (callers pad).
 const char* kernel_name();
+// Selects a kernel set for this process (tests); false if unavailable.
+bool use_kernels(const char* name);
 
 }  // namespace floe::gp::detail
