@@ -5,3 +5,9 @@ add_library(floe_runtime
 target_link_libraries(floe_runtime PUBLIC floe_core floe_msgs ${FLOE_LCM_TARGET} PRIVATE floe_warnings)
 target_sources(floe_runtime PRIVATE launcher.cpp)
 target_sources(floe_runtime PRIVATE log.cpp)
+
+# GP model distribution (master and replica sides), for floe-gp, the planners and the report.
+if(TARGET floe_gp)
+  add_library(floe_gp_link gp_link.cpp)
+  target_link_libraries(floe_gp_link PUBLIC floe_runtime floe_gp PRIVATE floe_warnings)
+endif()

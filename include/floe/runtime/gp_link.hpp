@@ -1,0 +1,89 @@
+// Distribution of the GP model from floe-gp (master) to the planners
+// (replicas) over GP_MODEL (gp_model_t).
+//
+// The master's model state is a pure function of its ordered log of
+// operations (floe/gp/gaussian_process.hpp). The master publishes
+//   - a DELTA after every batch of new samples: the ADD operations it
+//     performed, in order, with base_version (its version before) and
+//     version (after);
+//   - a SNAPSHOT every snapshot_period and after every hyperparameter change:
+//     it first rebuilds canonically, then sends the ordered sample list.
+// A replica builds its model from a snapshot (GaussianProcess::from_snapshot,
+// the same canonical rebuild) and applies a delta only when its version
+// equals base_version, replaying the adds with the SAME gp options (filter,
+// numerics, budget) so merges, skips and budget removals happen identically;
+// it then checks version, sample count and removed ids. Anything else (a
+// missed delta, a late start, a restart) leaves it waiting for the next
+// snapshot: within one snapshot period it holds a model bit-identical to the
+// master's (same binary and CPU).
+// Sizes: snapshot 44 n + ~150 bytes (n <= budget.max_samples), delta 44 bytes
+// per add + 8 per removal.
+#pragma once
+
+#include <floe_msgs/gp_model_t.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "floe/gp/gaussian_process.hpp"
+
+namespace floe::runtime {
+
+// Master side.
+class GpPublisher {
+ public:
+  explicit GpPublisher(floe::gp::GaussianProcess model) : model_(std::move(model)) {}
+
+  const floe::gp::GaussianProcess& model() const { return model_; }
+  // Adds one sample (recorded for the next delta); returns what the model did.
+  floe::gp::AddResult add(std::uint64_t id, const Eigen::Vector3d& position, double value);
+  // New hyperparameters (canonical rebuild); the next message must be a snapshot.
+  void set_hyperparameters(const floe::gp::Hyperparameters& hyper);
+  bool has_pending_delta() const { return !pending_.empty(); }
+  bool snapshot_due() const { return snapshot_required_; }
+  floe_msgs::gp_model_t make_delta(std::int64_t utime);
+  floe_msgs::gp_model_t make_snapshot(std::int64_t utime);  // rebuilds first
+
+ private:
+  struct Op {
+    std::uint64_t id;
+    Eigen::Vector3d position;
+    double value;
+  };
+  void fill_header(floe_msgs::gp_model_t& m, std::int64_t utime) const;
+
+  floe::gp::GaussianProcess model_;
+  std::vector<Op> pending_;
+  std::vector<std::uint64_t> removed_;
+  std::uint64_t published_version_ = 0;
+  bool snapshot_required_ = true;
+};
+
+// Replica side.
+class GpReplica {
+ public:
+  explicit GpReplica(floe::gp::GpOptions options) : options_(std::move(options)) {}
+
+  // Applies a message; returns false when it could not (and says why in
+  // last_problem()); the replica then waits for a snapshot.
+  bool apply(const floe_msgs::gp_model_t& m);
+  bool ready() const { return model_.has_value(); }
+  const floe::gp::GaussianProcess& model() const { return *model_; }
+  std::uint64_t version() const { return model_ ? model_->version() : 0; }
+  const std::string& last_problem() const { return problem_; }
+  std::size_t snapshots_applied() const { return snapshots_; }
+  std::size_t deltas_applied() const { return deltas_; }
+  std::size_t messages_dropped() const { return dropped_; }
+
+ private:
+  floe::gp::GpOptions options_;
+  std::optional<floe::gp::GaussianProcess> model_;
+  std::string problem_;
+  std::size_t snapshots_ = 0, deltas_ = 0, dropped_ = 0;
+};
+
+floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m);
+floe::gp::PriorMean prior_of(const floe_msgs::gp_model_t& m);
+
+}  // namespace floe::runtime

@@ -1,0 +1,156 @@
+#include "floe/runtime/gp_link.hpp"
+
+#include <algorithm>
+#include <set>
+
+namespace floe::runtime {
+
+using floe::gp::GaussianProcess;
+
+floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m) {
+  floe::gp::Hyperparameters h;
+  h.signal_std = m.signal_std;
+  h.lengthscales = Eigen::Vector3d(m.lengthscales[0], m.lengthscales[1], m.lengthscales[2]);
+  h.noise_std = m.noise_std;
+  return h;
+}
+
+floe::gp::PriorMean prior_of(const floe_msgs::gp_model_t& m) {
+  floe::gp::PriorMean p;
+  p.kind = m.prior_kind == 1 ? floe::gp::PriorMean::Kind::Gaussian : floe::gp::PriorMean::Kind::Constant;
+  p.value = m.prior_value;
+  p.amplitude = m.prior_amplitude;
+  p.center = Eigen::Vector3d(m.prior_center[0], m.prior_center[1], m.prior_center[2]);
+  p.lengthscales = Eigen::Vector3d(m.prior_lengthscales[0], m.prior_lengthscales[1], m.prior_lengthscales[2]);
+  return p;
+}
+
+floe::gp::AddResult GpPublisher::add(std::uint64_t id, const Eigen::Vector3d& position, double value) {
+  const std::vector<std::uint64_t> before = model_.ids();
+  const auto result = model_.add(id, position, value);
+  pending_.push_back(Op{id, position, value});
+  // Which samples left the model (budget removals) - for the replica's check.
+  const std::vector<std::uint64_t> after = model_.ids();
+  const std::set<std::uint64_t> now(after.begin(), after.end());
+  for (const auto i : before)
+    if (!now.count(i)) removed_.push_back(i);
+  return result;
+}
+
+void GpPublisher::set_hyperparameters(const floe::gp::Hyperparameters& hyper) {
+  model_.set_hyperparameters(hyper);
+  snapshot_required_ = true;
+}
+
+void GpPublisher::fill_header(floe_msgs::gp_model_t& m, std::int64_t utime) const {
+  const auto& h = model_.hyperparameters();
+  const auto& p = model_.prior_mean();
+  m.utime = utime;
+  m.version = static_cast<std::int64_t>(model_.version());
+  m.signal_std = h.signal_std;
+  for (int i = 0; i < 3; ++i) {
+    m.lengthscales[i] = h.lengthscales[i];
+    m.prior_center[i] = p.center[i];
+    m.prior_lengthscales[i] = p.lengthscales[i];
+  }
+  m.noise_std = h.noise_std;
+  m.jitter = model_.statistics().jitter;
+  m.prior_kind = p.kind == floe::gp::PriorMean::Kind::Gaussian ? 1 : 0;
+  m.prior_value = p.value;
+  m.prior_amplitude = p.amplitude;
+  m.total_samples = static_cast<std::int32_t>(model_.size());
+}
+
+floe_msgs::gp_model_t GpPublisher::make_delta(std::int64_t utime) {
+  floe_msgs::gp_model_t m{};
+  fill_header(m, utime);
+  m.kind = floe_msgs::gp_model_t::DELTA;
+  m.base_version = static_cast<std::int64_t>(published_version_);
+  m.num_removed = static_cast<std::int32_t>(removed_.size());
+  for (const auto id : removed_) m.removed_ids.push_back(static_cast<std::int64_t>(id));
+  m.num_samples = static_cast<std::int32_t>(pending_.size());
+  for (const auto& op : pending_) {
+    m.sample_ids.push_back(static_cast<std::int64_t>(op.id));
+    m.positions.push_back({op.position.x(), op.position.y(), op.position.z()});
+    m.values.push_back(op.value);
+    m.counts.push_back(1);
+  }
+  pending_.clear();
+  removed_.clear();
+  published_version_ = model_.version();
+  return m;
+}
+
+floe_msgs::gp_model_t GpPublisher::make_snapshot(std::int64_t utime) {
+  model_.rebuild();
+  floe_msgs::gp_model_t m{};
+  fill_header(m, utime);
+  m.kind = floe_msgs::gp_model_t::SNAPSHOT;
+  m.base_version = m.version;
+  m.num_removed = 0;
+  const auto samples = model_.samples();
+  m.num_samples = static_cast<std::int32_t>(samples.size());
+  for (const auto& s : samples) {
+    m.sample_ids.push_back(static_cast<std::int64_t>(s.id));
+    m.positions.push_back({s.position.x(), s.position.y(), s.position.z()});
+    m.values.push_back(s.value);
+    m.counts.push_back(static_cast<std::int32_t>(s.count));
+  }
+  pending_.clear();
+  removed_.clear();
+  published_version_ = model_.version();
+  snapshot_required_ = false;
+  return m;
+}
+
+bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
+  if (m.kind == floe_msgs::gp_model_t::SNAPSHOT) {
+    std::vector<floe::gp::Sample> samples(static_cast<std::size_t>(m.num_samples));
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      samples[i].id = static_cast<std::uint64_t>(m.sample_ids[i]);
+      samples[i].position = Eigen::Vector3d(m.positions[i][0], m.positions[i][1], m.positions[i][2]);
+      samples[i].value = m.values[i];
+      samples[i].count = static_cast<std::uint32_t>(std::max(1, m.counts[i]));
+    }
+    model_ = GaussianProcess::from_snapshot(hyperparameters_of(m), prior_of(m), options_, samples,
+                                            static_cast<std::uint64_t>(m.version));
+    ++snapshots_;
+    problem_.clear();
+    return true;
+  }
+  if (!model_) {
+    ++dropped_;
+    problem_ = "delta before any snapshot";
+    return false;
+  }
+  if (static_cast<std::int64_t>(model_->version()) != m.base_version) {
+    ++dropped_;
+    problem_ = "delta on version " + std::to_string(m.base_version) + ", replica at " +
+               std::to_string(model_->version()) + " (a message was missed)";
+    model_.reset();
+    return false;
+  }
+  // Replay the adds, noting budget removals exactly as the master did.
+  std::vector<std::int64_t> removed;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(m.num_samples); ++i) {
+    const std::vector<std::uint64_t> before = model_->ids();
+    model_->add(static_cast<std::uint64_t>(m.sample_ids[i]),
+                Eigen::Vector3d(m.positions[i][0], m.positions[i][1], m.positions[i][2]), m.values[i]);
+    const std::vector<std::uint64_t> after = model_->ids();
+    const std::set<std::uint64_t> now(after.begin(), after.end());
+    for (const auto id : before)
+      if (!now.count(id)) removed.push_back(static_cast<std::int64_t>(id));
+  }
+  if (static_cast<std::int64_t>(model_->version()) != m.version ||
+      static_cast<std::int32_t>(model_->size()) != m.total_samples || removed != m.removed_ids) {
+    ++dropped_;
+    problem_ = "delta replay diverged from the master (different gp options?)";
+    model_.reset();
+    return false;
+  }
+  ++deltas_;
+  problem_.clear();
+  return true;
+}
+
+}  // namespace floe::runtime

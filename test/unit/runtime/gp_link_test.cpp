@@ -1,0 +1,106 @@
+// The GP distribution protocol: a replica that starts late or misses a delta
+// holds a model bit-identical to the master's after the next snapshot.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "floe/runtime/gp_link.hpp"
+
+namespace {
+
+using floe::gp::GaussianProcess;
+using floe::runtime::GpPublisher;
+using floe::runtime::GpReplica;
+
+floe::gp::GpOptions options() {
+  floe::gp::GpOptions o;
+  o.budget.max_samples = 60;  // exercise budget removals on both sides
+  o.filter.value_min = -0.1;
+  o.filter.value_max = 100;
+  return o;
+}
+
+GaussianProcess paper_model() {
+  floe::gp::PriorMean prior;
+  prior.kind = floe::gp::PriorMean::Kind::Gaussian;
+  return GaussianProcess(floe::gp::Hyperparameters{}, prior, options());
+}
+
+// Samples 10 m apart along a lawnmower-like path, as in the mission.
+Eigen::Vector3d path(int i) { return {20.0 + 10.0 * (i % 20), 20.0 + 15.0 * (i / 20), 8.0 + 0.1 * (i % 7)}; }
+double field(const Eigen::Vector3d& p) { return std::exp(-(p - Eigen::Vector3d(150, 150, 10)).squaredNorm() / 5000.0); }
+
+bool bit_identical(const GaussianProcess& a, const GaussianProcess& b) {
+  if (a.version() != b.version() || a.ids() != b.ids()) return false;
+  const Eigen::MatrixXd la = a.cholesky_factor(), lb = b.cholesky_factor();
+  const Eigen::VectorXd aa = a.alpha(), ab = b.alpha();
+  if (la.size() != lb.size() || aa.size() != ab.size()) return false;
+  if (std::memcmp(la.data(), lb.data(), sizeof(double) * la.size()) != 0) return false;
+  if (std::memcmp(aa.data(), ab.data(), sizeof(double) * aa.size()) != 0) return false;
+  for (int i = 0; i < 25; ++i) {
+    const Eigen::Vector3d q(12.0 * i, 300.0 - 11.0 * i, 2.0 + i);
+    const auto pa = a.predict(q, floe::gp::Derivatives::Gradient);
+    const auto pb = b.predict(q, floe::gp::Derivatives::Gradient);
+    if (std::memcmp(&pa.mean, &pb.mean, sizeof(double)) || std::memcmp(&pa.variance, &pb.variance, sizeof(double)) ||
+        pa.mean_gradient != pb.mean_gradient || pa.variance_gradient != pb.variance_gradient)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(GpLink, ReplicaFollowsDeltasAndRecoversAfterASnapshot) {
+  GpPublisher master(paper_model());
+  GpReplica on_time(options()), lossy(options()), late(options());
+  int sample = 0;
+  auto add_batch = [&](int k) {
+    for (int i = 0; i < k; ++i, ++sample) {
+      const Eigen::Vector3d p = path(sample);
+      master.add(static_cast<std::uint64_t>(sample), p, field(p));
+    }
+  };
+  // Start: snapshot of the empty model.
+  auto snap0 = master.make_snapshot(0);
+  EXPECT_TRUE(on_time.apply(snap0));
+  EXPECT_TRUE(lossy.apply(snap0));
+  for (int round = 0; round < 40; ++round) {
+    add_batch(2);
+    const auto delta = master.make_delta(round * 1000);
+    EXPECT_TRUE(on_time.apply(delta)) << on_time.last_problem();
+    if (round != 7) lossy.apply(delta);  // round 7 is lost: every later delta is refused
+  }
+  EXPECT_TRUE(bit_identical(master.model(), on_time.model()));
+  EXPECT_GT(master.model().statistics().removed_by_budget, 0u);  // the budget was exercised
+  EXPECT_FALSE(lossy.ready());
+  EXPECT_GT(lossy.messages_dropped(), 0u);
+  // The next snapshot heals the lossy replica and starts the late one.
+  const auto snap = master.make_snapshot(50000);
+  EXPECT_TRUE(lossy.apply(snap));
+  EXPECT_TRUE(late.apply(snap));
+  EXPECT_TRUE(on_time.apply(snap));
+  add_batch(3);
+  const auto delta = master.make_delta(51000);
+  for (auto* r : {&on_time, &lossy, &late}) {
+    EXPECT_TRUE(r->apply(delta)) << r->last_problem();
+    EXPECT_TRUE(bit_identical(master.model(), r->model()));
+  }
+  EXPECT_EQ(snap.num_samples, 60);
+}
+
+TEST(GpLink, NewHyperparametersRequireASnapshot) {
+  GpPublisher master(paper_model());
+  GpReplica replica(options());
+  replica.apply(master.make_snapshot(0));
+  for (int i = 0; i < 10; ++i) master.add(static_cast<std::uint64_t>(i), path(i), field(path(i)));
+  replica.apply(master.make_delta(1));
+  floe::gp::Hyperparameters h;
+  h.lengthscales = {80, 80, 5};
+  master.set_hyperparameters(h);
+  EXPECT_TRUE(master.snapshot_due());
+  const auto snap = master.make_snapshot(2);
+  EXPECT_FALSE(master.snapshot_due());
+  EXPECT_TRUE(replica.apply(snap));
+  EXPECT_EQ(replica.model().hyperparameters().lengthscales, h.lengthscales);
+  EXPECT_TRUE(bit_identical(master.model(), replica.model()));
+}
