@@ -15,7 +15,7 @@ namespace {
 
 const char* const kUsage =
     "usage: floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs]\n"
-    "                 [--ipopt key=value ...] [--verbose]\n"
+    "                 [--linear-solver frontal|mumps] [--ipopt key=value ...] [--verbose]\n"
     "\n"
     "Solves one LTP or STP problem file and writes the answer JSON to stdout:\n"
     "  {status, objective, iterations, solve_time_s, inputs, states, max_constraint_violation}\n"
@@ -28,10 +28,12 @@ const char* const kUsage =
     "                    turns, dives, climbs, S-turns), keep the best feasible answer;\n"
     "                    iterations and solve_time_s are totals over the starts\n"
     "  --hessian MODE    exact (default) or lbfgs (Ipopt limited-memory quasi-Newton)\n"
+    "  --linear-solver S frontal (default: floe's frontal LDL^T, registered as Ipopt's MA27)\n"
+    "                    or mumps (Ipopt's MUMPS)\n"
     "  --ipopt key=value extra Ipopt option (repeatable), e.g. --ipopt mu_strategy=adaptive\n"
     "  --verbose         per-start results of a multistart on stderr\n"
     "\n"
-    "Defaults: Ipopt tol 1e-6, max_iter 500, MUMPS. Exit 0 with an answer (any status,\n"
+    "Defaults: Ipopt tol 1e-6, max_iter 500, mu_strategy monotone. Exit 0 with an answer (any status,\n"
     "infeasible included); 2 on a malformed file or bad arguments, naming the field.\n";
 
 double wall_seconds() {
@@ -50,6 +52,7 @@ int run_plan(const std::vector<std::string>& argv) {
   const int multistart = args.integer("--multistart", 1);
   const auto hessian = args.option("--hessian");
   const auto ipopt_options = args.options("--ipopt");
+  const auto linear_solver = args.option("--linear-solver");
   const bool verbose = args.flag("--verbose");
   const auto files = args.positionals(1, 1);
   if (repeat < 1) throw floe::core::UsageError("--repeat: expected an integer >= 1, got " + std::to_string(repeat));
@@ -64,6 +67,11 @@ int run_plan(const std::vector<std::string>& argv) {
       options.hessian = HessianMode::LimitedMemory;
     else
       throw floe::core::UsageError("--hessian: expected exact or lbfgs, got '" + *hessian + "'");
+  }
+  if (linear_solver) {
+    if (*linear_solver != "frontal" && *linear_solver != "mumps")
+      throw floe::core::UsageError("--linear-solver: expected frontal or mumps, got '" + *linear_solver + "'");
+    options.linear_solver = *linear_solver;
   }
   for (const auto& o : ipopt_options) options.ipopt.push_back(parse_ipopt_option(o));
   options.clock = wall_seconds;

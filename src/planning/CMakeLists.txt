@@ -4,6 +4,7 @@
 # The LTP's reward uses floe_gp.
 add_library(floe_planning
   fallback.cpp
+  frontal_ldlt.cpp
   generator.cpp
   model.cpp
   multistart.cpp

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "floe/core/error.hpp"
+#include "floe/planning/frontal_ldlt.hpp"
 
 namespace floe::planning {
 
@@ -76,7 +77,14 @@ void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
   list.SetNumericValue("constr_viol_tol", o.constr_viol_tol);
   if (o.max_cpu_time > 0.0) list.SetNumericValue("max_cpu_time", o.max_cpu_time);
   list.SetStringValue("mu_strategy", o.mu_strategy);
-  list.SetStringValue("linear_solver", "mumps");
+  if (o.linear_solver == "frontal") {
+    register_frontal_ldlt_as_ma27();
+    list.SetStringValue("linear_solver", "ma27");
+  } else if (o.linear_solver == "mumps") {
+    list.SetStringValue("linear_solver", "mumps");
+  } else {
+    throw floe::core::InputError("linear_solver: expected frontal or mumps, got '" + o.linear_solver + "'");
+  }
   list.SetStringValue("hessian_approximation", o.hessian == HessianMode::Exact ? "exact" : "limited-memory");
   for (const auto& [key, value] : o.ipopt)
     if (!set_any_option(list, key, value))

@@ -32,6 +32,9 @@ struct SolverOptions {
   double max_wall_time = 0.0;        // s of wall time per solve; 0: no limit; needs `clock`
   HessianMode hessian = HessianMode::Exact;
   std::string mu_strategy = "monotone";  // Ipopt mu_strategy: monotone | adaptive
+  // KKT solver: "frontal" (FrontalLdlt behind Ipopt's MA27 interface,
+  // frontal_ldlt.hpp; ~10x faster on these small systems) or "mumps".
+  std::string linear_solver = "frontal";
   int print_level = 0;
   std::vector<std::pair<std::string, std::string>> ipopt;  // extra "key=value" options, applied last
   // Wall clock in seconds supplied by the caller (the library reads no clock):
