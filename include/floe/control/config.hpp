@@ -1,0 +1,57 @@
+// Loaders for the `control` block of a run's YAML file:
+//
+//   control:
+//     guidance:  {approach_speed_max: 1.0, delta: 5.0, kappa_i: 0.003,
+//                 integral_limit_deg: 5, integral_zone: 1.0, pitch_limit_deg: 15, min_horizontal_speed: 0.001}
+//     autopilot: {speed:   {kp: .., ki: .., kd: .., integral_limit: .., derivative_filter_tau: ..},
+//                 pitch:   {kp: .., ki: .., kd: .., integral_limit_deg: .., derivative_filter_tau: ..},
+//                 heading: {...same keys as pitch...},
+//                 fin_limit_deg: 15, rpm_max: 1525, speed_feedforward: 597.3,
+//                 pitch_feedforward: 1.5934, feedforward_speed_min: 1.0}
+//     reference: {source: scripted, scripted: {kind: line, start: [20, 20, 12], heading_deg: 45, speed: 2.0}}
+//
+// Every key is optional (the struct's default, i.e. the tuned value, stays);
+// types and ranges are checked and unknown keys rejected (one line
+// "FILE: key.path: expected ..., got ..." through floe::core::ConfigError).
+// Scripted reference keys by kind (only the keys of the chosen kind are accepted):
+//   all:       kind (line|turn|dive|lawnmower, default line), start_time (s), speed (m/s)
+//   line:      start [x,y,z] (m), heading_deg
+//   turn:      radius (m), direction (starboard|port), and either start + heading_deg,
+//              or centre [x,y] (m) + depth (m) + start_bearing_deg
+//   dive:      start, heading_deg, pitch_deg (+ up), depth_min, depth_max (m), yoyo (bool)
+//   lawnmower: box_min [x,y], box_max [x,y] (m), spacing (m), legs (0 = all that fit),
+//              along (north|east), depth (m)
+#pragma once
+
+#include "floe/control/autopilot.hpp"
+#include "floe/control/guidance.hpp"
+#include "floe/control/reference.hpp"
+#include "floe/core/config.hpp"
+
+namespace floe::control {
+
+enum class ReferenceSource {
+  scripted,  // ScriptedReference from the `scripted` block
+  planner,   // the planner's trajectory (delivered by the runtime); `scripted` is still validated if given
+};
+
+struct ReferenceConfig {
+  ReferenceSource source = ReferenceSource::scripted;
+  ScriptedReferenceSpec scripted;
+};
+
+struct ControlConfig {
+  GuidanceParams guidance;
+  AutopilotGains autopilot;
+  ReferenceConfig reference;
+};
+
+// Each loader reads the keys of its own block and calls r.finish().
+void load_guidance_params(floe::core::ConfigReader r, GuidanceParams& params);
+void load_autopilot_gains(floe::core::ConfigReader r, AutopilotGains& gains);
+void load_scripted_reference(floe::core::ConfigReader r, ScriptedReferenceSpec& spec);
+void load_reference_config(floe::core::ConfigReader r, ReferenceConfig& config);
+// The whole `control` block (guidance, autopilot, reference sub-blocks, all optional).
+void load_control_config(floe::core::ConfigReader r, ControlConfig& config);
+
+}  // namespace floe::control
