@@ -1,6 +1,8 @@
 add_library(floe_gp
   gaussian_process.cpp
+  config.cpp
   fit.cpp
+  grid.cpp
   linalg.cpp
   load.cpp)
 target_include_directories(floe_gp PUBLIC ${FLOE_SOURCE_DIR}/include)
