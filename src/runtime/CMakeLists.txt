@@ -11,3 +11,9 @@ if(TARGET floe_gp)
   add_library(floe_gp_link gp_link.cpp)
   target_link_libraries(floe_gp_link PUBLIC floe_runtime floe_gp PRIVATE floe_warnings)
 endif()
+
+# What floe-ltp and floe-stp share (planner block, message conversions).
+if(TARGET floe_planning)
+  add_library(floe_planner_link planner_link.cpp)
+  target_link_libraries(floe_planner_link PUBLIC floe_runtime floe_planning PRIVATE floe_warnings)
+endif()

@@ -520,6 +520,10 @@ int Process::run_realtime() {
   return finish(0, true, "");
 }
 
+double wall_clock_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 // ---- process_main ------------------------------------------------------------
 
 int process_main(int argc, char** argv, const std::string& program, const std::string& description,

@@ -29,7 +29,8 @@ std::vector<std::string> RunConfig::participants() const {
 }
 
 const std::vector<std::string>& run_level_keys() {
-  static const std::vector<std::string> keys{"lcm_url", "seed", "clock", "processes"};
+  // `report` is read by floe launch / floe report after the run (report/run_products.hpp).
+  static const std::vector<std::string> keys{"lcm_url", "seed", "clock", "processes", "report"};
   return keys;
 }
 

@@ -236,6 +236,11 @@ void Process::subscribe(const std::string& channel, std::function<void(const Msg
   subscriptions_.push_back({channel, Msg::getTypeName()});
 }
 
+// Monotonic wall clock in seconds (arbitrary origin): for measuring and
+// bounding solve times in the process layer. Algorithms never call it; they
+// get it passed in (e.g. planning::SolverOptions::clock).
+double wall_clock_seconds();
+
 // Standard main for a floe daemon:
 //   int main(int argc, char** argv) {
 //     return floe::runtime::process_main<SimProcess>(argc, argv, "floe-sim", "REMUS-100 simulator ...");

@@ -1,0 +1,150 @@
+// floe-gp: the GP spatial model learned online from the Chla samples
+// (paper Sections 2.2, 3.1), distributed to the planners.
+//
+//   gp: {...}   # runtime::load_gp_block: the model (gp/config.hpp) and the
+//               # process keys rate, snapshot_period, map_period, map_grid, fit_apply_delay
+//
+// At its rate it adds the samples that arrived (in sequence order: data
+// hygiene and the duplicate/budget policies are the library's) and publishes
+// a DELTA on GP_MODEL; every snapshot_period (and after new hyperparameters)
+// a SNAPSHOT (runtime/gp_link.hpp). Every map_period it publishes the
+// posterior mean and variance on a grid (GP_MAP). With gp.fit.enabled it
+// relearns the hyperparameters every fit.period_s in a background thread on
+// a copy of the model, never blocking the updates; the result is applied at
+// start + fit_apply_delay (lockstep waits for it there, so runs stay
+// deterministic; realtime applies it as soon as it is ready after that).
+#include <floe_msgs/chla_sample_t.hpp>
+#include <floe_msgs/gp_map_t.hpp>
+#include <floe_msgs/gp_model_t.hpp>
+#include <floe_msgs/mission_event_t.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <future>
+#include <map>
+#include <memory>
+
+#include "floe/gp/fit.hpp"
+#include "floe/gp/grid.hpp"
+#include "floe/runtime/gp_link.hpp"
+#include "floe/runtime/process.hpp"
+
+namespace {
+
+using floe::runtime::Process;
+using floe::runtime::ProcessContext;
+using floe::runtime::seconds_to_utime;
+using floe::runtime::utime_to_seconds;
+
+class GpProcess : public Process {
+ public:
+  explicit GpProcess(const ProcessContext& ctx) : Process(ctx) {
+    auto r = section();
+    floe::runtime::load_gp_block(r, config_, settings_);
+    const auto& clock = run_config().clock;
+    publisher_ = std::make_unique<floe::runtime::GpPublisher>(floe::gp::make_gp(config_));
+    subscribe<floe_msgs::chla_sample_t>("CHLA_SAMPLE", [this](const floe_msgs::chla_sample_t& m) { inbox_[m.seq] = m; });
+    publishes<floe_msgs::gp_model_t>("GP_MODEL");
+    publishes<floe_msgs::gp_map_t>("GP_MAP");
+    // Snapshot first: at t = 0 it is the replicas' starting point.
+    add_task("snapshot", 1.0 / settings_.snapshot_period_s,
+             floe::runtime::period_for_rate(r, "snapshot_period", 1.0 / settings_.snapshot_period_s, clock),
+             [this](std::int64_t t) { publish("GP_MODEL", publisher_->make_snapshot(t)); });
+    add_task("update", settings_.rate_hz, floe::runtime::period_for_rate(r, "rate", settings_.rate_hz, clock),
+             [this](std::int64_t t) { update(t); });
+    if (settings_.map_period_s > 0)
+      add_task("map", 1.0 / settings_.map_period_s,
+               floe::runtime::period_for_rate(r, "map_period", 1.0 / settings_.map_period_s, clock),
+               [this](std::int64_t t) { publish_map(t); });
+    if (config_.fit.enabled)
+      add_task("fit", 1.0 / config_.fit.period_s,
+               floe::runtime::period_for_rate(r, "fit.period_s", 1.0 / config_.fit.period_s, clock),
+               [this](std::int64_t t) { start_fit(t); });
+  }
+
+  ~GpProcess() override {
+    if (fit_.valid()) fit_.wait();
+  }
+
+ private:
+  void update(std::int64_t t) {
+    maybe_apply_fit(t);
+    for (const auto& [seq, s] : inbox_) {
+      const auto result = publisher_->add(static_cast<std::uint64_t>(seq),
+                                          Eigen::Vector3d(s.position[0], s.position[1], s.position[2]), s.value);
+      if (result != floe::gp::AddResult::Added && result != floe::gp::AddResult::Merged)
+        warn("sample " + std::to_string(seq) + ": " + floe::gp::to_string(result));
+    }
+    inbox_.clear();
+    if (publisher_->snapshot_due())
+      publish("GP_MODEL", publisher_->make_snapshot(t));
+    else if (publisher_->has_pending_delta())
+      publish("GP_MODEL", publisher_->make_delta(t));
+  }
+
+  void publish_map(std::int64_t t) {
+    const auto& f = config_.options.filter;
+    Eigen::Vector3d lo = f.box_min, hi = f.box_max;
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(lo[i]) || !std::isfinite(hi[i])) {  // no filter box: the paper's mission box
+        lo[i] = 0.0;
+        hi[i] = i < 2 ? 300.0 : 30.0;
+      }
+    const Eigen::Vector3i counts(static_cast<int>(settings_.map_grid[0]), static_cast<int>(settings_.map_grid[1]),
+                                 static_cast<int>(settings_.map_grid[2]));
+    const auto grid = floe::gp::predict_grid(publisher_->model(), lo, hi, counts);
+    floe_msgs::gp_map_t m{};
+    m.utime = t;
+    m.version = static_cast<std::int64_t>(publisher_->model().version());
+    for (int i = 0; i < 3; ++i) {
+      m.origin[i] = lo[i];
+      m.spacing[i] = counts[i] > 1 ? (hi[i] - lo[i]) / (counts[i] - 1) : 0.0;
+    }
+    m.nx = counts[0];
+    m.ny = counts[1];
+    m.nz = counts[2];
+    m.num_points = static_cast<std::int32_t>(grid.mean.size());
+    m.mean.assign(grid.mean.begin(), grid.mean.end());
+    m.variance.assign(grid.variance.begin(), grid.variance.end());
+    publish("GP_MAP", m);
+  }
+
+  void start_fit(std::int64_t t) {
+    if (fit_.valid() || publisher_->model().size() < 10) return;  // one at a time; too few samples to learn from
+    const floe::gp::GaussianProcess copy = publisher_->model();   // copy-on-write: updates go on meanwhile
+    const floe::gp::FitOptions options = config_.fit;
+    fit_ = std::async(std::launch::async, [copy, options] { return floe::gp::fit_hyperparameters(copy, options); });
+    fit_apply_at_ = t + seconds_to_utime(settings_.fit_apply_delay_s);
+  }
+
+  void maybe_apply_fit(std::int64_t t) {
+    if (!fit_.valid() || t < fit_apply_at_) return;
+    if (!lockstep() && fit_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+    const floe::gp::FitResult result = fit_.get();  // lockstep: waits, so the mission time of the change is fixed
+    if (!result.success) {
+      warn("hyperparameter fit failed; keeping the current values");
+      return;
+    }
+    publisher_->set_hyperparameters(result.hyper);
+    publish_event(floe_msgs::mission_event_t::INFO, floe_msgs::mission_event_t::SEV_INFO,
+                  "gp: new hyperparameters sigma " + std::to_string(result.hyper.signal_std) + ", l [" +
+                      std::to_string(result.hyper.lengthscales[0]) + ", " + std::to_string(result.hyper.lengthscales[1]) +
+                      ", " + std::to_string(result.hyper.lengthscales[2]) + "], log-likelihood " +
+                      std::to_string(result.log_marginal_likelihood),
+                  result.log_marginal_likelihood);
+  }
+
+  floe::gp::GpConfig config_;
+  floe::runtime::GpProcessSettings settings_;
+  std::unique_ptr<floe::runtime::GpPublisher> publisher_;
+  std::map<std::int64_t, floe_msgs::chla_sample_t> inbox_;  // by seq: added in sample order
+  std::future<floe::gp::FitResult> fit_;
+  std::int64_t fit_apply_at_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return floe::runtime::process_main<GpProcess>(
+      argc, argv, "floe-gp", "GP spatial model of the Chla field, learned online; distributes the model to the planners.");
+}

@@ -1,0 +1,54 @@
+// The lawnmower baseline: a pre-programmed survey of parallel legs, turned
+// into plans of the planner model so that it runs through the same STP (and
+// so under the same safety constraints) as the adaptive LTP.
+//
+// Waypoints: for each depth in turn, legs `spacing` apart across the area,
+// alternating direction (boustrophedon), along north (x) or east (y); the
+// survey repeats when it ends. A plan is a pure-pursuit rollout of the
+// planner model from eta_0: at each step the yaw rate turns toward the
+// current waypoint, r = sat(k_r wrap(psi_wp - psi)), and the pitch rate
+// steers to the pitch that reaches the waypoint's depth,
+//   theta_d = sat(-atan2(z_wp - z, max(d_xy, 10 m))),  q = sat(k_q (theta_d - theta)),
+// within the input and pitch bounds; a waypoint is reached within
+// capture_radius (horizontal). Speed: the lowest allowed u.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "floe/planning/planners.hpp"
+#include "floe/planning/problem.hpp"
+
+namespace floe::planning {
+
+struct LawnmowerSpec {
+  Eigen::Vector2d box_min{30.0, 30.0};  // m, NED x, y
+  Eigen::Vector2d box_max{270.0, 270.0};
+  double spacing = 40.0;                // m between legs, > 0
+  std::vector<double> depths{10.0};     // m
+  bool along_north = true;              // legs along x
+  double capture_radius = 8.0;          // m
+  double yaw_gain = 0.5;                // k_r (1/s)
+  double pitch_gain = 0.5;              // k_q (1/s)
+};
+
+// The survey's waypoints in order (x, y, z).
+std::vector<Eigen::Vector3d> lawnmower_waypoints(const LawnmowerSpec& spec);
+
+class LawnmowerPlanner {
+ public:
+  explicit LawnmowerPlanner(LawnmowerSpec spec);  // std::invalid_argument on a bad spec
+  // The plan from eta_0 at t0; advances the current waypoint when eta_0 has reached it.
+  Plan plan(const State& eta0, double t0, const Constraints& constraints, const Horizon& horizon);
+  std::size_t current_waypoint() const { return index_; }
+  std::size_t laps() const { return laps_; }  // completed surveys
+  const std::vector<Eigen::Vector3d>& waypoints() const { return waypoints_; }
+
+ private:
+  LawnmowerSpec spec_;
+  std::vector<Eigen::Vector3d> waypoints_;
+  std::size_t index_ = 0;
+  std::size_t laps_ = 0;
+};
+
+}  // namespace floe::planning

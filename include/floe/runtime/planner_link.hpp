@@ -1,0 +1,75 @@
+// What floe-ltp and floe-stp share: the `planner` block of the run file and
+// the conversions between floe_msgs and the planning library.
+//
+//   planner:
+//     kind: adaptive              # adaptive (the paper's GP-based LTP) | lawnmower (baseline survey)
+//     bounds: {x: [0, 300], y: [0, 300], z: [0, 30], theta_deg: [-15, 15],
+//              u: [2, 2], q_deg: [-8.6, 8.6], r_deg: [-8.6, 8.6]}        # Table 1
+//     min_clearance: 5.0          # m, a_ice,max: required ice clearance (paper 4.2)
+//     clearance_margin: 1.0       # m added in the planners, so tracking error and
+//                                 # the canopy changing between DVL readings do not
+//                                 # take the true vehicle below min_clearance
+//     ridge_margin: 0.0           # m added to every ridge semi-axis in the planners
+//     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
+//     lawnmower: {...}            # kind: lawnmower (see lawnmower.hpp)
+//
+// The ice draft the planners use is t_ice = z - a_ice from the latest DVL
+// reading (paper 4.2); with no return (ice farther than the DVL's range)
+// it is max(0, z - max_range).
+#pragma once
+
+#include <floe_msgs/ice_altitude_t.hpp>
+#include <floe_msgs/plan_t.hpp>
+#include <floe_msgs/ridge_detections_t.hpp>
+
+#include <optional>
+#include <string>
+
+#include "floe/core/config.hpp"
+#include "floe/planning/planners.hpp"
+#include "floe/planning/problem.hpp"
+#include "floe/planning/solver.hpp"
+
+namespace floe::runtime {
+
+enum class PlannerKind { Adaptive, Lawnmower };
+
+struct LawnmowerSettings {
+  Eigen::Vector2d box_min{30.0, 30.0};   // m, NED x, y: the survey area
+  Eigen::Vector2d box_max{270.0, 270.0};
+  double spacing = 40.0;                 // m between legs
+  std::vector<double> depths{10.0};      // m, one pass of the area per depth, in order
+  bool along_north = true;               // legs along x (north) or y (east)
+  double capture_radius = 8.0;           // m: a waypoint counts as reached within this
+};
+
+struct PlannerSettings {
+  PlannerKind kind = PlannerKind::Adaptive;
+  floe::planning::Bounds bounds;
+  double min_clearance = 5.0;
+  double clearance_margin = 1.0;
+  double ridge_margin = 0.0;
+  double default_draft = 0.0;
+  LawnmowerSettings lawnmower;
+};
+
+// Reads the top-level `planner` block (absent: defaults) and calls finish().
+void load_planner_settings(floe::core::ConfigReader r, PlannerSettings& s);
+
+// Ipopt settings of one planner process block:
+//   solver: {max_iter: 500, tol: 1.0e-6, hessian: exact|lbfgs, mu_strategy: monotone,
+//            linear_solver: frontal|mumps, max_wall_time: 0, ipopt: ["key=value", ...]}
+// In lockstep runs max_wall_time must be 0 (solves are bounded by iterations).
+void load_solver_options(floe::core::ConfigReader r, bool lockstep, floe::planning::SolverOptions& o);
+
+// The constraints the planners use now.
+floe::planning::Constraints make_constraints(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice,
+                                             const std::optional<floe_msgs::ridge_detections_t>& ridges);
+double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice);
+
+// plan_t <-> Plan (t0 = utime, dt, initial_state, inputs, states).
+floe_msgs::plan_t to_message(const floe::planning::Plan& plan, const std::string& planner);
+floe::planning::Plan from_message(const floe_msgs::plan_t& m);
+std::int8_t status_code(floe::planning::SolveStatus s);
+
+}  // namespace floe::runtime

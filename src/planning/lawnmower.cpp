@@ -1,0 +1,85 @@
+#include "floe/planning/lawnmower.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "floe/core/angles.hpp"
+#include "floe/planning/model.hpp"
+
+namespace floe::planning {
+
+std::vector<Eigen::Vector3d> lawnmower_waypoints(const LawnmowerSpec& s) {
+  std::vector<Eigen::Vector3d> out;
+  const int across = s.along_north ? 1 : 0;  // the axis the legs are spaced along
+  const int along = 1 - across;
+  const double lo = s.box_min[across], hi = s.box_max[across];
+  const int legs = static_cast<int>(std::floor((hi - lo) / s.spacing)) + 1;
+  bool forward = true;
+  for (const double z : s.depths) {
+    for (int i = 0; i < legs; ++i) {
+      const double c = lo + i * s.spacing;
+      Eigen::Vector2d a, b;
+      a[across] = b[across] = c;
+      a[along] = forward ? s.box_min[along] : s.box_max[along];
+      b[along] = forward ? s.box_max[along] : s.box_min[along];
+      out.emplace_back(a.x(), a.y(), z);
+      out.emplace_back(b.x(), b.y(), z);
+      forward = !forward;
+    }
+  }
+  return out;
+}
+
+LawnmowerPlanner::LawnmowerPlanner(LawnmowerSpec spec) : spec_(std::move(spec)) {
+  if (!(spec_.spacing > 0) || spec_.depths.empty() || !(spec_.box_min.array() < spec_.box_max.array()).all() ||
+      !(spec_.capture_radius > 0))
+    throw std::invalid_argument("lawnmower: spacing > 0, at least one depth, box_min < box_max, capture_radius > 0");
+  waypoints_ = lawnmower_waypoints(spec_);
+}
+
+namespace {
+
+bool reached(const State& eta, const Eigen::Vector3d& wp, double radius) {
+  return std::hypot(eta[0] - wp.x(), eta[1] - wp.y()) < radius;
+}
+
+Input pursue(const State& eta, const Eigen::Vector3d& wp, const Constraints& c, const LawnmowerSpec& s) {
+  const double dx = wp.x() - eta[0], dy = wp.y() - eta[1];
+  const double heading_error = floe::core::wrap_pi(std::atan2(dy, dx) - eta[4]);
+  const double dxy = std::max(std::hypot(dx, dy), 10.0);
+  const double theta_d = c.bounds.theta.clamp(-std::atan2(wp.z() - eta[2], dxy));
+  Input nu;
+  nu[0] = c.bounds.u.lo;
+  nu[1] = c.bounds.q.clamp(s.pitch_gain * (theta_d - eta[3]));
+  nu[2] = c.bounds.r.clamp(s.yaw_gain * heading_error);
+  return nu;
+}
+
+}  // namespace
+
+Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& constraints, const Horizon& horizon) {
+  while (reached(eta0, waypoints_[index_], spec_.capture_radius)) {
+    if (++index_ == waypoints_.size()) {
+      index_ = 0;
+      ++laps_;
+    }
+  }
+  Plan p;
+  p.t0 = t0;
+  p.dt = horizon.dt;
+  p.initial_state = eta0;
+  p.inputs.resize(3, horizon.steps);
+  p.states.resize(5, horizon.steps);
+  State eta = eta0;
+  std::size_t k_index = index_;
+  for (int k = 0; k < horizon.steps; ++k) {
+    if (reached(eta, waypoints_[k_index], spec_.capture_radius)) k_index = (k_index + 1) % waypoints_.size();
+    const Input nu = pursue(eta, waypoints_[k_index], constraints, spec_);
+    eta = rk4_step(eta, nu, horizon.dt);
+    p.inputs.col(k) = nu;
+    p.states.col(k) = eta;
+  }
+  return p;
+}
+
+}  // namespace floe::planning

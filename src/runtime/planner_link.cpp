@@ -1,0 +1,164 @@
+#include "floe/runtime/planner_link.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "floe/core/angles.hpp"
+#include "floe/runtime/run_config.hpp"
+
+namespace floe::runtime {
+
+using floe::core::ConfigReader;
+using floe::core::deg_to_rad;
+
+namespace {
+
+void read_interval(ConfigReader& r, const std::string& key, floe::planning::Interval& out, double scale) {
+  std::array<double, 2> v{out.lo / scale, out.hi / scale};
+  r.optional(key, v, floe::core::Check<std::array<double, 2>>{
+      "[lo, hi] with lo <= hi", [](const std::array<double, 2>& a) { return a[0] <= a[1]; }});
+  out.lo = v[0] * scale;
+  out.hi = v[1] * scale;
+}
+
+void load_lawnmower(ConfigReader r, LawnmowerSettings& l) {
+  r.optional("box_min", l.box_min);
+  r.optional("box_max", l.box_max);
+  r.optional("spacing", l.spacing, floe::core::in_range(1.0, 1000.0));
+  r.optional("depths", l.depths);
+  std::string along = l.along_north ? "north" : "east";
+  r.optional("along", along, floe::core::one_of({"north", "east"}));
+  l.along_north = along == "north";
+  r.optional("capture_radius", l.capture_radius, floe::core::in_range(0.5, 100.0));
+  if (l.depths.empty()) r.fail("depths", "at least one depth", "an empty sequence");
+  if (!(l.box_min.array() < l.box_max.array()).all()) r.fail("box_max", "a corner above box_min on both axes", "");
+  r.finish();
+}
+
+}  // namespace
+
+void load_planner_settings(ConfigReader r, PlannerSettings& s) {
+  r.optional_enum("kind", s.kind, {{"adaptive", PlannerKind::Adaptive}, {"lawnmower", PlannerKind::Lawnmower}});
+  auto b = r.optional_section("bounds");
+  read_interval(b, "x", s.bounds.x, 1.0);
+  read_interval(b, "y", s.bounds.y, 1.0);
+  read_interval(b, "z", s.bounds.z, 1.0);
+  read_interval(b, "theta_deg", s.bounds.theta, deg_to_rad(1.0));
+  read_interval(b, "u", s.bounds.u, 1.0);
+  read_interval(b, "q_deg", s.bounds.q, deg_to_rad(1.0));
+  read_interval(b, "r_deg", s.bounds.r, deg_to_rad(1.0));
+  if (s.bounds.theta.lo <= -deg_to_rad(89.0) || s.bounds.theta.hi >= deg_to_rad(89.0))
+    b.fail("theta_deg", "pitch bounds within (-89, 89) degrees", "");
+  if (s.bounds.u.lo <= 0) b.fail("u", "a surge speed range above 0 m/s", std::to_string(s.bounds.u.lo));
+  b.finish();
+  r.optional("min_clearance", s.min_clearance, floe::core::in_range(0.0, 100.0));
+  r.optional("clearance_margin", s.clearance_margin, floe::core::in_range(0.0, 50.0));
+  r.optional("ridge_margin", s.ridge_margin, floe::core::in_range(0.0, 100.0));
+  r.optional("default_draft", s.default_draft, floe::core::in_range(0.0, 100.0));
+  load_lawnmower(r.optional_section("lawnmower"), s.lawnmower);
+  r.finish();
+}
+
+void load_solver_options(ConfigReader r, bool lockstep, floe::planning::SolverOptions& o) {
+  r.optional("max_iter", o.max_iter, floe::core::int_in_range(1, 100000));
+  r.optional("tol", o.tol, floe::core::in_range(1e-12, 1.0));
+  r.optional("constr_viol_tol", o.constr_viol_tol, floe::core::in_range(1e-14, 1.0));
+  r.optional_enum("hessian", o.hessian,
+                  {{"exact", floe::planning::HessianMode::Exact}, {"lbfgs", floe::planning::HessianMode::LimitedMemory}});
+  r.optional("mu_strategy", o.mu_strategy, floe::core::one_of({"monotone", "adaptive"}));
+  r.optional("linear_solver", o.linear_solver, floe::core::one_of({"frontal", "mumps"}));
+  r.optional("max_wall_time", o.max_wall_time, floe::core::in_range(0.0, 3600.0));
+  if (lockstep && o.max_wall_time > 0)
+    r.fail("max_wall_time", "0 in lockstep mode (solves are bounded by max_iter so runs stay deterministic)",
+           std::to_string(o.max_wall_time));
+  std::vector<std::string> extra;
+  r.optional("ipopt", extra);
+  for (const auto& e : extra) {
+    try {
+      o.ipopt.push_back(floe::planning::parse_ipopt_option(e));
+    } catch (const floe::core::InputError&) {
+      r.fail("ipopt", "entries key=value", "'" + e + "'");
+    }
+  }
+  r.finish();
+}
+
+double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice) {
+  if (!ice) return s.default_draft;
+  if (!ice->valid) return std::max(0.0, ice->vehicle_depth - ice->max_range);
+  return std::max(0.0, ice->vehicle_depth - ice->altitude);
+}
+
+floe::planning::Constraints make_constraints(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice,
+                                             const std::optional<floe_msgs::ridge_detections_t>& ridges) {
+  floe::planning::Constraints c;
+  c.bounds = s.bounds;
+  c.ice_draft = ice_draft(s, ice);
+  c.min_clearance = s.min_clearance + s.clearance_margin;
+  if (ridges) {
+    for (int i = 0; i < ridges->num_ridges; ++i) {
+      floe::planning::Ridge r;
+      r.center = Eigen::Vector3d(ridges->center[i][0], ridges->center[i][1], ridges->center[i][2]);
+      // The planners' ridges are axis-aligned: a yawed ridge is replaced by an
+      // axis-aligned ellipsoid that contains it (sqrt(2) times the half-widths of
+      // the rotated ellipse's bounding box: that ellipse passes through the box's corners).
+      const double yaw = ridges->yaw[i];
+      Eigen::Vector3d ax(ridges->semi_axes[i][0], ridges->semi_axes[i][1], ridges->semi_axes[i][2]);
+      if (std::fabs(std::sin(yaw)) > 1e-9) {
+        const double c0 = std::cos(yaw), s0 = std::sin(yaw);
+        const double ex = std::sqrt(ax.x() * ax.x() * c0 * c0 + ax.y() * ax.y() * s0 * s0);
+        const double ey = std::sqrt(ax.x() * ax.x() * s0 * s0 + ax.y() * ax.y() * c0 * c0);
+        ax = Eigen::Vector3d(ex * std::sqrt(2.0), ey * std::sqrt(2.0), ax.z());
+      }
+      r.semi_axes = ax + Eigen::Vector3d::Constant(s.ridge_margin);
+      c.ridges.push_back(r);
+    }
+  }
+  return c;
+}
+
+std::int8_t status_code(floe::planning::SolveStatus s) {
+  using S = floe::planning::SolveStatus;
+  switch (s) {
+    case S::Solved: return floe_msgs::plan_t::SOLVED;
+    case S::Acceptable: return floe_msgs::plan_t::ACCEPTABLE;
+    case S::Infeasible: return floe_msgs::plan_t::INFEASIBLE;
+    case S::IterationLimit: return floe_msgs::plan_t::ITERATION_LIMIT;
+    case S::TimeLimit: return floe_msgs::plan_t::TIME_LIMIT;
+    case S::Error: return floe_msgs::plan_t::ERROR;
+  }
+  return floe_msgs::plan_t::ERROR;
+}
+
+floe_msgs::plan_t to_message(const floe::planning::Plan& plan, const std::string& planner) {
+  floe_msgs::plan_t m{};
+  m.utime = seconds_to_utime(plan.t0);
+  m.valid_from_utime = m.utime;
+  m.planner = planner;
+  m.dt = plan.dt;
+  for (int i = 0; i < 5; ++i) m.initial_state[i] = plan.initial_state[i];
+  m.num_steps = plan.steps();
+  m.inputs.resize(static_cast<std::size_t>(m.num_steps));
+  m.states.resize(static_cast<std::size_t>(m.num_steps));
+  for (int k = 0; k < m.num_steps; ++k) {
+    m.inputs[k] = {plan.inputs(0, k), plan.inputs(1, k), plan.inputs(2, k)};
+    m.states[k] = {plan.states(0, k), plan.states(1, k), plan.states(2, k), plan.states(3, k), plan.states(4, k)};
+  }
+  return m;
+}
+
+floe::planning::Plan from_message(const floe_msgs::plan_t& m) {
+  floe::planning::Plan p;
+  p.t0 = utime_to_seconds(m.utime);
+  p.dt = m.dt;
+  for (int i = 0; i < 5; ++i) p.initial_state[i] = m.initial_state[i];
+  p.inputs.resize(3, m.num_steps);
+  p.states.resize(5, m.num_steps);
+  for (int k = 0; k < m.num_steps; ++k) {
+    for (int i = 0; i < 3; ++i) p.inputs(i, k) = m.inputs[k][i];
+    for (int i = 0; i < 5; ++i) p.states(i, k) = m.states[k][i];
+  }
+  return p;
+}
+
+}  // namespace floe::runtime
