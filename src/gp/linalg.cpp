@@ -47,97 +47,50 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 }
 
 #ifdef FLOE_GP_HAVE_AVX2_KERNELS
-// ---- AVX2 + FMA kernels -------------------------------------------------------
-// Register blocks of 4 rows x (4 V) columns. Each element of X sees the same
-// operation sequence whatever the number of columns, so a point's prediction
-// does not depend on the other points of its batch.
+// ---- AVX2 + FMA and AVX-512 kernels -------------------------------------------
 
 #define FLOE_AVX2 __attribute__((target("avx2,fma")))
+#define FLOE_AVX512 __attribute__((target("avx512f,avx2,fma")))
 
-// Forward: rows [i0, i0 + R) of X from rows [0, i0) (already solved), columns [c0, c0 + 4V).
-template <int R, int V>
-FLOE_AVX2 inline void forward_block(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
-                                    std::size_t c0) {
-  __m256d acc[R][V];
-  for (int r = 0; r < R; ++r)
-    for (int v = 0; v < V; ++v) acc[r][v] = _mm256_loadu_pd(B + (i0 + r) * ldb + c0 + 4 * v);
-  const double* lrow[R];
-  for (int r = 0; r < R; ++r) lrow[r] = L + (i0 + r) * ldl;
-  for (std::size_t j = 0; j < i0; ++j) {
-    __m256d x[V];
-    for (int v = 0; v < V; ++v) x[v] = _mm256_loadu_pd(B + j * ldb + c0 + 4 * v);
-    for (int r = 0; r < R; ++r) {
-      const __m256d l = _mm256_broadcast_sd(lrow[r] + j);
-      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fnmadd_pd(l, x[v], acc[r][v]);
-    }
-  }
-  // The triangle inside the block.
-  for (int r = 0; r < R; ++r) {
-    for (int q = 0; q < r; ++q) {
-      const __m256d l = _mm256_broadcast_sd(lrow[r] + i0 + q);
-      for (int v = 0; v < V; ++v) acc[r][v] = _mm256_fnmadd_pd(l, acc[q][v], acc[r][v]);
-    }
-    const __m256d d = _mm256_broadcast_sd(lrow[r] + i0 + r);
-    for (int v = 0; v < V; ++v) {
-      acc[r][v] = _mm256_div_pd(acc[r][v], d);
-      _mm256_storeu_pd(B + (i0 + r) * ldb + c0 + 4 * v, acc[r][v]);
-    }
-  }
-}
+#define KNS avx2
+#define KATTR FLOE_AVX2
+#define KVEC __m256d
+#define KW 4
+#define KLOAD _mm256_loadu_pd
+#define KSTORE _mm256_storeu_pd
+#define KBCAST _mm256_broadcast_sd
+#define KFNMADD _mm256_fnmadd_pd
+#define KDIV _mm256_div_pd
+#include "linalg_simd.inc"
+#undef KNS
+#undef KATTR
+#undef KVEC
+#undef KW
+#undef KLOAD
+#undef KSTORE
+#undef KBCAST
+#undef KFNMADD
+#undef KDIV
 
-// Backward, right-looking: rows [i0, i0 + R) of X are final once every row
-// below has been subtracted; solve them, then subtract them from the rows
-// above through rows i0 .. i0+R-1 of L (contiguous).
-template <int R, int V>
-FLOE_AVX2 inline void backward_block(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
-                                     std::size_t c0, std::size_t row_min) {
-  __m256d x[R][V];
-  for (int r = 0; r < R; ++r)
-    for (int v = 0; v < V; ++v) x[r][v] = _mm256_loadu_pd(B + (i0 + r) * ldb + c0 + 4 * v);
-  for (int r = R - 1; r >= 0; --r) {
-    for (int q = R - 1; q > r; --q) {
-      const __m256d l = _mm256_broadcast_sd(L + (i0 + q) * ldl + i0 + r);
-      for (int v = 0; v < V; ++v) x[r][v] = _mm256_fnmadd_pd(l, x[q][v], x[r][v]);
-    }
-    const __m256d d = _mm256_broadcast_sd(L + (i0 + r) * ldl + i0 + r);
-    for (int v = 0; v < V; ++v) {
-      x[r][v] = _mm256_div_pd(x[r][v], d);
-      _mm256_storeu_pd(B + (i0 + r) * ldb + c0 + 4 * v, x[r][v]);
-    }
-  }
-  const double* lrow[R];
-  for (int r = 0; r < R; ++r) lrow[r] = L + (i0 + r) * ldl;
-  for (std::size_t j = row_min; j < i0; ++j) {
-    double* bj = B + j * ldb + c0;
-    __m256d acc[V];
-    for (int v = 0; v < V; ++v) acc[v] = _mm256_loadu_pd(bj + 4 * v);
-    for (int r = R - 1; r >= 0; --r) {
-      const __m256d l = _mm256_broadcast_sd(lrow[r] + j);
-      for (int v = 0; v < V; ++v) acc[v] = _mm256_fnmadd_pd(l, x[r][v], acc[v]);
-    }
-    for (int v = 0; v < V; ++v) _mm256_storeu_pd(bj + 4 * v, acc[v]);
-  }
-}
-
-// All column panels of one row block, so the block's rows of L are read from
-// memory once and then served from L1 for every panel.
-template <int R>
-FLOE_AVX2 inline void forward_rows(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
-                                   std::size_t m) {
-  std::size_t c = 0;
-  for (; c + 12 <= m; c += 12) forward_block<R, 3>(L, ldl, i0, B, ldb, c);
-  if (m - c == 8) forward_block<R, 2>(L, ldl, i0, B, ldb, c), c += 8;
-  if (m - c >= 4) forward_block<R, 1>(L, ldl, i0, B, ldb, c);
-}
-
-template <int R>
-FLOE_AVX2 inline void backward_rows(const double* L, std::size_t ldl, std::size_t i0, double* B, std::size_t ldb,
-                                    std::size_t m, std::size_t row_min) {
-  std::size_t c = 0;
-  for (; c + 12 <= m; c += 12) backward_block<R, 3>(L, ldl, i0, B, ldb, c, row_min);
-  if (m - c == 8) backward_block<R, 2>(L, ldl, i0, B, ldb, c, row_min), c += 8;
-  if (m - c >= 4) backward_block<R, 1>(L, ldl, i0, B, ldb, c, row_min);
-}
+#define KNS avx512
+#define KATTR FLOE_AVX512
+#define KVEC __m512d
+#define KW 8
+#define KLOAD _mm512_loadu_pd
+#define KSTORE _mm512_storeu_pd
+#define KBCAST(p) _mm512_set1_pd(*(p))
+#define KFNMADD _mm512_fnmadd_pd
+#define KDIV _mm512_div_pd
+#include "linalg_simd.inc"
+#undef KNS
+#undef KATTR
+#undef KVEC
+#undef KW
+#undef KLOAD
+#undef KSTORE
+#undef KBCAST
+#undef KFNMADD
+#undef KDIV
 
 // Columns beyond the last multiple of 4 fall back to the generic loops (no
 // FMA): callers pad m to a multiple of 4 so that every column gets the same
@@ -147,8 +100,8 @@ FLOE_AVX2 void forward_avx2(const double* L, std::size_t ldl, std::size_t n, dou
   const std::size_t m4 = m / 4 * 4;
   if (m4 > 0) {
     std::size_t i = 0;
-    for (; i + 4 <= n; i += 4) forward_rows<4>(L, ldl, i, B, ldb, m4);
-    for (; i < n; ++i) forward_rows<1>(L, ldl, i, B, ldb, m4);
+    for (; i + 4 <= n; i += 4) avx2::forward_rows<4>(L, ldl, i, B, ldb, m4);
+    for (; i < n; ++i) avx2::forward_rows<1>(L, ldl, i, B, ldb, m4);
   }
   if (m4 < m) forward_generic(L, ldl, n, B + m4, ldb, m - m4);
 }
@@ -160,11 +113,55 @@ FLOE_AVX2 void backward_avx2(const double* L, std::size_t ldl, std::size_t n, do
     // Blocks of 4 rows from the bottom; the rows left at the top one at a time.
     std::size_t end = n;  // rows [end, n) are solved and subtracted
     while (end >= row_min + 4) {
-      backward_rows<4>(L, ldl, end - 4, B, ldb, m4, row_min);
+      avx2::backward_rows<4>(L, ldl, end - 4, B, ldb, m4, row_min);
       end -= 4;
     }
     while (end > row_min) {
-      backward_rows<1>(L, ldl, end - 1, B, ldb, m4, row_min);
+      avx2::backward_rows<1>(L, ldl, end - 1, B, ldb, m4, row_min);
+      --end;
+    }
+  }
+  if (m4 < m) backward_generic(L, ldl, n, B + m4, ldb, m - m4, row_min);
+}
+
+// AVX-512: multiples of 8 columns in zmm, a last group of 4 in ymm (the same
+// per-lane arithmetic, so the results equal the AVX2 kernels' bit for bit).
+template <int R>
+FLOE_AVX512 inline void forward_rows512(const double* L, std::size_t ldl, std::size_t i, double* B, std::size_t ldb,
+                                        std::size_t m8, std::size_t m4) {
+  if (m8 > 0) avx512::forward_rows<R>(L, ldl, i, B, ldb, m8);
+  if (m4 > m8) avx2::forward_block<R, 1>(L, ldl, i, B, ldb, m8);
+}
+
+template <int R>
+FLOE_AVX512 inline void backward_rows512(const double* L, std::size_t ldl, std::size_t i, double* B, std::size_t ldb,
+                                         std::size_t m8, std::size_t m4, std::size_t row_min) {
+  if (m8 > 0) avx512::backward_rows<R>(L, ldl, i, B, ldb, m8, row_min);
+  if (m4 > m8) avx2::backward_block<R, 1>(L, ldl, i, B, ldb, m8, row_min);
+}
+
+FLOE_AVX512 void forward_avx512(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
+                                std::size_t m) {
+  const std::size_t m4 = m / 4 * 4, m8 = m / 8 * 8;
+  if (m4 > 0) {
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) forward_rows512<4>(L, ldl, i, B, ldb, m8, m4);
+    for (; i < n; ++i) forward_rows512<1>(L, ldl, i, B, ldb, m8, m4);
+  }
+  if (m4 < m) forward_generic(L, ldl, n, B + m4, ldb, m - m4);
+}
+
+FLOE_AVX512 void backward_avx512(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
+                                 std::size_t m, std::size_t row_min) {
+  const std::size_t m4 = m / 4 * 4, m8 = m / 8 * 8;
+  if (m4 > 0) {
+    std::size_t end = n;
+    while (end >= row_min + 4) {
+      backward_rows512<4>(L, ldl, end - 4, B, ldb, m8, m4, row_min);
+      end -= 4;
+    }
+    while (end > row_min) {
+      backward_rows512<1>(L, ldl, end - 1, B, ldb, m8, m4, row_min);
       --end;
     }
   }
@@ -220,6 +217,10 @@ Kernels choose() {
   const char* force = std::getenv("FLOE_GP_KERNELS");
   const bool generic = force && std::strcmp(force, "generic") == 0;
 #ifdef FLOE_GP_HAVE_AVX2_KERNELS
+  const bool avx2_only = force && std::strcmp(force, "avx2-fma") == 0;
+  if (!generic && !avx2_only && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
+      __builtin_cpu_supports("fma"))
+    return {forward_avx512, backward_avx512, exp_scaled_avx2, "avx512"};
   if (!generic && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
     return {forward_avx2, backward_avx2, exp_scaled_avx2, "avx2-fma"};
 #endif
@@ -370,6 +371,11 @@ bool use_kernels(const char* name) {
 #ifdef FLOE_GP_HAVE_AVX2_KERNELS
   if (std::strcmp(name, "avx2-fma") == 0 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
     kernels() = {forward_avx2, backward_avx2, exp_scaled_avx2, "avx2-fma"};
+    return true;
+  }
+  if (std::strcmp(name, "avx512") == 0 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
+      __builtin_cpu_supports("fma")) {
+    kernels() = {forward_avx512, backward_avx512, exp_scaled_avx2, "avx512"};
     return true;
   }
 #endif

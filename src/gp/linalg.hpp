@@ -36,8 +36,10 @@ bool cholesky(double* A, std::size_t lda, std::size_t n, std::vector<double>& wo
 void inverse_diagonal(const double* L, std::size_t ldl, std::size_t n, double* diag);
 void spd_inverse(const double* L, std::size_t ldl, std::size_t n, double* Kinv, std::size_t ldk);
 
-// Name of the kernel set in use: "avx2-fma" when the CPU has AVX2 and FMA,
-// else "generic" (also forced by the environment FLOE_GP_KERNELS=generic).
+// Name of the kernel set in use: "avx512" when the CPU has AVX-512F (and
+// AVX2, FMA), else "avx2-fma" when it has AVX2 and FMA, else "generic". The
+// environment FLOE_GP_KERNELS=generic|avx2-fma caps the choice. avx512 and
+// avx2-fma give bit-identical results; generic (no FMA) does not.
 // Multi-right-hand-side solves want m a multiple of 4 (callers pad).
 const char* kernel_name();
 // Selects a kernel set for this process (tests); false if unavailable.

@@ -27,7 +27,9 @@ class GpLinalg : public ::testing::TestWithParam<const char*> {
   void SetUp() override {
     if (!detail::use_kernels(GetParam())) GTEST_SKIP() << GetParam() << " kernels not available on this CPU";
   }
-  void TearDown() override { detail::use_kernels("avx2-fma") || detail::use_kernels("generic"); }
+  void TearDown() override {
+    detail::use_kernels("avx512") || detail::use_kernels("avx2-fma") || detail::use_kernels("generic");
+  }
 };
 
 TEST_P(GpLinalg, SolvesMatchEigen) {
@@ -114,7 +116,29 @@ TEST_P(GpLinalg, ExpMatchesStdExp) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Kernels, GpLinalg, ::testing::Values("generic", "avx2-fma"));
+INSTANTIATE_TEST_SUITE_P(Kernels, GpLinalg, ::testing::Values("generic", "avx2-fma", "avx512"));
+
+// The two SIMD sets do the same arithmetic per element: identical results.
+TEST(GpLinalgSets, Avx512EqualsAvx2BitForBit) {
+  if (!detail::use_kernels("avx512")) GTEST_SKIP() << "no AVX-512 on this CPU";
+  test::Rng rng(4);
+  const std::size_t n = 53, ldl = 56;
+  const RowMat L = random_factor(n, ldl, rng);
+  for (std::size_t m : {4, 8, 12, 20, 28, 80}) {
+    RowMat B(n, static_cast<Eigen::Index>(m));
+    for (Eigen::Index i = 0; i < B.rows(); ++i)
+      for (Eigen::Index c = 0; c < B.cols(); ++c) B(i, c) = rng.uniform(-1, 1);
+    RowMat a = B, b = B;
+    detail::use_kernels("avx512");
+    detail::forward_solve(L.data(), ldl, n, a.data(), m, m);
+    detail::backward_solve(L.data(), ldl, n, a.data(), m, m, 5);
+    ASSERT_TRUE(detail::use_kernels("avx2-fma"));
+    detail::forward_solve(L.data(), ldl, n, b.data(), m, m);
+    detail::backward_solve(L.data(), ldl, n, b.data(), m, m, 5);
+    EXPECT_EQ(a, b) << m;
+  }
+  detail::use_kernels("avx512");
+}
 
 }  // namespace
 }  // namespace floe::gp
