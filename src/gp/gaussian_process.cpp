@@ -390,22 +390,45 @@ struct GaussianProcess::Impl {
       std::memmove(dst, src, k * sizeof(double));
       std::memmove(dst + k, src + k + 1, (i - k) * sizeof(double));
     }
-    // Row-oriented Givens sweep over the trailing block (rows/columns k .. m-2).
+    // Row-oriented Givens sweep over the trailing block (rows/columns k .. m-2):
+    // row a meets rotations 0 .. a-1 in order, then defines rotation a from
+    // its diagonal. Four rows go through the known rotations together (four
+    // independent dependency chains); the order of operations per row is
+    // the same as one row at a time.
     const std::size_t t = m - 1 - k;
     std::vector<double> cs(t), sn(t);
-    for (std::size_t a = 0; a < t; ++a) {
-      double* li = row(k + a) + k;
-      double va = v[a];
-      for (std::size_t b = 0; b < a; ++b) {
-        const double lb = (li[b] + sn[b] * va) / cs[b];
-        va = cs[b] * va - sn[b] * lb;
-        li[b] = lb;
+    auto rotate = [&](double* li, double& va, std::size_t b) {
+      const double lb = (li[b] + sn[b] * va) / cs[b];
+      va = cs[b] * va - sn[b] * lb;
+      li[b] = lb;
+    };
+    for (std::size_t a = 0; a < t; a += 4) {
+      const std::size_t g = std::min<std::size_t>(4, t - a);
+      double* li[4] = {nullptr, nullptr, nullptr, nullptr};
+      double va[4] = {0.0, 0.0, 0.0, 0.0};
+      for (std::size_t r = 0; r < g; ++r) {
+        li[r] = row(k + a + r) + k;
+        va[r] = v[a + r];
       }
-      const double d = li[a];
-      const double r = std::sqrt(d * d + va * va);
-      cs[a] = r / d;
-      sn[a] = va / d;
-      li[a] = r;
+      if (g == 4) {
+        for (std::size_t b = 0; b < a; ++b) {
+          rotate(li[0], va[0], b);
+          rotate(li[1], va[1], b);
+          rotate(li[2], va[2], b);
+          rotate(li[3], va[3], b);
+        }
+      } else {
+        for (std::size_t r = 0; r < g; ++r)
+          for (std::size_t b = 0; b < a; ++b) rotate(li[r], va[r], b);
+      }
+      for (std::size_t r = 0; r < g; ++r) {
+        for (std::size_t b = a; b < a + r; ++b) rotate(li[r], va[r], b);
+        const double d = li[r][a + r];
+        const double rr = std::sqrt(d * d + va[r] * va[r]);
+        cs[a + r] = rr / d;
+        sn[a + r] = va[r] / d;
+        li[r][a + r] = rr;
+      }
     }
     const auto kk = static_cast<std::ptrdiff_t>(k);
     ids.erase(ids.begin() + kk);

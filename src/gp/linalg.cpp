@@ -288,7 +288,7 @@ double dot(const double* a, const double* b, std::size_t len) {
 }  // namespace
 
 bool cholesky(double* A, std::size_t lda, std::size_t n, std::vector<double>& work, double& min_pivot) {
-  constexpr std::size_t bs = 64;
+  constexpr std::size_t bs = 32;  // the diagonal blocks (scalar dot products) cost ~n^2 bs / 4
   min_pivot = std::numeric_limits<double>::infinity();
   for (std::size_t r0 = 0; r0 < n; r0 += bs) {
     const std::size_t b = std::min(bs, n - r0);
@@ -326,7 +326,9 @@ namespace {
 // Column block [j0, j0 + b) of L^-1 in X (n x ldx, rows >= j0 meaningful).
 void inverse_block(const double* L, std::size_t ldl, std::size_t n, std::size_t j0, std::size_t b,
                    std::vector<double>& X, std::size_t ldx) {
-  X.assign(n * ldx, 0.0);
+  // Only rows >= j0 are read or written by the solves below.
+  X.resize(n * ldx);
+  std::fill(X.begin() + static_cast<std::ptrdiff_t>(j0 * ldx), X.end(), 0.0);
   for (std::size_t c = 0; c < b; ++c) X[(j0 + c) * ldx + c] = 1.0;
   forward_solve(L + j0 * ldl + j0, ldl, n - j0, X.data() + j0 * ldx, ldx, ldx);
 }
@@ -353,11 +355,11 @@ void spd_inverse(const double* L, std::size_t ldl, std::size_t n, double* Kinv, 
     const std::size_t b = std::min(bs, n - j0), ldx = (b + 3) / 4 * 4;
     inverse_block(L, ldl, n, j0, b, X, ldx);
     backward_solve(L, ldl, n, X.data(), ldx, ldx, j0);
-    for (std::size_t c = 0; c < b; ++c)
-      for (std::size_t i = j0 + c; i < n; ++i) {
-        Kinv[i * ldk + j0 + c] = X[i * ldx + c];
-        Kinv[(j0 + c) * ldk + i] = X[i * ldx + c];
-      }
+    for (std::size_t i = j0; i < n; ++i) {
+      const std::size_t width = std::min(b, i - j0 + 1);
+      std::copy(X.begin() + static_cast<std::ptrdiff_t>(i * ldx),
+                X.begin() + static_cast<std::ptrdiff_t>(i * ldx + width), Kinv + i * ldk + j0);
+    }
   }
 }
 

@@ -26,13 +26,14 @@ void backward_solve_vector(const double* L, std::size_t ldl, std::size_t n, doub
 // In-place Cholesky factorisation of the symmetric matrix whose lower
 // triangle is in A (row-major, stride lda): A = L L^T, L overwrites the lower
 // triangle (the upper one is not touched). Blocked, left-looking: each block
-// of 64 rows is one forward_solve with 64 right-hand sides, so it runs at the
+// of 32 rows is one forward_solve with 32 right-hand sides, so it runs at the
 // kernels' speed. min_pivot: smallest d^2 = L_ii^2 seen. false (A partly
 // overwritten) when a pivot is not > 0. `work` is scratch.
 bool cholesky(double* A, std::size_t lda, std::size_t n, std::vector<double>& work, double& min_pivot);
 
 // From the factor L of K: diag(K^-1) (column sums of squares of L^-1, ~n^3/3
-// flops) or all of K^-1 (row-major, stride ldk, both triangles, ~2n^3/3 flops).
+// flops) or the lower triangle of K^-1 (row-major, stride ldk, ~2n^3/3 flops;
+// the upper triangle is not written).
 void inverse_diagonal(const double* L, std::size_t ldl, std::size_t n, double* diag);
 void spd_inverse(const double* L, std::size_t ldl, std::size_t n, double* Kinv, std::size_t ldk);
 
