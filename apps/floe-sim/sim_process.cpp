@@ -62,7 +62,7 @@ class SimProcess : public Process {
 
     // The world is drawn from the RUN seed (not this process's), so every
     // process and the report rebuild the same canopy.
-    world_ = floe::world::build_world(world_cfg, floe::core::derive_seed(run_config().seed, "world.ice"));
+    world_ = floe::world::build_world(world_cfg, floe::world::world_seed(run_config().seed));
     model_ = std::make_unique<floe::vehicle::Remus100>(vehicle_cfg_.params, vehicle_cfg_.current);
     integrator_ = std::make_unique<floe::vehicle::VehicleIntegrator>(*model_, vehicle_cfg_.integrator,
                                                                      vehicle_cfg_.initial, 0.0);

@@ -1,7 +1,7 @@
 # Each subcommand is a cmd_*.cpp in this folder; it registers itself with
 # FLOE_COMMAND (command.hpp). Link the libraries the commands need.
 file(GLOB floe_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(floe main.cpp run_report.cpp ${floe_command_sources})
+add_executable(floe main.cpp ${floe_command_sources})
 target_include_directories(floe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(floe PRIVATE floe_core floe_warnings)
 foreach(lib floe_world floe_vehicle floe_control floe_gp floe_planning floe_runtime floe_report)
@@ -29,3 +29,10 @@ target_compile_definitions(floe PRIVATE
   FLOE_LCM_JAR="${LCM_JAR}" FLOE_JCHART2D_JAR="${JCHART2D_JAR}"
   FLOE_JAVA="${Java_JAVA_EXECUTABLE}")
 add_dependencies(floe floe_tools_jar floe_msgs_jar)
+
+# floe report draws its figures with Debian's python3 and python3-matplotlib.
+find_program(FLOE_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT FLOE_PYTHON)
+  find_program(FLOE_PYTHON python3)
+endif()
+target_compile_definitions(floe PRIVATE FLOE_PYTHON="${FLOE_PYTHON}" FLOE_REPORT_SCRIPT="${FLOE_SOURCE_DIR}/scripts/floe_report.py")

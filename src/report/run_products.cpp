@@ -22,6 +22,8 @@
 
 #include "floe/core/config.hpp"
 #include "floe/core/json.hpp"
+#include "floe/report/gp_metrics.hpp"
+#include "floe/runtime/gp_link.hpp"
 #include "floe/runtime/log.hpp"
 #include "floe/world/world.hpp"
 
@@ -66,6 +68,14 @@ void write_stats(floe::core::JsonWriter& w, const std::string& key, const Stats&
   w.field("n", s.n).field("median", s.median).field("p95", s.p95).field("max", s.max).field("mean", s.mean);
   w.end_object();
 }
+
+struct PlanRow {
+  double t;
+  std::string planner;
+  int samples, iterations, status, winner, starts;
+  double solve_time_s;
+  bool fresh;
+};
 
 struct PlannerLog {
   std::vector<double> solve_times;
@@ -123,6 +133,7 @@ struct RunLog {
   std::map<std::string, PlannerLog> planners;
   std::map<int, std::size_t> reference_sources;
   std::vector<floe_msgs::gp_model_t> gp_models;
+  std::vector<PlanRow> plan_rows;
   std::int64_t ticks = 0, last_utime = 0;
   std::int64_t first_tick_wall = -1, last_wall = -1;
 };
@@ -182,6 +193,8 @@ RunLog read_run_log(const std::string& path) {
         ++p.failures;
       }
       if (m.status == floe_msgs::plan_t::FALLBACK) ++p.fallbacks;
+      L.plan_rows.push_back(PlanRow{seconds(m.utime), c == "LTP_PLAN" ? "ltp" : "stp", m.gp_samples, m.iterations,
+                                    m.status, m.winning_start, m.num_starts, m.solve_time_s, m.in_force_is_new != 0});
     } else if (c == "GP_MODEL") {
       floe_msgs::gp_model_t m;
       if (decode_record(r, m)) L.gp_models.push_back(std::move(m));
@@ -190,7 +203,8 @@ RunLog read_run_log(const std::string& path) {
   return L;
 }
 
-ProductOptions options_from_config(const fs::path& dir, floe::world::WorldConfig& world, bool& have_world) {
+ProductOptions options_from_config(const fs::path& dir, floe::world::WorldConfig& world, bool& have_world,
+                                   floe::gp::GpConfig* gp = nullptr, std::uint64_t* seed = nullptr) {
   ProductOptions o;
   have_world = false;
   const fs::path cfg = dir / "config.yaml";
@@ -205,6 +219,11 @@ ProductOptions options_from_config(const fs::path& dir, floe::world::WorldConfig
     if (doc.reader().has("world")) {
       floe::world::load_world_config(doc.section("world"), world);
       have_world = true;
+    }
+    if (seed && doc.reader().has("seed")) *seed = doc.root()["seed"].as<std::uint64_t>();
+    if (gp && doc.reader().has("gp")) {
+      floe::runtime::GpProcessSettings unused;
+      floe::runtime::load_gp_block(doc.section("gp"), *gp, unused);
     }
   } catch (const std::exception&) {
     // The summary still gets written from the log alone.
@@ -226,7 +245,16 @@ void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
   if (!fs::exists(log)) throw std::runtime_error(log.string() + ": no log in the run folder");
   floe::world::WorldConfig world_cfg;
   bool have_world = false;
-  options_from_config(dir, world_cfg, have_world);
+  floe::gp::GpConfig gp_cfg;
+  std::uint64_t seed = 1;
+  options_from_config(dir, world_cfg, have_world, &gp_cfg, &seed);
+  // The canopy the simulator flew under (same config and seed), for the figures.
+  if (have_world) {
+    try {
+      floe::world::build_world(world_cfg, floe::world::world_seed(seed)).ice.save_csv((dir / "ice.csv").string());
+    } catch (const std::exception&) {
+    }
+  }
   const floe::world::ChlaField chla(world_cfg.chla_blobs);
   const RunLog L = read_run_log(log.string());
 
@@ -310,6 +338,18 @@ void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
       std::snprintf(line, sizeof line, "%.6f,%s,%s,%d,%d,%.9g,%.9g,%.9g,%.9g,", seconds(e.utime), e.source.c_str(),
                     event_kind_name(e.kind), e.severity, e.ridge, e.position[0], e.position[1], e.position[2], e.value);
       out << line << csv_text(e.text) << "\n";
+    }
+  }
+
+  // ---- planner_timing.csv ----
+  if (!L.plan_rows.empty()) {
+    std::ofstream out(dir / "planner_timing.csv");
+    out << "t,planner,gp_samples,solve_time_s,iterations,status,winning_start,starts,fresh\n";
+    char line[160];
+    for (const auto& r : L.plan_rows) {
+      std::snprintf(line, sizeof line, "%.3f,%s,%d,%.9g,%d,%s,%d,%d,%d\n", r.t, r.planner.c_str(), r.samples,
+                    r.solve_time_s, r.iterations, status_name(r.status), r.winner, r.starts, r.fresh ? 1 : 0);
+      out << line;
     }
   }
 
@@ -410,6 +450,32 @@ void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
       w.end_object();
     }
   }
+  if (have_world) {  // what the figures draw
+    w.key("world").begin_object();
+    w.field("box_min", std::vector<double>{world_cfg.box.min.x(), world_cfg.box.min.y(), world_cfg.box.min.z()});
+    w.field("box_max", std::vector<double>{world_cfg.box.max.x(), world_cfg.box.max.y(), world_cfg.box.max.z()});
+    w.key("ridges").begin_array();
+    for (const auto& r : world_cfg.ridges) {
+      w.begin_object();
+      w.field("center", std::vector<double>{r.center.x(), r.center.y(), r.center.z()});
+      w.field("semi_axes", std::vector<double>{r.semi_axes.x(), r.semi_axes.y(), r.semi_axes.z()});
+      w.field("yaw", r.yaw);
+      w.end_object();
+    }
+    w.end_array();
+    w.key("chla_blobs").begin_array();
+    for (const auto& b : world_cfg.chla_blobs) {
+      w.begin_object();
+      w.field("center", std::vector<double>{b.center.x(), b.center.y(), b.center.z()});
+      w.field("lengthscales", std::vector<double>{b.lengthscales.x(), b.lengthscales.y(), b.lengthscales.z()});
+      w.field("amplitude", b.amplitude);
+      w.end_object();
+    }
+    w.end_array();
+    w.end_object();
+  }
+  if (!L.gp_models.empty())
+    write_gp_metrics(w, L.gp_models, gp_cfg.options, chla, world_cfg.box, opt.hotspot_level, dir.string());
   w.key("processes").begin_object();
   for (const auto& [name, s] : L.last_status) {
     w.key(name).begin_object();

@@ -1,5 +1,7 @@
 #include "floe/world/world.hpp"
 
+#include "floe/core/random.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -154,5 +156,7 @@ World build_world(const WorldConfig& cfg, std::uint64_t seed) {
   w.chla = ChlaField(cfg.chla_blobs);
   return w;
 }
+
+std::uint64_t world_seed(std::uint64_t run_seed) { return floe::core::derive_seed(run_seed, "world.ice"); }
 
 }  // namespace floe::world

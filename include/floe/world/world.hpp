@@ -70,4 +70,8 @@ class World {
 // Throws floe::core::InputError when the ice CSV is bad.
 World build_world(const WorldConfig& cfg, std::uint64_t seed);
 
+// The seed the processes and the report draw the world with, from the run's
+// seed: every process that rebuilds the world gets the same canopy.
+std::uint64_t world_seed(std::uint64_t run_seed);
+
 }  // namespace floe::world
