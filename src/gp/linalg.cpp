@@ -62,15 +62,6 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 #define KFNMADD _mm256_fnmadd_pd
 #define KDIV _mm256_div_pd
 #include "linalg_simd.inc"
-#undef KNS
-#undef KATTR
-#undef KVEC
-#undef KW
-#undef KLOAD
-#undef KSTORE
-#undef KBCAST
-#undef KFNMADD
-#undef KDIV
 
 #define KNS avx512
 #define KATTR FLOE_AVX512
@@ -82,15 +73,6 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 #define KFNMADD _mm512_fnmadd_pd
 #define KDIV _mm512_div_pd
 #include "linalg_simd.inc"
-#undef KNS
-#undef KATTR
-#undef KVEC
-#undef KW
-#undef KLOAD
-#undef KSTORE
-#undef KBCAST
-#undef KFNMADD
-#undef KDIV
 
 // Columns beyond the last multiple of 4 fall back to the generic loops (no
 // FMA): callers pad m to a multiple of 4 so that every column gets the same

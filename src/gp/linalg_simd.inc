@@ -1,7 +1,8 @@
 // SIMD triangular-solve blocks, included by linalg.cpp once per instruction
 // set with these macros defined:
 //   KNS (namespace), KATTR (target attribute), KVEC (vector type), KW (lanes),
-//   KLOAD(p), KSTORE(p, v), KBCAST(p), KFNMADD(a, b, c) = c - a b, KDIV(a, b).
+//   KLOAD(p), KSTORE(p, v), KBCAST(p), KFNMADD(a, b, c) = c - a b, KDIV(a, b);
+// it undefines them at its end.
 // Register blocks of R rows x (KW V) columns. Each element of X sees the same
 // operation sequence (correctly rounded FMA and division, in the same order)
 // whatever the number of columns and the vector width, so a point's
@@ -94,3 +95,13 @@ KATTR inline void backward_rows(const double* L, std::size_t ldl, std::size_t i0
 }
 
 }  // namespace KNS
+
+#undef KNS
+#undef KATTR
+#undef KVEC
+#undef KW
+#undef KLOAD
+#undef KSTORE
+#undef KBCAST
+#undef KFNMADD
+#undef KDIV

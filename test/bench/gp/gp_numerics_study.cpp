@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "floe/gp/gaussian_process.hpp"
+#include "gp_test_support.hpp"  // test/unit/gp: lawnmower(), chla()
 
 namespace {
 
@@ -24,32 +25,6 @@ using floe::gp::Hyperparameters;
 using floe::gp::PriorMean;
 using LMat = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
 using LVec = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
-
-std::vector<Eigen::Vector3d> lawnmower(std::size_t n) {
-  std::vector<Eigen::Vector3d> out;
-  double x = 20, y = 20, dir = 1, s = 0;
-  while (out.size() < n) {
-    out.emplace_back(x, y, 13.0 + 7.0 * std::sin(s / 40.0));
-    s += 10;
-    y += dir * 10;
-    if (y > 280 || y < 20) {
-      y -= dir * 10;
-      dir = -dir;
-      x += 30;
-      if (x > 280) x = 20;
-    }
-  }
-  return out;
-}
-
-double chla(const Eigen::Vector3d& p) {
-  const double c[3][3] = {{250, 150, 12}, {150, 250, 8}, {250, 250, 10}};
-  double s = 0;
-  for (const auto& ci : c)
-    s += std::exp(-std::pow((p[0] - ci[0]) / 75, 2) - std::pow((p[1] - ci[1]) / 75, 2) -
-                  std::pow((p[2] - ci[2]) / 4, 2));
-  return s;
-}
 
 struct LongDenseGp {
   LMat X;
@@ -93,17 +68,16 @@ struct LongDenseGp {
 
 int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 1000;
-  const auto xs = lawnmower(n);
+  const auto xs = floe::gp::test::lawnmower(n);
   std::mt19937_64 eng(1);
   std::vector<double> ys(n);
-  for (std::size_t i = 0; i < n; ++i) ys[i] = chla(xs[i]) + 0.001 * ((double)(eng() >> 11) * 0x1.0p-53 - 0.5) * 3.46;
+  for (std::size_t i = 0; i < n; ++i) ys[i] = floe::gp::test::chla(xs[i]) + 0.001 * ((double)(eng() >> 11) * 0x1.0p-53 - 0.5) * 3.46;
   std::vector<Eigen::Vector3d> queries;
   for (int q = 0; q < 200; ++q)
     queries.emplace_back((eng() >> 11) * 0x1.0p-53 * 300, (eng() >> 11) * 0x1.0p-53 * 300, (eng() >> 11) * 0x1.0p-53 * 30);
   for (std::size_t i = 0; i + 1 < n; i += std::max<std::size_t>(1, n / 100)) queries.push_back(0.5 * (xs[i] + xs[i + 1]));
 
-  PriorMean prior;
-  prior.kind = PriorMean::Kind::Gaussian;
+  const PriorMean prior = floe::gp::test::paper_prior();
   std::printf("n = %zu lawnmower samples 10 m apart, sigma = 0.175, l = [125, 125, 6.3]\n", n);
   std::printf("%9s %9s %11s | %11s %11s | %11s %11s | %s\n", "sigma_n", "c", "diag/s^2", "mean err", "var err/s^2",
               "mean bias", "var bias/s2", "fallbacks (merged/skipped/escalations), min pivot/diag");

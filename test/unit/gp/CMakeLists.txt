@@ -11,3 +11,8 @@ floe_add_unit_test(gp_cli_tests
 if(TARGET floe)
   add_dependencies(gp_cli_tests floe)
 endif()
+
+# Steady-state predictions allocate nothing (interposes malloc: own executable).
+floe_add_unit_test(gp_alloc_tests
+  SOURCES gp_alloc_test.cpp
+  LIBS floe_gp)

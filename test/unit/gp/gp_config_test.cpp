@@ -17,12 +17,7 @@ GpConfig load(const std::string& text) {
 }
 
 std::string error_of(const std::string& text) {
-  try {
-    load(text);
-  } catch (const floe::core::ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::config_error([&] { load(text); });
 }
 
 TEST(GpConfig, DefaultsAreThePaperMission) {

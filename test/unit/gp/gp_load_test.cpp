@@ -6,6 +6,7 @@
 
 #include "floe/core/config.hpp"
 #include "floe/gp/gaussian_process.hpp"
+#include "gp_test_support.hpp"
 
 namespace floe::gp {
 namespace {
@@ -20,12 +21,7 @@ GaussianProcess load(const std::string& text) {
 }
 
 std::string error_of(const std::string& text) {
-  try {
-    load(text);
-  } catch (const floe::core::ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::config_error([&] { load(text); });
 }
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {

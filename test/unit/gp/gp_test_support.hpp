@@ -7,9 +7,12 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <random>
 #include <vector>
 
+#include "floe/core/config.hpp"
 #include "floe/gp/gaussian_process.hpp"
 
 namespace floe::gp::test {
@@ -59,6 +62,16 @@ inline std::vector<Eigen::Vector3d> lawnmower(std::size_t n, double spacing = 10
     }
   }
   return out;
+}
+
+// The one-line ConfigError message `f` throws ("no error" when none).
+inline std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const floe::core::ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 inline PriorMean paper_prior() {
