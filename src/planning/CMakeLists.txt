@@ -6,6 +6,7 @@ add_library(floe_planning
   fallback.cpp
   frontal_ldlt.cpp
   generator.cpp
+  lawnmower.cpp
   model.cpp
   multistart.cpp
   planners.cpp

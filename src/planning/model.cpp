@@ -111,12 +111,25 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
     const Mat5 dk = st.jacobian * dwi;
     std::array<Mat5, 5> d2k{};
     if (second) {
+      // dwi = I + e_theta alpha^T + e_psi beta^T, so dwi^T H dwi is H plus four
+      // outer products (cheaper than two dense 5x5 products).
+      const Eigen::Matrix<double, 1, 5> alpha = a * dk_prev.row(3), beta = a * dk_prev.row(4);
       for (int m = 0; m < 5; ++m) {
-        d2k[m] = dwi.transpose() * st.hessian[m] * dwi;
-        // Curvature of the stage point itself: only theta_i, psi_i are nonlinear in w.
+        if (m == 3) {  // theta' = q: linear, and so is its stage point theta_i
+          d2k[m].setZero();
+          continue;
+        }
+        const Mat5& H = st.hessian[m];
+        Mat5 M = H;
         if (a != 0.0) {
-          d2k[m] += (st.jacobian(m, kWTheta) * a) * d2k_prev[3];
-          d2k[m] += (st.jacobian(m, kWPsi) * a) * d2k_prev[4];
+          M.noalias() += H.col(kWTheta) * alpha + H.col(kWPsi) * beta;
+          Mat5 R = M;
+          R.noalias() += alpha.transpose() * M.row(kWTheta) + beta.transpose() * M.row(kWPsi);
+          // Curvature of the stage point itself: theta_i is linear in w, psi_i is not.
+          R += (st.jacobian(m, kWPsi) * a) * d2k_prev[4];
+          d2k[m] = R;
+        } else {
+          d2k[m] = M;
         }
       }
     }

@@ -79,14 +79,16 @@ std::vector<InitialGuess> initial_guesses(const State& state, const Constraints&
     add("given", *first);
   else
     add("default", default_initial_inputs(constraints, horizon.steps));
+  // The first eight cover the headings (ahead, +-90, back) and the depths
+  // (level, up, down) and two mixed turns; the rest refine.
   add("right90", steer(kPi / 2, 0.0, 0));
   add("left90", steer(-kPi / 2, 0.0, 0));
   add("dive", steer(0.0, down, half));
   add("climb", steer(0.0, up, half));
   add("right180", steer(kPi, 0.0, 0));
-  add("left180", steer(-kPi, 0.0, 0));
-  add("right45_dive", steer(kPi / 4, down, half));
   add("left45_climb", steer(-kPi / 4, up, half));
+  add("right45_dive", steer(kPi / 4, down, half));
+  add("left180", steer(-kPi, 0.0, 0));
   add("left45_dive", steer(-kPi / 4, down, half));
   add("right45_climb", steer(kPi / 4, up, half));
   {

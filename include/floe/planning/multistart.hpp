@@ -12,8 +12,8 @@
 //   default          [u_lo, 0, 0] (the spec's single-start guess)
 //   right90, left90  turn at up to the rate bound by +-90 deg, then straight
 //   dive, climb      pitch to 3/4 of the pitch bound for N/2 steps, level
-//   right180, left180
-//   right45_dive, left45_climb, left45_dive, right45_climb
+//   right180, left45_climb, right45_dive   (the first eight)
+//   left180, left45_dive, right45_climb
 //   s_right, s_left  S-turns: +-r_max/2 sin(2 pi k / N)
 //   right135, left135
 // and past those, seeded random smooth sequences (random_smooth_inputs).
