@@ -84,11 +84,13 @@ enum class RemovalPolicy {
 // i.e. the diagonal never drops below jitter_ratio * sigma^2 (>= 1e-15).
 // With the paper's values (sigma = 0.175, sigma_n = 0.001) sigma_n^2 / sigma^2
 // = 3.3e-5 >> the default ratio, so the jitter is exactly 0 in the mission.
-// Default 1e-8, from test/bench/gp/gp_numerics_study (lawnmower, 10 m apart,
-// the paper's kernel, incremental double vs a long-double solve of the same
-// system): with the diagonal at 1e-8 sigma^2 the rounding error stays
-// <= ~2e-7 mg/m^3 in the mean and ~1e-9 sigma^2 in the variance even when
-// sigma_n -> 0, while 1e-10 gives ~2e-4 and 1e-12 ~7e-2 mg/m^3.
+// Default 1e-8, from test/bench/gp/gp_numerics_study (n = 1000 lawnmower
+// samples 10 m apart, the paper's kernel, incremental double vs a long-double
+// solve of the same system, max over 300 query points): with the diagonal at
+// 1e-8 sigma^2 the rounding error stays ~1e-6 mg/m^3 in the mean and ~7e-10
+// sigma^2 in the variance even when sigma_n -> 0, while 1e-10 gives ~4e-4 and
+// 1e-12 ~0.14 mg/m^3 (and 1e-15 breaks down). The paper's setting itself
+// (diagonal 3.3e-5 sigma^2): ~2e-11 mg/m^3 and ~7e-13 sigma^2.
 struct NumericsOptions {
   double jitter_ratio = 1e-8;
   // A new sample is a near-duplicate when its computed Cholesky pivot d^2
@@ -155,6 +157,12 @@ struct Sample {
   std::uint32_t count = 1;
 };
 
+// Copies share their state (copy-on-write): copying is O(1); the first
+// mutation of a shared state clones it (a copy of the n x n factor, ~8 n^2
+// bytes). Const calls on one object may run concurrently (the predictions use
+// a per-thread workspace); a mutation needs exclusive access to its object.
+// The factor is stored row-major with a stride that grows by 1.5x (capped by
+// budget.max_samples + 1), so appends reallocate O(log n) times.
 class GaussianProcess {
  public:
   GaussianProcess();  // default hyperparameters, constant zero prior, no data

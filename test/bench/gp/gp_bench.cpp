@@ -71,9 +71,8 @@ void BM_RemoveOldest(benchmark::State& state) {
   Draw d(5);
   std::uint64_t id = 1u << 30;
   for (auto _ : state) {
-    const std::uint64_t oldest = gp.ids().front();
     state.PauseTiming();
-    const std::vector<Sample> keep = gp.samples();
+    const std::uint64_t oldest = gp.ids().front();
     state.ResumeTiming();
     gp.remove(oldest);
     state.PauseTiming();

@@ -133,8 +133,9 @@ TEST(GpIncremental, BudgetLeastInformativeDropsTheBestPredictedSample) {
 
 // The paper's near-singular setting: l = [125, 125, 6.3], sigma_n = 0.001,
 // samples 10 m apart. Documented tolerance against the dense double solve of
-// the same system: |dm| <= 1e-8 mg/m^3 and |dV| <= 1e-10 sigma^2 (measured
-// ~1e-11 and ~5e-13, gp_numerics_study); every output finite.
+// the same system: |dm| <= 1e-8 mg/m^3 and |dV| <= 1e-10 sigma^2 (against
+// a long-double solve the model is within ~2e-11 and ~7e-13, gp_numerics_study,
+// so this bounds both doubles' rounding with margin); every output finite.
 TEST(GpIncremental, PaperNearSingularSettingStaysAccurate) {
   GaussianProcess gp(paper_hyper(), test::paper_prior());
   const auto xs = test::lawnmower(1000);
