@@ -16,6 +16,12 @@ Plan make_plan(double t0, double dt, const State& initial, const InputMatrix& in
   return p;
 }
 
+// The safe fallback from `state` at t, as a plan.
+Plan fallback_plan(double t, const State& state, const Constraints& constraints, const Horizon& horizon,
+                   const FallbackSettings& settings) {
+  return make_plan(t, horizon.dt, state, safe_fallback_inputs(state, constraints, horizon.steps, horizon.dt, settings));
+}
+
 // `inputs` resized to n columns: cut, or padded with its last column.
 InputMatrix fit_columns(const InputMatrix& inputs, int n) {
   InputMatrix out(3, n);
@@ -94,9 +100,7 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
     result.message += ": the previous plan stays in force";
   } else {
     result.source = PlanSource::Fallback;
-    result.plan = make_plan(t, problem.horizon.dt, problem.state,
-                            safe_fallback_inputs(problem.state, problem.constraints, n, problem.horizon.dt,
-                                                 settings_.fallback));
+    result.plan = fallback_plan(t, problem.state, problem.constraints, problem.horizon, settings_.fallback);
     result.message += ": no previous plan, the safe fallback is in force";
   }
   return result;
@@ -116,9 +120,8 @@ LtpPlanResult LtpPlanner::reject_late(const LtpPlanResult& late, double t, const
     // The late plan's own start state is the best knowledge of where the vehicle was.
     const Plan& p = late.plan;
     result.source = PlanSource::Fallback;
-    result.plan = make_plan(p.t0, p.dt, p.initial_state,
-                            safe_fallback_inputs(p.initial_state, constraints, std::max(1, p.steps()), p.dt,
-                                                 settings.fallback));
+    result.plan = fallback_plan(p.t0, p.initial_state, constraints, Horizon{std::max(1, p.steps()), p.dt},
+                                settings.fallback);
     result.plan = shift_plan(result.plan, steps_elapsed(result.plan, t), constraints, settings.fallback);
     result.message += ": no previous plan, the safe fallback is in force";
   }
@@ -132,7 +135,6 @@ StpPlanner::StpPlanner(SolverOptions options, StpPlannerSettings settings)
 
 StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   const ShootingProblem sp = make_shooting_problem(problem);
-  const int n = problem.horizon.steps;
   // Tracking: the reference itself is the natural first guess.
   const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
   StpStepResult result;
@@ -150,9 +152,7 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
     result.message += ": the rest of the last feasible solution is in force";
   } else {
     result.source = PlanSource::Fallback;
-    result.plan = make_plan(t, problem.horizon.dt, problem.state,
-                            safe_fallback_inputs(problem.state, problem.constraints, n, problem.horizon.dt,
-                                                 settings_.fallback));
+    result.plan = fallback_plan(t, problem.state, problem.constraints, problem.horizon, settings_.fallback);
     result.message += ": the safe fallback is in force";
   }
   return result;

@@ -54,12 +54,21 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
 
 // ---- problem construction ---------------------------------------------------
 
-ShootingProblem make_shooting_problem(const LtpProblem& problem) {
+namespace {
+
+ShootingProblem common_part(const State& state, const Horizon& horizon, const Constraints& constraints) {
   ShootingProblem s;
-  s.initial_state = problem.state;
-  s.steps = problem.horizon.steps;
-  s.dt = problem.horizon.dt;
-  s.constraints = problem.constraints;
+  s.initial_state = state;
+  s.steps = horizon.steps;
+  s.dt = horizon.dt;
+  s.constraints = constraints;
+  return s;
+}
+
+}  // namespace
+
+ShootingProblem make_shooting_problem(const LtpProblem& problem) {
+  ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.weights.input;
   s.input_reference = InputMatrix::Zero(3, problem.horizon.steps);
   s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights.variance, problem.weights.mean);
@@ -67,11 +76,7 @@ ShootingProblem make_shooting_problem(const LtpProblem& problem) {
 }
 
 ShootingProblem make_shooting_problem(const StpProblem& problem) {
-  ShootingProblem s;
-  s.initial_state = problem.state;
-  s.steps = problem.horizon.steps;
-  s.dt = problem.horizon.dt;
-  s.constraints = problem.constraints;
+  ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.tracking;
   s.input_reference = stp_reference_inputs(problem);
   return s;
