@@ -3,6 +3,7 @@
 # planners' fallback semantics and a random problem generator.
 # The LTP's reward uses floe_gp.
 add_library(floe_planning
+  config.cpp
   fallback.cpp
   frontal_ldlt.cpp
   generator.cpp

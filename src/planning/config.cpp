@@ -1,0 +1,54 @@
+#include "floe/planning/config.hpp"
+
+namespace floe::planning {
+
+using floe::core::ConfigReader;
+
+void load_solver_options(ConfigReader r, SolverOptions& o) {
+  r.optional("tol", o.tol, floe::core::positive());
+  r.optional("max_iter", o.max_iter, floe::core::int_at_least(0));
+  r.optional("constr_viol_tol", o.constr_viol_tol, floe::core::positive());
+  r.optional("max_cpu_time_s", o.max_cpu_time, floe::core::nonnegative());
+  r.optional("max_wall_time_s", o.max_wall_time, floe::core::nonnegative());
+  r.optional_enum("hessian", o.hessian,
+                  std::vector<std::pair<std::string, HessianMode>>{{"exact", HessianMode::Exact}, {"lbfgs", HessianMode::LimitedMemory}});
+  r.optional("mu_strategy", o.mu_strategy, floe::core::one_of({"monotone", "adaptive"}));
+  r.optional("linear_solver", o.linear_solver, floe::core::one_of({"frontal", "mumps"}));
+  r.optional("print_level", o.print_level, floe::core::int_in_range(0, 12));
+  if (r.has("ipopt")) {
+    const YAML::Node extra = r.raw("ipopt");
+    if (!extra.IsMap()) r.fail("ipopt", "a map of Ipopt options {key: value}", floe::core::describe_node(extra));
+    o.ipopt.clear();
+    for (const auto& kv : extra) {
+      if (!kv.second.IsScalar())
+        r.fail("ipopt", "a map of Ipopt options {key: value}", "a non-scalar value for " + kv.first.as<std::string>());
+      o.ipopt.push_back({kv.first.as<std::string>(), kv.second.Scalar()});
+    }
+  } else {
+    r.raw("ipopt");
+  }
+  r.finish();
+}
+
+void load_fallback_settings(ConfigReader r, FallbackSettings& s) {
+  r.optional("depth_margin_m", s.depth_margin, floe::core::nonnegative());
+  r.optional("clearance_margin_m", s.clearance_margin, floe::core::nonnegative());
+  r.optional("lookahead_time_s", s.lookahead_time, floe::core::nonnegative());
+  r.finish();
+}
+
+void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
+  r.optional("guesses", s.guesses, floe::core::int_at_least(1));
+  r.optional("warm_start", s.warm_start);
+  r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
+  load_fallback_settings(r.optional_section("fallback"), s.fallback);
+  r.finish();
+}
+
+void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
+  r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
+  load_fallback_settings(r.optional_section("fallback"), s.fallback);
+  r.finish();
+}
+
+}  // namespace floe::planning

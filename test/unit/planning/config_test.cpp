@@ -1,0 +1,61 @@
+// The planners' YAML blocks: defaults, values, and errors naming the key.
+#include <gtest/gtest.h>
+
+#include "floe/planning/config.hpp"
+
+namespace fp = floe::planning;
+using floe::core::ConfigDocument;
+using floe::core::ConfigError;
+
+TEST(PlanningConfig, DefaultsAndValues) {
+  fp::SolverOptions o;
+  fp::load_solver_options(ConfigDocument::from_string("{}", "c.yaml").reader(), o);
+  EXPECT_EQ(o.max_iter, 500);
+  EXPECT_EQ(o.linear_solver, "frontal");
+  const auto doc = ConfigDocument::from_string(
+      "solver: {tol: 1e-7, max_iter: 40, hessian: lbfgs, mu_strategy: adaptive, linear_solver: mumps,"
+      " max_cpu_time_s: 0.5, ipopt: {bound_push: 0.001}}\n"
+      "ltp: {guesses: 4, warm_start: false, fallback: {depth_margin_m: 3}}\n"
+      "stp: {feasibility_tol: 1e-5}\n",
+      "c.yaml");
+  fp::load_solver_options(doc.section("solver"), o);
+  EXPECT_EQ(o.tol, 1e-7);
+  EXPECT_EQ(o.max_iter, 40);
+  EXPECT_EQ(o.hessian, fp::HessianMode::LimitedMemory);
+  EXPECT_EQ(o.mu_strategy, "adaptive");
+  EXPECT_EQ(o.linear_solver, "mumps");
+  EXPECT_EQ(o.max_cpu_time, 0.5);
+  ASSERT_EQ(o.ipopt.size(), 1u);
+  EXPECT_EQ(o.ipopt[0].first, "bound_push");
+  fp::LtpPlannerSettings l;
+  fp::load_ltp_planner_settings(doc.section("ltp"), l);
+  EXPECT_EQ(l.guesses, 4);
+  EXPECT_FALSE(l.warm_start);
+  EXPECT_EQ(l.fallback.depth_margin, 3.0);
+  EXPECT_EQ(l.fallback.clearance_margin, 5.0);
+  fp::StpPlannerSettings s;
+  fp::load_stp_planner_settings(doc.section("stp"), s);
+  EXPECT_EQ(s.feasibility_tol, 1e-5);
+}
+
+TEST(PlanningConfig, ErrorsNameTheKey) {
+  const auto expect_error = [](const std::string& yaml, const std::string& text) {
+    fp::SolverOptions o;
+    fp::LtpPlannerSettings l;
+    try {
+      const auto doc = ConfigDocument::from_string(yaml, "c.yaml");
+      if (doc.root()["solver"]) fp::load_solver_options(doc.section("solver"), o);
+      if (doc.root()["ltp"]) fp::load_ltp_planner_settings(doc.section("ltp"), l);
+      ADD_FAILURE() << "no error for " << yaml;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  expect_error("solver: {tol: -1}", "c.yaml: solver.tol: expected a number > 0");
+  expect_error("solver: {hessian: newton}", "solver.hessian: expected one of exact, lbfgs");
+  expect_error("solver: {linear_solver: ma57}", "solver.linear_solver");
+  expect_error("solver: {colour: 1}", "solver.colour");
+  expect_error("solver: {ipopt: [1, 2]}", "solver.ipopt");
+  expect_error("ltp: {guesses: 0}", "ltp.guesses");
+  expect_error("ltp: {fallback: {lookahead_time_s: -2}}", "ltp.fallback.lookahead_time_s");
+}
