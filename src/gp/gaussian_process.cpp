@@ -557,15 +557,15 @@ void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Der
     double* kern = ws.kernel.data();
     double* rhs = ws.rhs.data();
 
-    // k_ij = sigma^2 exp(e_ij): exponents first (clamped at -600 so no
-    // denormal can reach the solves), then one vectorised exp over the block.
+    // k_ij = sigma^2 exp(e_ij): exponents first, then one vectorised exp over
+    // the block (which flushes e < -300 to 0: no denormal reaches the solves).
     for (std::size_t i = 0; i < m; ++i) {
       const double x0 = xs[3 * i], x1 = xs[3 * i + 1], x2 = xs[3 * i + 2];
       double* ki = kern + i * ldk;
       for (std::size_t j = 0; j < ldk; ++j) {
         const double d0 = px[j] - x0, d1 = py[j] - x1, d2 = pz[j] - x2;
         const double e = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
-        ki[j] = e < -600.0 ? -600.0 : e;  // NaN passes through
+        ki[j] = e;
       }
     }
     detail::exp_scaled(kern, m * ldk, sigma2);

@@ -15,6 +15,8 @@ namespace floe::gp::detail {
 
 namespace {
 
+constexpr double kExpFlush = -300.0;  // exp(x) := 0 below (linalg.hpp)
+
 // ---- generic kernels: plain loops in a fixed order --------------------------
 
 void forward_generic(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m) {
@@ -177,15 +179,17 @@ FLOE_AVX2 void exp_scaled_avx2(double* x, std::size_t count, double scale) {
     const __m256i bits = _mm256_slli_epi64(_mm256_add_epi64(k64, _mm256_set1_epi64x(1023)), 52);
     r = _mm256_mul_pd(r, _mm256_castsi256_pd(bits));
     r = _mm256_mul_pd(r, s);
+    // Flush (see linalg.hpp), then let NaN through.
+    r = _mm256_andnot_pd(_mm256_cmp_pd(in, _mm256_set1_pd(kExpFlush), _CMP_LT_OQ), r);
     const __m256d nan = _mm256_cmp_pd(in, in, _CMP_UNORD_Q);
     _mm256_storeu_pd(x + i, _mm256_blendv_pd(r, in, nan));
   }
-  for (; i < count; ++i) x[i] = scale * std::exp(x[i]);
+  for (; i < count; ++i) x[i] = x[i] < kExpFlush ? 0.0 : scale * std::exp(x[i]);
 }
 #endif
 
 void exp_scaled_generic(double* x, std::size_t count, double scale) {
-  for (std::size_t i = 0; i < count; ++i) x[i] = scale * std::exp(x[i]);
+  for (std::size_t i = 0; i < count; ++i) x[i] = x[i] < kExpFlush ? 0.0 : scale * std::exp(x[i]);
 }
 
 struct Kernels {

@@ -18,7 +18,10 @@ void forward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, s
 void backward_solve(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb, std::size_t m,
                     std::size_t row_min = 0);
 // x[i] = scale * exp(x[i]) (AVX2: Cephes' rational form, within ~2 ulp of
-// std::exp; arguments clamped to [-708, 708]; NaN stays NaN).
+// std::exp; arguments above 708 clamped; NaN stays NaN). Arguments below -300
+// give exactly 0: a kernel value under 5e-131 sigma^2 is nothing next to the
+// diagonal, and flushing it keeps denormal numbers (100x slower arithmetic)
+// out of the solves that multiply such values together.
 void exp_scaled(double* x, std::size_t count, double scale);
 // Single right-hand side b (contiguous).
 void forward_solve_vector(const double* L, std::size_t ldl, std::size_t n, double* b);

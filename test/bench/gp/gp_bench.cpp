@@ -47,6 +47,8 @@ void BM_AddSample(benchmark::State& state) {
   GaussianProcess gp = model(n);
   Draw d(99);
   std::uint64_t id = 1u << 30;
+  gp.add(id, d.point(), 0.1);  // the factor's storage grows once (1.5x), untimed
+  gp.remove(id++);
   for (auto _ : state) {
     const Eigen::Vector3d p = d.point();
     gp.add(id, p, field(p));

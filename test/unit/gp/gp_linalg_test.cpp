@@ -104,14 +104,18 @@ TEST_P(GpLinalg, ExpMatchesStdExp) {
   x[2] = std::nan("");
   x[3] = 1e-300;
   x[4] = -600.0;
+  x[5] = -299.9;
+  x[6] = -300.1;
   y = x;
   detail::exp_scaled(y.data(), y.size(), 0.25);
   EXPECT_TRUE(std::isnan(y[2]));
-  EXPECT_LE(y[1], 1e-300);
-  EXPECT_GE(y[1], 0.0);
+  EXPECT_EQ(y[1], 0.0);
+  EXPECT_EQ(y[4], 0.0);
+  EXPECT_EQ(y[6], 0.0);
+  EXPECT_GT(y[5], 0.0);
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (i == 1 || i == 2) continue;
-    const double e = 0.25 * std::exp(x[i]);
+    const double e = x[i] < -300 ? 0.0 : 0.25 * std::exp(x[i]);
     EXPECT_NEAR(y[i], e, 4e-16 * e) << x[i];
   }
 }
