@@ -11,6 +11,7 @@
 //     solver: {...}            # runtime::load_solver_options
 //   planner: {...}             # kind (adaptive | lawnmower), bounds, clearance (shared with floe-stp)
 //   gp: {...}                  # the replica's options must be the master's (runtime/gp_link.hpp)
+//   ltp.faults: {drop_gp_messages: [3, 4]}   # fault injection (tests): ignore those GP_MODEL messages
 //
 // Every T_ltp it poses the LTP from the latest planner state eta_check
 // (PLANNER_REFERENCE, advanced to now with its input; the vehicle's own state
@@ -32,6 +33,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "floe/gp/config.hpp"
 #include "floe/planning/lawnmower.hpp"
@@ -68,6 +70,11 @@ class LtpProcess : public Process {
     r.optional("guesses", ltp_settings.guesses, floe::core::int_in_range(1, 64));
     r.optional("warm_start", ltp_settings.warm_start);
     r.optional("latency", latency_s_, floe::core::in_range(0.0, 100.0));
+    auto faults = r.optional_section("faults");  // fault injection for tests
+    std::vector<double> drop;
+    faults.optional("drop_gp_messages", drop);    // indices (0-based) of GP_MODEL messages to ignore
+    for (const double d : drop) drop_gp_.insert(static_cast<std::int64_t>(d));
+    faults.finish();
     floe::planning::SolverOptions options;
     floe::runtime::load_solver_options(r.optional_section("solver"), lockstep(), options);
     options.clock = floe::runtime::wall_clock_seconds;
@@ -99,6 +106,10 @@ class LtpProcess : public Process {
     subscribe<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS",
                                              [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
     subscribe<floe_msgs::gp_model_t>("GP_MODEL", [this](const floe_msgs::gp_model_t& m) {
+      if (drop_gp_.count(gp_messages_++)) {
+        warn("fault injection: GP_MODEL message " + std::to_string(gp_messages_ - 1) + " dropped");
+        return;
+      }
       if (!replica_->apply(m)) warn("gp replica: " + replica_->last_problem());
     });
     publishes<floe_msgs::plan_t>("LTP_PLAN");
@@ -172,7 +183,8 @@ class LtpProcess : public Process {
     }
     m.seq = seq_++;
     m.gp_samples = static_cast<std::int32_t>(gp.size());
-    m.gp_version = static_cast<std::int64_t>(gp.version());
+    m.gp_version = replica_->ready() ? static_cast<std::int64_t>(gp.version()) : 0;
+    m.gp_checksum = replica_->ready() ? floe::runtime::model_checksum(gp) : 0;
     // In realtime the plan is usable once it exists; in lockstep after the configured latency.
     m.valid_from_utime = t + seconds_to_utime(lockstep() ? latency_s_ : m.solve_time_s * run_config().clock.time_warp);
     publish("LTP_PLAN", m);
@@ -194,6 +206,8 @@ class LtpProcess : public Process {
   std::optional<floe_msgs::ice_altitude_t> ice_;
   std::optional<floe_msgs::ridge_detections_t> ridges_;
   std::optional<floe::planning::Plan> previous_;
+  std::set<std::int64_t> drop_gp_;
+  std::int64_t gp_messages_ = 0;
   std::int64_t seq_ = 0;
 };
 

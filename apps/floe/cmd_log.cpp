@@ -1,4 +1,7 @@
 // floe log: look into a run's LCM log.
+#include <floe_msgs/gp_model_t.hpp>
+#include <floe_msgs/plan_t.hpp>
+
 #include <iostream>
 #include <map>
 
@@ -9,14 +12,19 @@
 namespace {
 
 int run_log(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe log info RUN.lcmlog | floe log diff A.lcmlog B.lcmlog [--ignore CHANNEL ...]");
+  floe::core::Args args(argv,
+                        "floe log info RUN.lcmlog | floe log diff A.lcmlog B.lcmlog [--ignore CHANNEL ...] | "
+                        "floe log gp-sync RUN.lcmlog");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "info: messages per channel.\n"
               << "diff: are two runs' payloads identical? Per channel, the sorted payloads are compared;\n"
               << "      FLOE_STATUS is ignored and plan_t.solve_time_s masked (wall-clock measurements),\n"
               << "      clock messages are compared as sets (re-requests repeat them). Exit 0 when identical,\n"
-              << "      1 when not (the differences are listed).\n";
+              << "      1 when not (the differences are listed).\n"
+              << "gp-sync: did the planners plan on floe-gp's model? Each LTP plan carries the version and\n"
+              << "      checksum of its replica; they are checked against the master's GP_MODEL messages.\n"
+              << "      Exit 1 on any plan whose replica differed from the master's model of that version.\n";
     return 0;
   }
   const auto ignore = args.options("--ignore");
@@ -30,6 +38,51 @@ int run_log(const std::vector<std::string>& argv) {
     });
     for (const auto& [c, n] : counts) std::cout << c << "\t" << n << "\t" << bytes[c] << " bytes\n";
     return 0;
+  }
+  if (pos[0] == "gp-sync" && pos.size() == 2) {
+    std::map<std::int64_t, std::int64_t> master;  // version -> checksum
+    std::int64_t first_snapshot = -1, last_snapshot = -1;
+    struct Plan {
+      double t;
+      std::int64_t version, checksum;
+    };
+    std::vector<Plan> plans;
+    floe::runtime::for_each_log_record(pos[1], [&](const floe::runtime::LogRecord& r) {
+      if (r.channel == "GP_MODEL") {
+        floe_msgs::gp_model_t m;
+        if (!floe::runtime::decode_record(r, m)) return;
+        master[m.version] = m.checksum;
+        if (m.kind == floe_msgs::gp_model_t::SNAPSHOT) {
+          if (first_snapshot < 0) first_snapshot = m.utime;
+          last_snapshot = m.utime;
+        }
+      } else if (r.channel == "LTP_PLAN") {
+        floe_msgs::plan_t p;
+        if (floe::runtime::decode_record(r, p)) plans.push_back({p.utime * 1e-6, p.gp_version, p.gp_checksum});
+      }
+    });
+    std::size_t in_sync = 0, waiting = 0, mismatched = 0;
+    double last_wait = -1;
+    for (const auto& p : plans) {
+      if (p.version == 0) {
+        ++waiting;
+        last_wait = p.t;
+        continue;
+      }
+      const auto it = master.find(p.version);
+      if (it != master.end() && it->second == p.checksum) {
+        ++in_sync;
+      } else {
+        ++mismatched;
+        std::cout << "t " << p.t << " s: plan on version " << p.version << " with checksum " << p.checksum
+                  << (it == master.end() ? " (no such master version)" : " (master: " + std::to_string(it->second) + ")")
+                  << "\n";
+      }
+    }
+    std::cout << "plans " << plans.size() << ": on the master's model " << in_sync << ", waiting for a snapshot "
+              << waiting << " (last at t " << last_wait << " s), different from the master " << mismatched
+              << "; snapshots from t " << first_snapshot * 1e-6 << " to " << last_snapshot * 1e-6 << " s\n";
+    return mismatched == 0 ? 0 : 1;
   }
   if (pos[0] == "diff" && pos.size() == 3) {
     const auto d = floe::runtime::compare_logs(pos[1], pos[2], ignore);

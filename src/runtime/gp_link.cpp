@@ -21,6 +21,23 @@ void load_gp_block(floe::core::ConfigReader r, floe::gp::GpConfig& model, GpProc
   floe::gp::load_gp_config(r, model);
 }
 
+std::int64_t model_checksum(const floe::gp::GaussianProcess& gp) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  const Eigen::MatrixXd L = gp.cholesky_factor();
+  const Eigen::VectorXd a = gp.alpha();
+  for (Eigen::Index j = 0; j < L.cols(); ++j)  // the lower triangle only: the rest is not part of the state
+    mix(L.col(j).data() + j, sizeof(double) * static_cast<std::size_t>(L.rows() - j));
+  mix(a.data(), sizeof(double) * static_cast<std::size_t>(a.size()));
+  return static_cast<std::int64_t>(h);
+}
+
 floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m) {
   floe::gp::Hyperparameters h;
   h.signal_std = m.signal_std;
@@ -73,6 +90,7 @@ void GpPublisher::fill_header(floe_msgs::gp_model_t& m, std::int64_t utime) cons
   m.prior_value = p.value;
   m.prior_amplitude = p.amplitude;
   m.total_samples = static_cast<std::int32_t>(model_.size());
+  m.checksum = model_checksum(model_);
 }
 
 floe_msgs::gp_model_t GpPublisher::make_delta(std::int64_t utime) {
@@ -128,6 +146,12 @@ bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
     }
     model_ = GaussianProcess::from_snapshot(hyperparameters_of(m), prior_of(m), options_, samples,
                                             static_cast<std::uint64_t>(m.version));
+    if (m.checksum != 0 && model_checksum(*model_) != m.checksum) {
+      ++dropped_;
+      problem_ = "snapshot rebuilt to a different model than the master's (another binary or CPU?)";
+      model_.reset();
+      return false;
+    }
     ++snapshots_;
     problem_.clear();
     return true;
@@ -156,7 +180,8 @@ bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
       if (!now.count(id)) removed.push_back(static_cast<std::int64_t>(id));
   }
   if (static_cast<std::int64_t>(model_->version()) != m.version ||
-      static_cast<std::int32_t>(model_->size()) != m.total_samples || removed != m.removed_ids) {
+      static_cast<std::int32_t>(model_->size()) != m.total_samples || removed != m.removed_ids ||
+      (m.checksum != 0 && model_checksum(*model_) != m.checksum)) {
     ++dropped_;
     problem_ = "delta replay diverged from the master (different gp options?)";
     model_.reset();

@@ -60,7 +60,7 @@ void fill(floe_msgs::planner_reference_t& m) {
 void fill(floe_msgs::plan_t& m) {
   m.valid_from_utime = 2200000; m.seq = 3; m.planner = "ltp"; m.status = floe_msgs::plan_t::SOLVED;
   m.in_force_is_new = true; m.iterations = 17; m.solve_time_s = 0.004; m.objective = -12.3;
-  m.max_constraint_violation = 1e-9; m.winning_start = 2; m.num_starts = 8; m.gp_samples = 40; m.gp_version = 41;
+  m.max_constraint_violation = 1e-9; m.winning_start = 2; m.num_starts = 8; m.gp_samples = 40; m.gp_version = 41; m.gp_checksum = 1234;
   m.dt = 2; for (int i = 0; i < 5; ++i) m.initial_state[i] = v(i);
   m.num_steps = 3; m.inputs.assign(3, std::vector<double>{2, 0.01, -0.02});
   m.states.assign(3, std::vector<double>{1, 2, 3, 0.1, 0.2}); m.message = "";
@@ -71,7 +71,7 @@ void fill(floe_msgs::gp_model_t& m) {
   m.prior_kind = 1; m.prior_value = 0; m.prior_amplitude = 1; m.prior_center[0] = 150; m.prior_center[1] = 150;
   m.prior_center[2] = 10; m.prior_lengthscales[0] = 125; m.prior_lengthscales[1] = 125; m.prior_lengthscales[2] = 6.3;
   m.num_removed = 1; m.removed_ids = {4}; m.num_samples = 2; m.sample_ids = {10, 11};
-  m.positions = {{1, 2, 3}, {4, 5, 6}}; m.values = {0.5, 0.6}; m.counts = {1, 2}; m.total_samples = 9;
+  m.positions = {{1, 2, 3}, {4, 5, 6}}; m.values = {0.5, 0.6}; m.counts = {1, 2}; m.total_samples = 9; m.checksum = -77;
 }
 void fill(floe_msgs::gp_map_t& m) {
   m.version = 3; m.origin[0] = 0; m.spacing[0] = m.spacing[1] = m.spacing[2] = 10; m.nx = 2; m.ny = 2; m.nz = 1;
