@@ -13,9 +13,11 @@
 
 namespace {
 
-const char* const kUsage =
-    "usage: floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs]\n"
-    "                 [--linear-solver frontal|mumps] [--ipopt key=value ...] [--verbose]\n"
+const char* const kSynopsis =
+    "floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs] "
+    "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--verbose]";
+
+const char* const kHelp =
     "\n"
     "Solves one LTP or STP problem file and writes the answer JSON to stdout:\n"
     "  {status, objective, iterations, solve_time_s, inputs, states, max_constraint_violation}\n"
@@ -43,9 +45,9 @@ double wall_seconds() {
 
 int run_plan(const std::vector<std::string>& argv) {
   using namespace floe::planning;
-  floe::core::Args args(argv, kUsage);
+  floe::core::Args args(argv, kSynopsis);
   if (args.help_requested()) {
-    std::cout << kUsage;
+    std::cout << "usage: " << kSynopsis << "\n" << kHelp;
     return 0;
   }
   const int repeat = args.integer("--repeat", 1);
