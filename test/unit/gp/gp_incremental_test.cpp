@@ -13,13 +13,7 @@ namespace {
 using test::DenseGp;
 using test::Rng;
 
-Hyperparameters well_conditioned() {
-  Hyperparameters h;
-  h.signal_std = 0.5;
-  h.lengthscales = {40.0, 40.0, 4.0};
-  h.noise_std = 0.05;
-  return h;
-}
+Hyperparameters well_conditioned() { return test::hyperparameters(0.5, {40.0, 40.0, 4.0}, 0.05); }
 
 Hyperparameters paper_hyper() { return Hyperparameters{}; }
 

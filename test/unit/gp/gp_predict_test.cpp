@@ -12,13 +12,7 @@ namespace {
 using test::DenseGp;
 using test::Rng;
 
-Hyperparameters smooth_hyper() {
-  Hyperparameters h;
-  h.signal_std = 0.8;
-  h.lengthscales = {40.0, 60.0, 5.0};
-  h.noise_std = 0.05;
-  return h;
-}
+Hyperparameters smooth_hyper() { return test::hyperparameters(0.8, {40.0, 60.0, 5.0}, 0.05); }
 
 GaussianProcess random_model(std::uint64_t seed, std::size_t n, const PriorMean& prior) {
   Rng rng(seed);

@@ -74,6 +74,14 @@ inline std::string config_error(const std::function<void()>& f) {
   return "no error";
 }
 
+inline Hyperparameters hyperparameters(double signal_std, const Eigen::Vector3d& lengthscales, double noise_std) {
+  Hyperparameters h;
+  h.signal_std = signal_std;
+  h.lengthscales = lengthscales;
+  h.noise_std = noise_std;
+  return h;
+}
+
 inline PriorMean paper_prior() {
   PriorMean p;
   p.kind = PriorMean::Kind::Gaussian;
