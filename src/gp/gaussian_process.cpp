@@ -803,6 +803,27 @@ Eigen::VectorXd GaussianProcess::alpha() const {
 
 double GaussianProcess::diagonal() const { return impl_->diag_noise(); }
 
+std::uint64_t GaussianProcess::state_hash() const {
+  const Impl& s = *impl_;
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  mix(s.ids.data(), s.ids.size() * sizeof(std::uint64_t));
+  mix(s.xs.data(), s.xs.size() * sizeof(double));
+  mix(s.ys.data(), s.ys.size() * sizeof(double));
+  mix(s.counts.data(), s.counts.size() * sizeof(std::uint32_t));
+  const double diag = s.diag_noise();
+  mix(&diag, sizeof diag);
+  for (std::size_t i = 0; i < s.n(); ++i) mix(s.row(i), (i + 1) * sizeof(double));
+  mix(s.alpha.data(), s.alpha.size() * sizeof(double));
+  return h;
+}
+
 double GaussianProcess::log_marginal_likelihood() const {
   const Impl& s = *impl_;
   double fit = 0.0, logdet = 0.0;

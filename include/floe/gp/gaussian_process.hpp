@@ -235,6 +235,10 @@ class GaussianProcess {
   Eigen::MatrixXd cholesky_factor() const;          // L, n x n lower
   Eigen::VectorXd alpha() const;                    // K^-1 (y - m0(X))
   double diagonal() const;                          // sigma_n^2 + jitter, (mg/m^3)^2
+  // FNV-1a 64 over the replicated state's bytes (ids, X, y, counts, the
+  // diagonal, the factor's lower triangle row by row, alpha), without copying
+  // the factor: equal on two bit-identical replicas.
+  std::uint64_t state_hash() const;
   // log p(y | X, hyper) = -1/2 r^T K^-1 r - sum log L_ii - n/2 log(2 pi), r = y - m0(X).
   double log_marginal_likelihood() const;
 

@@ -303,6 +303,7 @@ void expect_bit_identical(const GaussianProcess& a, const GaussianProcess& b) {
   b.predict_batch(pts, Derivatives::Hessian, pb);
   EXPECT_EQ(std::memcmp(pa.data(), pb.data(), sizeof(PointPrediction) * pa.size()), 0);
   EXPECT_EQ(a.log_marginal_likelihood(), b.log_marginal_likelihood());
+  EXPECT_EQ(a.state_hash(), b.state_hash());
 }
 
 TEST(GpReplica, SnapshotPlusOperationsIsBitIdentical) {
@@ -341,6 +342,11 @@ TEST(GpReplica, SnapshotPlusOperationsIsBitIdentical) {
     }
     expect_bit_identical(master, replica);
     EXPECT_EQ(master.size(), 250u);
+    // The hash sees any change of the state.
+    GaussianProcess other = replica;
+    ASSERT_TRUE(other.remove(other.ids()[7]));
+    EXPECT_NE(other.state_hash(), master.state_hash());
+    EXPECT_EQ(replica.state_hash(), master.state_hash());
   }
 }
 
