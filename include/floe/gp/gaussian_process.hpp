@@ -205,7 +205,9 @@ class GaussianProcess {
   // (the linear-algebra kernels are dispatched on the CPU's instruction set).
   // A snapshot is n * (8 id + 24 position + 8 value + 4 count) = 44 n bytes of
   // samples plus the fixed-size hyperparameters/prior/options; the n x n
-  // factor is never sent.
+  // factor is never sent. The samples are taken as given (no filter; a
+  // snapshot above budget.max_samples is trimmed by the next add).
+  // std::invalid_argument on a non-finite sample, a repeated id or count 0.
   static GaussianProcess from_snapshot(const Hyperparameters& hyper, const PriorMean& prior,
                                        const GpOptions& options, const std::vector<Sample>& samples,
                                        std::uint64_t version = 0);
