@@ -8,6 +8,7 @@ void load_solver_options(ConfigReader r, SolverOptions& o) {
   r.optional("tol", o.tol, floe::core::positive());
   r.optional("max_iter", o.max_iter, floe::core::int_at_least(0));
   r.optional("constr_viol_tol", o.constr_viol_tol, floe::core::positive());
+  r.optional("bound_relax_factor", o.bound_relax_factor, floe::core::nonnegative());
   r.optional("max_cpu_time_s", o.max_cpu_time, floe::core::nonnegative());
   r.optional("max_wall_time_s", o.max_wall_time, floe::core::nonnegative());
   r.optional_enum("hessian", o.hessian,

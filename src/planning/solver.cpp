@@ -1,6 +1,7 @@
 #include "floe/planning/solver.hpp"
 
 #include <IpIpoptApplication.hpp>
+#include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
 
 #include <cmath>
@@ -50,22 +51,29 @@ const char* solver_return_name(Ipopt::SolverReturn r) {
   }
 }
 
-// Ipopt options are typed; a "key=value" from the command line is tried as
-// each type in turn (Ipopt refuses the wrong ones).
-bool set_any_option(Ipopt::OptionsList& list, const std::string& key, const std::string& value) {
+// Ipopt options are typed: a "key=value" from the command line is set by
+// the option's registered type (unknown keys and unparsable values fail).
+bool set_any_option(Ipopt::IpoptApplication& app, const std::string& key, const std::string& value) {
+  const Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = app.RegOptions()->GetOption(key);
+  if (!Ipopt::IsValid(option)) return false;
+  Ipopt::OptionsList& list = *app.Options();
   try {
     std::size_t used = 0;
-    const long iv = std::stol(value, &used);
-    if (used == value.size() && list.SetIntegerValue(key, static_cast<Ipopt::Index>(iv), true, true)) return true;
+    switch (option->Type()) {
+      case Ipopt::OT_Integer: {
+        const long v = std::stol(value, &used);
+        return used == value.size() && list.SetIntegerValue(key, static_cast<Ipopt::Index>(v), true, true);
+      }
+      case Ipopt::OT_Number: {
+        const double v = std::stod(value, &used);
+        return used == value.size() && list.SetNumericValue(key, v, true, true);
+      }
+      default:
+        return list.SetStringValue(key, value, true, true);
+    }
   } catch (const std::exception&) {
+    return false;
   }
-  try {
-    std::size_t used = 0;
-    const double dv = std::stod(value, &used);
-    if (used == value.size() && list.SetNumericValue(key, dv, true, true)) return true;
-  } catch (const std::exception&) {
-  }
-  return list.SetStringValue(key, value, true, true);
 }
 
 void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
@@ -75,6 +83,7 @@ void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
   list.SetNumericValue("tol", o.tol);
   list.SetIntegerValue("max_iter", o.max_iter);
   list.SetNumericValue("constr_viol_tol", o.constr_viol_tol);
+  list.SetNumericValue("bound_relax_factor", o.bound_relax_factor);
   if (o.max_cpu_time > 0.0) list.SetNumericValue("max_cpu_time", o.max_cpu_time);
   list.SetStringValue("mu_strategy", o.mu_strategy);
   if (o.linear_solver == "frontal") {
@@ -87,7 +96,7 @@ void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
   }
   list.SetStringValue("hessian_approximation", o.hessian == HessianMode::Exact ? "exact" : "limited-memory");
   for (const auto& [key, value] : o.ipopt)
-    if (!set_any_option(list, key, value))
+    if (!set_any_option(app, key, value))
       throw floe::core::InputError("--ipopt " + key + "=" + value + ": expected an Ipopt option and a value of its type, got one Ipopt rejects");
 }
 

@@ -6,6 +6,7 @@
 //   tol: 1e-6                # Ipopt tol (> 0)
 //   max_iter: 500            # Ipopt max_iter (>= 0); the lockstep bound of a solve
 //   constr_viol_tol: 1e-8    # Ipopt constr_viol_tol (> 0)
+//   bound_relax_factor: 0    # Ipopt bound_relax_factor (>= 0; 0 keeps plans inside the bounds)
 //   max_cpu_time_s: 0        # s of CPU per solve, 0 = none (Ipopt max_cpu_time)
 //   max_wall_time_s: 0       # s of wall time per solve, 0 = none (needs the caller's clock)
 //   hessian: exact           # exact | lbfgs

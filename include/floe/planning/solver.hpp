@@ -28,6 +28,11 @@ struct SolverOptions {
   // Ipopt's constr_viol_tol (its default is 1e-4): the answers are judged on
   // re-simulated states, so the defects must be tiny when Ipopt says solved.
   double constr_viol_tol = 1e-8;
+  // Ipopt's bound_relax_factor (its default is 1e-8): Ipopt relaxes every
+  // bound by this factor times max(1, |bound|) - 3e-6 m at x = 300 m - and
+  // the re-simulated plan would inherit that violation. 0 keeps its iterates
+  // inside the original bounds.
+  double bound_relax_factor = 0.0;
   double max_cpu_time = 0.0;         // s of CPU per solve; 0: no limit (Ipopt's max_cpu_time)
   double max_wall_time = 0.0;        // s of wall time per solve; 0: no limit; needs `clock`
   HessianMode hessian = HessianMode::Exact;

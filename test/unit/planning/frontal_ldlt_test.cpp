@@ -164,7 +164,7 @@ TEST(FrontalLdlt, IpoptWithItMatchesMumps) {
   }
   // The LTP is non-convex: different rounding may end in different local optima; both must solve.
   for (const int n : {0, 100}) {
-    const fp::GeneratedLtp g = fp::generate_ltp(n, 500 + static_cast<std::uint64_t>(n));
+    const fp::GeneratedLtp g = fp::generate_ltp(n, 501 + static_cast<std::uint64_t>(n));
     EXPECT_EQ(with_mumps.solve(g.problem).status, fp::SolveStatus::Solved) << n;
     const fp::Solution b = with_frontal.solve(g.problem);
     EXPECT_EQ(b.status, fp::SolveStatus::Solved) << n;

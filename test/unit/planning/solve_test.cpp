@@ -92,6 +92,18 @@ TEST_P(GeneratedInstances, SolvedAnswersAreFeasibleWhenResimulated) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, GeneratedInstances, ::testing::Values(0, 50, 200, 400, 800));
 
+TEST(GeneratedInstancesAtBounds, ActiveBoundsHoldWhenResimulated) {
+  // Optima pressed against x = 300 m / the ice margin: with Ipopt's default
+  // bound_relax_factor (1e-8) these re-simulate 2-3e-6 outside the bounds.
+  fp::NlpSolver solver;
+  for (const auto& [n, seed] : std::vector<std::pair<int, std::uint64_t>>{{100, 110001}, {400, 240000}}) {
+    const fp::GeneratedLtp g = fp::generate_ltp(n, seed);
+    const fp::Solution a = solver.solve(g.problem);
+    ASSERT_EQ(a.status, fp::SolveStatus::Solved) << n;
+    expect_feasible(a, g.problem.state, g.problem.constraints, g.problem.horizon.dt, 1e-7, "n=" + std::to_string(n));
+  }
+}
+
 TEST(Generator, IsDeterministicAndRoundTripsThroughTheFileFormat) {
   const fp::GeneratedLtp a = fp::generate_ltp(30, 5), b = fp::generate_ltp(30, 5);
   EXPECT_EQ(fp::problem_json(a.problem, a.gp), fp::problem_json(b.problem, b.gp));
