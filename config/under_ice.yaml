@@ -53,7 +53,8 @@ planner:
   kind: adaptive
   bounds: {x: [0, 300], y: [0, 300], z: [0, 30], theta_deg: [-15, 15], u: [2, 2], q_deg: [-8.6, 8.6], r_deg: [-8.6, 8.6]}
   min_clearance: 5.0
-  clearance_margin: 1.0
+  clearance_margin: 1.0  # m: depth tracking error stays below 0.8 m (summary tracking.max_depth_m)
+  ridge_margin: 8.0      # m on every semi-axis: >= 5.3 m from the paper's ridges, more than stp.max_lead
   lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 50, depths: [10], along: north}
 
 gp:
@@ -75,7 +76,7 @@ stp:
   rate: 5                # T_stp = 0.2 s
   steps: 10              # N_stp
   tracking: [1, 1, 1]    # Gamma = I
-  max_lead: 10
+  max_lead: 4            # m: the vehicle stays within ~4.4 m of the planner state
   solver: {max_iter: 200, tol: 1.0e-6}
 
 control:

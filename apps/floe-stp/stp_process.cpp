@@ -4,7 +4,7 @@
 //     rate: 5                   # Hz = 1 / T_stp
 //     steps: 10                 # N_stp (the step length is 1 / rate)
 //     tracking: [1, 1, 1]       # diag Gamma
-//     max_lead: 10              # m, see "lead rule" below
+//     max_lead: 4               # m, see "lead rule" below (keep it below the planner's ridge distance)
 //     solver: {...}             # runtime::load_solver_options
 //   planner: {...}              # bounds, clearance (shared with floe-ltp)
 //
@@ -174,7 +174,7 @@ class StpProcess : public Process {
   floe::runtime::PlannerSettings settings_;
   int steps_ = 10;
   std::array<double, 3> tracking_{1.0, 1.0, 1.0};
-  double max_lead_ = 10.0;
+  double max_lead_ = 4.0;
   double dt_ = 0.2;
   std::unique_ptr<floe::planning::StpPlanner> planner_;
   std::optional<floe_msgs::vehicle_state_t> vehicle_;

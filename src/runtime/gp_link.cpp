@@ -21,22 +21,7 @@ void load_gp_block(floe::core::ConfigReader r, floe::gp::GpConfig& model, GpProc
   floe::gp::load_gp_config(r, model);
 }
 
-std::int64_t model_checksum(const floe::gp::GaussianProcess& gp) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&h](const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < bytes; ++i) {
-      h ^= p[i];
-      h *= 1099511628211ull;
-    }
-  };
-  const Eigen::MatrixXd L = gp.cholesky_factor();
-  const Eigen::VectorXd a = gp.alpha();
-  for (Eigen::Index j = 0; j < L.cols(); ++j)  // the lower triangle only: the rest is not part of the state
-    mix(L.col(j).data() + j, sizeof(double) * static_cast<std::size_t>(L.rows() - j));
-  mix(a.data(), sizeof(double) * static_cast<std::size_t>(a.size()));
-  return static_cast<std::int64_t>(h);
-}
+std::int64_t model_checksum(const floe::gp::GaussianProcess& gp) { return static_cast<std::int64_t>(gp.state_hash()); }
 
 floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m) {
   floe::gp::Hyperparameters h;

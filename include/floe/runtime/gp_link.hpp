@@ -103,7 +103,7 @@ class GpReplica {
   std::size_t snapshots_ = 0, deltas_ = 0, dropped_ = 0;
 };
 
-// FNV-1a over the bytes of the factor L and of alpha: equal for bit-identical models.
+// GaussianProcess::state_hash (FNV-1a over samples, factor, alpha): equal for bit-identical models.
 std::int64_t model_checksum(const floe::gp::GaussianProcess& gp);
 
 floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m);

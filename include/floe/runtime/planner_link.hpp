@@ -9,7 +9,12 @@
 //     clearance_margin: 1.0       # m added in the planners, so tracking error and
 //                                 # the canopy changing between DVL readings do not
 //                                 # take the true vehicle below min_clearance
-//     ridge_margin: 0.0           # m added to every ridge semi-axis in the planners
+//     ridge_margin: 8.0           # m added to every ridge semi-axis in the planners. The
+//                                 # vehicle follows the planner state within stp.max_lead (4 m)
+//                                 # plus one STP step of travel; an ellipsoid inflated by m
+//                                 # keeps its surface >= 0.64 m from the paper's ridge
+//                                 # (75 x 7.5 x 15 m; 8 m -> 5.3 m), so the true vehicle
+//                                 # stays outside the ridge
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
 //     lawnmower: {...}            # kind: lawnmower (see lawnmower.hpp)
 //
@@ -48,7 +53,7 @@ struct PlannerSettings {
   floe::planning::Bounds bounds;
   double min_clearance = 5.0;
   double clearance_margin = 1.0;
-  double ridge_margin = 0.0;
+  double ridge_margin = 8.0;
   double default_draft = 0.0;
   LawnmowerSettings lawnmower;
 };
