@@ -5,7 +5,9 @@
 //     steps: 20                # N_ltp (step length 1 / rate)
 //     weights: {variance: 1000, mean_gain: 5, mean_exponent: 0.7, input: [1, 1, 1]}
 //                              # Q = diag(variance, mean_gain n^mean_exponent), R = diag(input)
-//     guesses: 8               # starts per solve: warm start + guesses - 1 alternatives (planning/multistart.hpp)
+//     guesses: 8               # alternative starts (planning/multistart.hpp), besides the warm start
+//     alternatives_per_call: 1 # of them solved per call, round-robin (0: all every call)
+//     threads: 2               # starts solved in parallel (results do not depend on it)
 //     latency: 0               # s: a plan posed at t is valid from t + latency (lockstep);
 //                              # realtime: from the moment it is ready
 //     solver: {...}            # runtime::load_solver_options
@@ -36,6 +38,7 @@
 #include <set>
 
 #include "floe/gp/config.hpp"
+#include "floe/planning/config.hpp"
 #include "floe/planning/lawnmower.hpp"
 #include "floe/planning/model.hpp"
 #include "floe/planning/planners.hpp"
@@ -66,9 +69,6 @@ class LtpProcess : public Process {
     w.optional("mean_exponent", mean_exponent_, floe::core::in_range(0.0, 5.0));
     w.optional("input", w_input_);
     w.finish();
-    floe::planning::LtpPlannerSettings ltp_settings;
-    r.optional("guesses", ltp_settings.guesses, floe::core::int_in_range(1, 64));
-    r.optional("warm_start", ltp_settings.warm_start);
     r.optional("latency", latency_s_, floe::core::in_range(0.0, 100.0));
     auto faults = r.optional_section("faults");  // fault injection for tests
     std::vector<double> drop;
@@ -76,9 +76,10 @@ class LtpProcess : public Process {
     for (const double d : drop) drop_gp_.insert(static_cast<std::int64_t>(d));
     faults.finish();
     floe::planning::SolverOptions options;
-    floe::runtime::load_solver_options(r.optional_section("solver"), lockstep(), options);
+    floe::runtime::load_process_solver_options(r.optional_section("solver"), lockstep(), options);
     options.clock = floe::runtime::wall_clock_seconds;
-    r.finish();
+    floe::planning::LtpPlannerSettings ltp_settings;
+    floe::planning::load_ltp_planner_settings(r, ltp_settings);  // guesses, warm_start, ...; finishes the block
     dt_ = 1.0 / rate;
     try {
       if (settings_.kind == floe::runtime::PlannerKind::Lawnmower) {

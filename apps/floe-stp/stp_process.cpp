@@ -35,6 +35,7 @@
 #include <memory>
 #include <optional>
 
+#include "floe/planning/config.hpp"
 #include "floe/planning/model.hpp"
 #include "floe/planning/planners.hpp"
 #include "floe/runtime/planner_link.hpp"
@@ -58,11 +59,12 @@ class StpProcess : public Process {
     r.optional("tracking", tracking_);
     r.optional("max_lead", max_lead_, floe::core::in_range(0.5, 1000.0));
     floe::planning::SolverOptions options;
-    floe::runtime::load_solver_options(r.optional_section("solver"), lockstep(), options);
+    floe::runtime::load_process_solver_options(r.optional_section("solver"), lockstep(), options);
     options.clock = floe::runtime::wall_clock_seconds;
-    r.finish();
+    floe::planning::StpPlannerSettings stp_settings;
+    floe::planning::load_stp_planner_settings(r, stp_settings);  // certify_reference, ...; finishes the block
     dt_ = 1.0 / rate;
-    planner_ = std::make_unique<floe::planning::StpPlanner>(options);
+    planner_ = std::make_unique<floe::planning::StpPlanner>(options, stp_settings);
 
     subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
     subscribe<floe_msgs::ice_altitude_t>("ICE_ALTITUDE", [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });

@@ -41,6 +41,9 @@ void load_fallback_settings(ConfigReader r, FallbackSettings& s) {
 void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
   r.optional("guesses", s.guesses, floe::core::int_at_least(1));
   r.optional("warm_start", s.warm_start);
+  r.optional("alternatives_per_call", s.alternatives_per_call, floe::core::int_at_least(0));
+  r.optional("alternatives_every", s.alternatives_every, floe::core::int_at_least(1));
+  r.optional("threads", s.threads, floe::core::int_in_range(1, 64));
   r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
   r.finish();
@@ -48,6 +51,7 @@ void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
 
 void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
   r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
+  r.optional("certify_reference", s.certify_reference);
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
   r.finish();
 }

@@ -1,6 +1,10 @@
 #include "floe/planning/multistart.hpp"
 
 #include <algorithm>
+#include <exception>
+#include <thread>
+
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -109,27 +113,59 @@ std::vector<InitialGuess> initial_guesses(const State& state, const Constraints&
   return guesses;
 }
 
-MultistartResult solve_multistart(NlpSolver& solver, const ShootingProblem& problem,
-                                  const std::vector<InitialGuess>& guesses, double feasibility_tol) {
+MultistartResult combine_starts(std::vector<StartReport> starts, double feasibility_tol) {
   MultistartResult result;
   int least_bad = -1;
-  for (const InitialGuess& guess : guesses) {
-    StartReport report{guess.name, solver.solve(problem, guess.inputs)};
-    result.total_iterations += report.solution.iterations;
-    result.total_time_s += report.solution.solve_time_s;
-    const int i = static_cast<int>(result.starts.size());
-    if (is_feasible(report.solution, feasibility_tol)) {
-      if (result.winner < 0 || report.solution.objective < result.starts[static_cast<std::size_t>(result.winner)].solution.objective)
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const Solution& s = starts[k].solution;
+    result.total_iterations += s.iterations;
+    result.total_time_s += s.solve_time_s;
+    const int i = static_cast<int>(k);
+    if (is_feasible(s, feasibility_tol)) {
+      if (result.winner < 0 || s.objective < starts[static_cast<std::size_t>(result.winner)].solution.objective)
         result.winner = i;
     } else if (least_bad < 0 ||
-               report.solution.max_constraint_violation <
-                   result.starts[static_cast<std::size_t>(least_bad)].solution.max_constraint_violation) {
+               s.max_constraint_violation < starts[static_cast<std::size_t>(least_bad)].solution.max_constraint_violation) {
       least_bad = i;
     }
-    result.starts.push_back(std::move(report));
   }
   const int pick = result.winner >= 0 ? result.winner : least_bad;
-  if (pick >= 0) result.best = result.starts[static_cast<std::size_t>(pick)].solution;
+  if (pick >= 0) result.best = starts[static_cast<std::size_t>(pick)].solution;
+  result.starts = std::move(starts);
+  return result;
+}
+
+MultistartResult solve_multistart(NlpSolver& solver, const ShootingProblem& problem,
+                                  const std::vector<InitialGuess>& guesses, double feasibility_tol) {
+  std::vector<StartReport> starts;
+  for (const InitialGuess& guess : guesses) starts.push_back({guess.name, solver.solve(problem, guess.inputs)});
+  return combine_starts(std::move(starts), feasibility_tol);
+}
+
+MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const ShootingProblem& problem,
+                                  const std::vector<InitialGuess>& guesses, double feasibility_tol) {
+  if (solvers.size() <= 1 || guesses.size() <= 1)
+    return solve_multistart(*solvers.at(0), problem, guesses, feasibility_tol);
+  std::vector<StartReport> starts(guesses.size());
+  std::vector<double> busy(solvers.size(), 0.0);
+  std::vector<std::exception_ptr> errors(solvers.size());
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < solvers.size(); ++t)
+    threads.emplace_back([&, t] {
+      try {
+        for (std::size_t i = t; i < guesses.size(); i += solvers.size()) {
+          starts[i] = {guesses[i].name, solvers[t]->solve(problem, guesses[i].inputs)};
+          busy[t] += starts[i].solution.solve_time_s;
+        }
+      } catch (...) {
+        errors[t] = std::current_exception();
+      }
+    });
+  for (auto& th : threads) th.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  MultistartResult result = combine_starts(std::move(starts), feasibility_tol);
+  result.total_time_s = *std::max_element(busy.begin(), busy.end());
   return result;
 }
 

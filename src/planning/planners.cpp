@@ -66,8 +66,9 @@ Plan shift_plan(const Plan& plan, int shift, const Constraints& constraints, con
 
 // ---- LTP --------------------------------------------------------------------
 
-LtpPlanner::LtpPlanner(SolverOptions options, LtpPlannerSettings settings)
-    : solver_(std::move(options)), settings_(settings) {}
+LtpPlanner::LtpPlanner(SolverOptions options, LtpPlannerSettings settings) : settings_(settings) {
+  for (int i = 0; i < std::max(1, settings_.threads); ++i) solvers_.push_back(std::make_unique<NlpSolver>(options));
+}
 
 LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous) {
   const ShootingProblem sp = make_shooting_problem(problem);
@@ -75,12 +76,27 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   std::vector<InitialGuess> guesses;
   std::optional<Plan> shifted;
   if (previous && previous->steps() > 0) shifted = shift_plan(*previous, steps_elapsed(*previous, t), problem.constraints, settings_.fallback);
-  if (settings_.warm_start && shifted) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
-  for (auto& g : initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses,
-                                 problem.initial_inputs ? &*problem.initial_inputs : nullptr))
-    guesses.push_back(std::move(g));
+  const bool warm = settings_.warm_start && shifted;
+  if (warm) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
+  auto alternatives = initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses,
+                                      problem.initial_inputs ? &*problem.initial_inputs : nullptr);
+  const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
+  // Rounds are counted over warm calls only: the first warm call has one.
+  const bool alternatives_now =
+      !warm || warm_calls_++ % static_cast<std::size_t>(std::max(1, settings_.alternatives_every)) == 0;
+  if (warm && per_call > 0 && !alternatives_now) {
+    // the warm start alone this call
+  } else if (warm && per_call > 0 && per_call < alternatives.size()) {
+    for (std::size_t j = 0; j < per_call; ++j)
+      guesses.push_back(std::move(alternatives[(rotation_ + j) % alternatives.size()]));
+    rotation_ = (rotation_ + per_call) % alternatives.size();
+  } else {
+    for (auto& g : alternatives) guesses.push_back(std::move(g));
+  }
 
-  const MultistartResult ms = solve_multistart(solver_, sp, guesses, settings_.feasibility_tol);
+  std::vector<NlpSolver*> solvers;
+  for (auto& s : solvers_) solvers.push_back(s.get());
+  const MultistartResult ms = solve_multistart(solvers, sp, guesses, settings_.feasibility_tol);
   LtpPlanResult result;
   result.status = ms.best.status;
   result.winner = ms.winner;
@@ -138,7 +154,16 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   // Tracking: the reference itself is the natural first guess.
   const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
   StpStepResult result;
-  result.solution = solver_.solve(sp, guess);
+  bool certified = false;
+  if (settings_.certify_reference) {
+    Solution reference = evaluate_inputs(sp, sp.input_reference, SolveStatus::Solved);
+    certified = reference.inputs == sp.input_reference && reference.max_constraint_violation <= settings_.feasibility_tol;
+    if (certified) {
+      reference.ipopt_status = "reference certified feasible (objective 0), no solve";
+      result.solution = std::move(reference);
+    }
+  }
+  if (!certified) result.solution = solver_.solve(sp, guess);
   if (is_feasible(result.solution, settings_.feasibility_tol)) {
     result.source = PlanSource::Solve;
     result.plan = make_plan(t, problem.horizon.dt, problem.state, result.solution.inputs);

@@ -34,13 +34,15 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
                             Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const {
   using floe::gp::Derivatives;
   const Derivatives level = order >= 2 ? Derivatives::Hessian : (order == 1 ? Derivatives::Gradient : Derivatives::None);
-  gp_.predict_batch(positions, level, predictions_);
+  // Per-thread buffer: one cost object is shared by the starts solved in parallel.
+  thread_local std::vector<floe::gp::PointPrediction> predictions;
+  gp_.predict_batch(positions, level, predictions);
   const Eigen::Index n = positions.cols();
   values.resize(n);
   if (order >= 1) gradients.resize(3, n);
   if (order >= 2) hessians.resize(static_cast<std::size_t>(n));
   for (Eigen::Index k = 0; k < n; ++k) {
-    const auto& p = predictions_[static_cast<std::size_t>(k)];
+    const auto& p = predictions[static_cast<std::size_t>(k)];
     const double v = p.variance, m = p.mean;
     values[k] = -(w_variance_ * v * v + w_mean_ * m * m);
     if (order >= 1)

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "floe/core/angles.hpp"
+#include "floe/planning/config.hpp"
 #include "floe/runtime/run_config.hpp"
 
 namespace floe::runtime {
@@ -59,28 +60,11 @@ void load_planner_settings(ConfigReader r, PlannerSettings& s) {
   r.finish();
 }
 
-void load_solver_options(ConfigReader r, bool lockstep, floe::planning::SolverOptions& o) {
-  r.optional("max_iter", o.max_iter, floe::core::int_in_range(1, 100000));
-  r.optional("tol", o.tol, floe::core::in_range(1e-12, 1.0));
-  r.optional("constr_viol_tol", o.constr_viol_tol, floe::core::in_range(1e-14, 1.0));
-  r.optional_enum("hessian", o.hessian,
-                  {{"exact", floe::planning::HessianMode::Exact}, {"lbfgs", floe::planning::HessianMode::LimitedMemory}});
-  r.optional("mu_strategy", o.mu_strategy, floe::core::one_of({"monotone", "adaptive"}));
-  r.optional("linear_solver", o.linear_solver, floe::core::one_of({"frontal", "mumps"}));
-  r.optional("max_wall_time", o.max_wall_time, floe::core::in_range(0.0, 3600.0));
+void load_process_solver_options(ConfigReader r, bool lockstep, floe::planning::SolverOptions& o) {
+  floe::planning::load_solver_options(r, o);
   if (lockstep && o.max_wall_time > 0)
-    r.fail("max_wall_time", "0 in lockstep mode (solves are bounded by max_iter so runs stay deterministic)",
+    r.fail("max_wall_time_s", "0 in lockstep mode (solves are bounded by max_iter so runs stay deterministic)",
            std::to_string(o.max_wall_time));
-  std::vector<std::string> extra;
-  r.optional("ipopt", extra);
-  for (const auto& e : extra) {
-    try {
-      o.ipopt.push_back(floe::planning::parse_ipopt_option(e));
-    } catch (const floe::core::InputError&) {
-      r.fail("ipopt", "entries key=value", "'" + e + "'");
-    }
-  }
-  r.finish();
 }
 
 double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice) {

@@ -15,8 +15,8 @@
 //   print_level: 0           # Ipopt print_level 0..12
 //   ipopt: {key: value}      # extra Ipopt options, applied last
 // ltp block (LtpPlannerSettings): guesses (8, >= 1), warm_start (true),
-//   feasibility_tol (1e-6, >= 0), fallback {...}
-// stp block (StpPlannerSettings): feasibility_tol, fallback {...}
+//   alternatives_per_call (0 = all, >= 0), alternatives_every (1, >= 1), threads (1, 1..64), feasibility_tol (1e-6, >= 0), fallback {...}
+// stp block (StpPlannerSettings): feasibility_tol, certify_reference (true), fallback {...}
 // fallback block (FallbackSettings): depth_margin_m (2), clearance_margin_m (5),
 //   lookahead_time_s (20), all >= 0
 #pragma once

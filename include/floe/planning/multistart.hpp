@@ -66,6 +66,17 @@ struct MultistartResult {
 MultistartResult solve_multistart(NlpSolver& solver, const ShootingProblem& problem,
                                   const std::vector<InitialGuess>& guesses, double feasibility_tol = 1e-6);
 
+// The same on several solvers at once: guess i is solved by solvers[i % size]
+// in its own thread. Every start's result is that of a sequential solve, and
+// the winner is chosen in guess order, so the outcome does not depend on the
+// number of threads. total_time_s is the longest thread's sum (the wall time).
+MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const ShootingProblem& problem,
+                                  const std::vector<InitialGuess>& guesses, double feasibility_tol = 1e-6);
+
+// The winner among solved starts (in guess order): the feasible one with the
+// lowest objective, else the least violating one as `best` with winner = -1.
+MultistartResult combine_starts(std::vector<StartReport> starts, double feasibility_tol);
+
 // `floe plan --multistart M`: M guesses incl. the spec's single-start guess;
 // `best` carries the totals of iterations and solve time over the starts.
 MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, int count);

@@ -14,6 +14,7 @@
 // current state - never the unconstrained reference.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,13 @@ const char* to_string(PlanSource source);
 struct LtpPlannerSettings {
   int guesses = 8;                 // alternative starts incl. the default (multistart.hpp), >= 1
   bool warm_start = true;          // start 0 = the previous plan shifted to t
+  // Spreading the starts over time: with a warm start, each call solves it
+  // and only this many of the guesses, taken round-robin from call to call
+  // (0: all of them every call). Without a warm start (the first call, or
+  // after no plan could be kept) every guess is solved.
+  int alternatives_per_call = 0;
+  int alternatives_every = 1;      // ... on every this-many-th call only (the others solve the warm start alone)
+  int threads = 1;                 // solve starts on this many threads (results do not depend on it)
   double feasibility_tol = 1e-6;   // max re-simulated violation of an accepted plan
   FallbackSettings fallback;
 };
@@ -81,12 +89,18 @@ class LtpPlanner {
                                    const Constraints& constraints, const LtpPlannerSettings& settings = {});
 
  private:
-  NlpSolver solver_;
+  std::vector<std::unique_ptr<NlpSolver>> solvers_;  // one per thread
   LtpPlannerSettings settings_;
+  std::size_t rotation_ = 0;  // next guess of the round-robin
+  std::size_t warm_calls_ = 0;
 };
 
 struct StpPlannerSettings {
   double feasibility_tol = 1e-6;
+  // The STP objective is >= 0 and 0 only at the reference: when the
+  // reference inputs (within their bounds) roll out feasibly, they ARE the
+  // optimum, and Ipopt is not called (the solution has 0 iterations).
+  bool certify_reference = true;
   FallbackSettings fallback;
 };
 

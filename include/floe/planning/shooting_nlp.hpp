@@ -66,7 +66,6 @@ class GpRewardCost : public PositionCost {
   floe::gp::GaussianProcess gp_;  // shared, copy-on-write
   double w_variance_;
   double w_mean_;
-  mutable std::vector<floe::gp::PointPrediction> predictions_;
 };
 
 // Everything the NLP needs, independent of the file format.

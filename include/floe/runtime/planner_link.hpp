@@ -61,11 +61,10 @@ struct PlannerSettings {
 // Reads the top-level `planner` block (absent: defaults) and calls finish().
 void load_planner_settings(floe::core::ConfigReader r, PlannerSettings& s);
 
-// Ipopt settings of one planner process block:
-//   solver: {max_iter: 500, tol: 1.0e-6, hessian: exact|lbfgs, mu_strategy: monotone,
-//            linear_solver: frontal|mumps, max_wall_time: 0, ipopt: ["key=value", ...]}
-// In lockstep runs max_wall_time must be 0 (solves are bounded by iterations).
-void load_solver_options(floe::core::ConfigReader r, bool lockstep, floe::planning::SolverOptions& o);
+// The `solver` block of a planner process (planning/config.hpp), with the
+// process-level rule that lockstep solves are bounded by max_iter, not by
+// wall time (max_wall_time_s must be 0 there, or runs would not be repeatable).
+void load_process_solver_options(floe::core::ConfigReader r, bool lockstep, floe::planning::SolverOptions& o);
 
 // The constraints the planners use now.
 floe::planning::Constraints make_constraints(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice,

@@ -1,0 +1,92 @@
+// Starts solved on several threads give exactly the sequential results; the
+// round-robin spreads the guesses over calls; a feasible STP reference is
+// certified optimal without a solve, an infeasible one is still solved.
+#include <gtest/gtest.h>
+
+#include "floe/planning/generator.hpp"
+#include "floe/planning/multistart.hpp"
+#include "floe/planning/planners.hpp"
+
+using namespace floe::planning;
+
+TEST(SpreadStarts, ParallelStartsEqualSequentialOnes) {
+  for (const int n : {0, 60, 200}) {
+    const GeneratedLtp g = generate_ltp(n, 11 + static_cast<std::uint64_t>(n));
+    const ShootingProblem sp = make_shooting_problem(g.problem);
+    const auto guesses = initial_guesses(g.problem.state, g.problem.constraints, g.problem.horizon, 5);
+    NlpSolver a, b, c;
+    const MultistartResult seq = solve_multistart(a, sp, guesses);
+    const MultistartResult par = solve_multistart(std::vector<NlpSolver*>{&b, &c}, sp, guesses);
+    ASSERT_EQ(seq.starts.size(), par.starts.size());
+    EXPECT_EQ(seq.winner, par.winner) << "n = " << n;
+    for (std::size_t i = 0; i < seq.starts.size(); ++i) {
+      EXPECT_EQ(seq.starts[i].name, par.starts[i].name);
+      EXPECT_EQ(seq.starts[i].solution.iterations, par.starts[i].solution.iterations);
+      EXPECT_TRUE(seq.starts[i].solution.inputs == par.starts[i].solution.inputs) << "start " << i << ", n = " << n;
+      EXPECT_EQ(seq.starts[i].solution.objective, par.starts[i].solution.objective);
+    }
+    EXPECT_EQ(seq.total_iterations, par.total_iterations);
+  }
+}
+
+TEST(SpreadStarts, RoundRobinAlternativesAfterTheFirstCall) {
+  const GeneratedLtp g = generate_ltp(30, 5);
+  LtpPlannerSettings settings;
+  settings.guesses = 4;
+  settings.alternatives_per_call = 1;
+  settings.alternatives_every = 2;
+  settings.threads = 2;
+  LtpPlanner planner(SolverOptions{}, settings);
+  std::optional<Plan> previous;
+  std::vector<std::vector<std::string>> names;
+  double t = 0;
+  LtpProblem p = g.problem;
+  for (int call = 0; call < 5; ++call, t += 2.0) {
+    const LtpPlanResult r = planner.plan(p, t, previous);
+    std::vector<std::string> starts;
+    for (const auto& s : r.starts) starts.push_back(s.name);
+    names.push_back(starts);
+    ASSERT_EQ(r.source, PlanSource::Solve);
+    previous = r.plan;
+    p.state = r.plan.states.col(0);  // the planner state one step later
+  }
+  // Call 0 has no warm start: all four guesses. Then warm + one alternative on
+  // every 2nd call (round-robin), warm alone in between.
+  EXPECT_EQ(names[0].size(), 4u);
+  EXPECT_EQ(names[1], (std::vector<std::string>{"warm", names[0][0]}));
+  EXPECT_EQ(names[2], (std::vector<std::string>{"warm"}));
+  EXPECT_EQ(names[3], (std::vector<std::string>{"warm", names[0][1]}));
+  EXPECT_EQ(names[4], (std::vector<std::string>{"warm"}));
+}
+
+TEST(StpCertification, FeasibleReferenceIsTheOptimumWithoutASolve) {
+  const GeneratedStp g = generate_stp(0, 3);
+  StpProblem p = g.problem;
+  // A straight, level reference far from everything is feasible.
+  p.state << 150, 30, 20, 0, 0;
+  p.reference.inputs = InputMatrix::Zero(3, 20);
+  p.reference.inputs.row(0).setConstant(2.0);
+  p.reference.offset = 0;
+  p.constraints.ice_draft = 1.0;
+  StpPlanner certified(SolverOptions{});
+  const StpStepResult r = certified.step(p, 0.0);
+  EXPECT_EQ(r.source, PlanSource::Solve);
+  EXPECT_EQ(r.solution.iterations, 0);
+  EXPECT_EQ(r.solution.objective, 0.0);
+  EXPECT_TRUE(r.solution.inputs == stp_reference_inputs(p));
+  // Ipopt agrees: the same optimum.
+  StpPlannerSettings solve_always;
+  solve_always.certify_reference = false;
+  StpPlanner solver(SolverOptions{}, solve_always);
+  const StpStepResult s = solver.step(p, 0.0);
+  EXPECT_GT(s.solution.iterations, 0);
+  EXPECT_NEAR(s.solution.objective, 0.0, 1e-8);
+  EXPECT_LT((s.solution.inputs - r.solution.inputs).cwiseAbs().maxCoeff(), 1e-4);
+  // A reference into the ice margin is not certified: it is solved, and the answer stays feasible.
+  p.state << 150, 30, 6.3, 0.2, 0;  // climbing at 0.4 m/s towards z_min = 6 m: straight on crosses it
+  p.reference.inputs.row(1).setConstant(0.0);
+  const StpStepResult u = certified.step(p, 0.0);
+  EXPECT_GT(u.solution.iterations, 0);
+  EXPECT_LE(u.solution.max_constraint_violation, 1e-6);
+  EXPECT_GT(u.solution.objective, 0.0);
+}
