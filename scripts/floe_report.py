@@ -130,7 +130,8 @@ def fig_gp_slices(run, out):
             [("mean", "GP mean", "viridis"), ("variance", "GP variance", "magma"), ("true", "true Chla", "viridis")]
         ):
             ax = axes[row][col]
-            img = ax.imshow(sel[key].reshape(shape), origin="lower", extent=[ys[0], ys[-1], xs[0], xs[-1]], cmap=cmap,
+            # CSV rows run x fastest: reshape to (y, x), transpose so that north x is vertical.
+            img = ax.imshow(sel[key].reshape(shape).T, origin="lower", extent=[ys[0], ys[-1], xs[0], xs[-1]], cmap=cmap,
                             aspect="equal", vmin=0 if key != "variance" else None)
             fig.colorbar(img, ax=ax, shrink=0.8)
             if samples is not None and key != "true":
