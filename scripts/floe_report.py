@@ -32,6 +32,13 @@ def load_csv(path):
     return np.atleast_1d(data)
 
 
+def save(fig, out, name, dpi=110):
+    path = os.path.join(out, name + ".png")
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 def chla_field(blobs, x, y, z):
     f = np.zeros(np.broadcast(x, y, z).shape)
     for b in blobs:
@@ -89,10 +96,7 @@ def fig_trajectory_3d(run, summary, out):
     ax.invert_zaxis()
     ax.set_title(f"Trajectory under the ice; green: true Chla = {level:g} mg/m$^3$, grey: ridges")
     ax.legend(loc="upper left")
-    path = os.path.join(out, "fig2_trajectory_3d.png")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "fig2_trajectory_3d", dpi=110)
 
 
 def fig_ned(run, out):
@@ -109,10 +113,7 @@ def fig_ned(run, out):
     axes[0].legend(loc="best")
     axes[2].set_xlabel("mission time (s)")
     fig.suptitle("North, east and depth of the vehicle and the planner")
-    path = os.path.join(out, "fig3_north_east_depth.png")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "fig3_north_east_depth", dpi=110)
 
 
 def fig_gp_slices(run, out):
@@ -141,10 +142,7 @@ def fig_gp_slices(run, out):
             ax.set_xlabel("east y (m)")
             ax.set_ylabel("north x (m)")
     fig.suptitle("GP map at the end of the mission (dots: samples within 1.5 m of the slice)")
-    path = os.path.join(out, "gp_slices.png")
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "gp_slices", dpi=100)
 
 
 def fig_rmse(run, out):
@@ -159,10 +157,7 @@ def fig_rmse(run, out):
     ax.grid(alpha=0.3)
     ax.legend()
     ax.set_title("GP map error against the true field")
-    path = os.path.join(out, "gp_rmse.png")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "gp_rmse", dpi=110)
 
 
 def fig_solve_times(run, out):
@@ -179,10 +174,7 @@ def fig_solve_times(run, out):
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     ax.set_title("Planner solve time against the number of samples")
-    path = os.path.join(out, "solve_times.png")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "solve_times", dpi=110)
 
 
 def fig_samples(run, out):
@@ -198,10 +190,7 @@ def fig_samples(run, out):
     ax.grid(alpha=0.3)
     ax.legend()
     ax.set_title("Chla samples")
-    path = os.path.join(out, "samples.png")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save(fig, out, "samples", dpi=110)
 
 
 ROWS = [
