@@ -73,7 +73,7 @@ ltp:
   alternatives_per_call: 1   # one of them per alternatives round, round-robin
   alternatives_every: 2      # a round every 2nd cycle (4 s): all 8 guesses every 32 s
   threads: 2                 # warm start and the alternative in parallel (the other processes wait at the barrier)
-  solver: {max_iter: 500, tol: 1.0e-6}
+  solver: {max_iter: 500, tol: 1.0e-6, max_wall_time_s: 1.5}   # the wall bound applies in realtime only
 
 stp:
   rate: 5                # T_stp = 0.2 s
@@ -81,7 +81,7 @@ stp:
   tracking: [1, 1, 1]    # Gamma = I
   max_lead: 4            # m: the vehicle stays within ~4.4 m of the planner state
   certify_reference: true    # a feasible LTP reference is the STP optimum: no Ipopt call then
-  solver: {max_iter: 200, tol: 1.0e-6}
+  solver: {max_iter: 200, tol: 1.0e-6, max_wall_time_s: 0.15}  # realtime only
 
 control:
   rate: 20

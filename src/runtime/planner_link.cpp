@@ -62,9 +62,8 @@ void load_planner_settings(ConfigReader r, PlannerSettings& s) {
 
 void load_process_solver_options(ConfigReader r, bool lockstep, floe::planning::SolverOptions& o) {
   floe::planning::load_solver_options(r, o);
-  if (lockstep && o.max_wall_time > 0)
-    r.fail("max_wall_time_s", "0 in lockstep mode (solves are bounded by max_iter so runs stay deterministic)",
-           std::to_string(o.max_wall_time));
+  // Lockstep solves are bounded by max_iter alone, so that runs repeat exactly.
+  if (lockstep) o.max_wall_time = 0.0;
 }
 
 double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice) {

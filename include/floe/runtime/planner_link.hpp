@@ -61,9 +61,9 @@ struct PlannerSettings {
 // Reads the top-level `planner` block (absent: defaults) and calls finish().
 void load_planner_settings(floe::core::ConfigReader r, PlannerSettings& s);
 
-// The `solver` block of a planner process (planning/config.hpp), with the
-// process-level rule that lockstep solves are bounded by max_iter, not by
-// wall time (max_wall_time_s must be 0 there, or runs would not be repeatable).
+// The `solver` block of a planner process (planning/config.hpp). The wall-time
+// bound max_wall_time_s applies in realtime mode only: lockstep solves are
+// bounded by max_iter alone, so that runs repeat exactly on any machine.
 void load_process_solver_options(floe::core::ConfigReader r, bool lockstep, floe::planning::SolverOptions& o);
 
 // The constraints the planners use now.
