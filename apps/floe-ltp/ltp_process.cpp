@@ -82,17 +82,8 @@ class LtpProcess : public Process {
     floe::planning::load_ltp_planner_settings(r, ltp_settings);  // guesses, warm_start, ...; finishes the block
     dt_ = 1.0 / rate;
     try {
-      if (settings_.kind == floe::runtime::PlannerKind::Lawnmower) {
-        const auto& l = settings_.lawnmower;
-        floe::planning::LawnmowerSpec spec;
-        spec.box_min = l.box_min;
-        spec.box_max = l.box_max;
-        spec.spacing = l.spacing;
-        spec.depths = l.depths;
-        spec.along_north = l.along_north;
-        spec.capture_radius = l.capture_radius;
-        lawnmower_ = std::make_unique<floe::planning::LawnmowerPlanner>(spec);
-      }
+      if (settings_.kind == floe::runtime::PlannerKind::Lawnmower)
+        lawnmower_ = std::make_unique<floe::planning::LawnmowerPlanner>(settings_.lawnmower);
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": planner.lawnmower: expected a valid survey, got: " + e.what());
     }

@@ -89,6 +89,16 @@ ExitInfo decode_status(int status) {
   return e;
 }
 
+// In a forked child: replaces it with argv[0] (a path), or exits 127 saying why.
+[[noreturn]] void exec_or_die(const std::vector<std::string>& argv) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  execv(args[0], args.data());
+  std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
+  _exit(127);
+}
+
 // Runs a command to completion, capturing stdout and stderr.
 int run_capture(const std::vector<std::string>& argv, std::string& out, std::string& err) {
   int out_pipe[2], err_pipe[2];
@@ -99,12 +109,7 @@ int run_capture(const std::vector<std::string>& argv, std::string& out, std::str
     dup2(err_pipe[1], 2);
     close(out_pipe[0]);
     close(err_pipe[0]);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
-    _exit(127);
+    exec_or_die(argv);
   }
   close(out_pipe[1]);
   close(err_pipe[1]);
@@ -427,12 +432,7 @@ void Supervisor::start_child(Child& c) {
     const int devnull = open("/dev/null", O_RDONLY);
     dup2(devnull, 0);
     setenv("FLOE_RESTARTS", std::to_string(c.restarts).c_str(), 1);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "cannot execute %s: %s\n", args[0], std::strerror(errno));
-    _exit(127);
+    exec_or_die(argv);
   }
   setpgid(pid, pid);
   close(out_pipe[1]);

@@ -22,7 +22,7 @@ void read_interval(ConfigReader& r, const std::string& key, floe::planning::Inte
   out.hi = v[1] * scale;
 }
 
-void load_lawnmower(ConfigReader r, LawnmowerSettings& l) {
+void load_lawnmower(ConfigReader r, floe::planning::LawnmowerSpec& l) {
   r.optional("box_min", l.box_min);
   r.optional("box_max", l.box_max);
   r.optional("spacing", l.spacing, floe::core::in_range(1.0, 1000.0));

@@ -16,7 +16,8 @@
 //                                 # (75 x 7.5 x 15 m; 8 m -> 5.3 m), so the true vehicle
 //                                 # stays outside the ridge
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
-//     lawnmower: {...}            # kind: lawnmower (see lawnmower.hpp)
+//     lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 40, depths: [10],
+//                 along: north, capture_radius: 8}   # kind: lawnmower (planning/lawnmower.hpp)
 //
 // The ice draft the planners use is t_ice = z - a_ice from the latest DVL
 // reading (paper 4.2); with no return (ice farther than the DVL's range)
@@ -31,6 +32,7 @@
 #include <string>
 
 #include "floe/core/config.hpp"
+#include "floe/planning/lawnmower.hpp"
 #include "floe/planning/planners.hpp"
 #include "floe/planning/problem.hpp"
 #include "floe/planning/solver.hpp"
@@ -39,15 +41,6 @@ namespace floe::runtime {
 
 enum class PlannerKind { Adaptive, Lawnmower };
 
-struct LawnmowerSettings {
-  Eigen::Vector2d box_min{30.0, 30.0};   // m, NED x, y: the survey area
-  Eigen::Vector2d box_max{270.0, 270.0};
-  double spacing = 40.0;                 // m between legs
-  std::vector<double> depths{10.0};      // m, one pass of the area per depth, in order
-  bool along_north = true;               // legs along x (north) or y (east)
-  double capture_radius = 8.0;           // m: a waypoint counts as reached within this
-};
-
 struct PlannerSettings {
   PlannerKind kind = PlannerKind::Adaptive;
   floe::planning::Bounds bounds;
@@ -55,7 +48,7 @@ struct PlannerSettings {
   double clearance_margin = 1.0;
   double ridge_margin = 8.0;
   double default_draft = 0.0;
-  LawnmowerSettings lawnmower;
+  floe::planning::LawnmowerSpec lawnmower;  // kind: lawnmower
 };
 
 // Reads the top-level `planner` block (absent: defaults) and calls finish().

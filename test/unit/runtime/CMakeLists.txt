@@ -4,3 +4,6 @@ floe_add_unit_test(runtime_unit_tests
 if(TARGET floe_gp_link)
   floe_add_unit_test(gp_link_unit_tests SOURCES gp_link_test.cpp LIBS floe_gp_link)
 endif()
+if(TARGET floe_planner_link)
+  floe_add_unit_test(planner_link_unit_tests SOURCES planner_link_test.cpp LIBS floe_planner_link)
+endif()

@@ -1,0 +1,51 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "floe/planning/lawnmower.hpp"
+
+using namespace floe::planning;
+
+TEST(Lawnmower, BoustrophedonWaypointsPerDepth) {
+  LawnmowerSpec s;
+  s.box_min = {30, 30};
+  s.box_max = {150, 270};
+  s.spacing = 40;
+  s.depths = {10, 20};
+  const auto w = lawnmower_waypoints(s);
+  // Legs along north at y = 30, 70, ..., 270 (7 legs), two points each, twice.
+  ASSERT_EQ(w.size(), 28u);
+  EXPECT_EQ(w[0], Eigen::Vector3d(30, 30, 10));
+  EXPECT_EQ(w[1], Eigen::Vector3d(150, 30, 10));
+  EXPECT_EQ(w[2], Eigen::Vector3d(150, 70, 10));  // the next leg runs back
+  EXPECT_EQ(w[3], Eigen::Vector3d(30, 70, 10));
+  EXPECT_EQ(w[14].z(), 20.0);
+}
+
+TEST(Lawnmower, PlansFollowTheWaypointsWithinTheBounds) {
+  LawnmowerSpec s;
+  s.box_min = {50, 50};
+  s.box_max = {250, 250};
+  s.spacing = 50;
+  s.depths = {12};
+  LawnmowerPlanner planner(s);
+  Constraints c;
+  c.ice_draft = 2.0;
+  const Horizon h{20, 2.0};
+  State eta;
+  eta << 20, 20, 10, 0, 0.7;
+  double first_distance = 0;
+  for (int call = 0; call < 90; ++call) {
+    const Plan p = planner.plan(eta, 2.0 * call, c, h);
+    EXPECT_LE(c.max_violation(p.inputs, p.states), 1e-9) << "call " << call;
+    const Eigen::Vector3d wp = planner.waypoints()[planner.current_waypoint()];
+    const double d = std::hypot(eta[0] - wp.x(), eta[1] - wp.y());
+    if (call == 0) first_distance = d;
+    eta = p.states.col(0);  // fly the first step
+  }
+  EXPECT_GT(first_distance, 0.0);
+  // 180 s at 2 m/s: 42 m to the first corner, a 200 m leg, 50 m across: the 4th waypoint is next.
+  EXPECT_GE(planner.current_waypoint(), 3u);
+  EXPECT_NEAR(eta[2], 12.0, 0.5);             // at the survey depth
+  EXPECT_THROW(LawnmowerPlanner(LawnmowerSpec{{0, 0}, {10, 10}, 0.0, {10}, true, 8, 0.5, 0.5}), std::invalid_argument);
+}
