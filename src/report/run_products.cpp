@@ -203,55 +203,66 @@ RunLog read_run_log(const std::string& path) {
   return L;
 }
 
-ProductOptions options_from_config(const fs::path& dir, floe::world::WorldConfig& world, bool& have_world,
-                                   floe::gp::GpConfig* gp = nullptr, std::uint64_t* seed = nullptr) {
-  ProductOptions o;
-  have_world = false;
+// What the run folder's config.yaml says (absent or unreadable: defaults;
+// the summary is then written from the log alone).
+struct FolderConfig {
+  ProductOptions options;
+  floe::world::WorldConfig world;
+  bool have_world = false;
+  floe::gp::GpConfig gp;
+  std::uint64_t seed = 1;
+};
+
+FolderConfig read_folder_config(const fs::path& dir) {
+  FolderConfig f;
   const fs::path cfg = dir / "config.yaml";
-  if (!fs::exists(cfg)) return o;
+  if (!fs::exists(cfg)) return f;
   try {
     const auto doc = floe::core::ConfigDocument::load_file(cfg.string());
     if (doc.reader().has("report")) {
       auto r = doc.section("report");
-      r.optional("settle_time", o.settle_time_s, floe::core::nonnegative());
-      r.optional("hotspot_level", o.hotspot_level, floe::core::Check<double>{});
+      r.optional("settle_time", f.options.settle_time_s, floe::core::nonnegative());
+      r.optional("hotspot_level", f.options.hotspot_level, floe::core::Check<double>{});
     }
     if (doc.reader().has("world")) {
-      floe::world::load_world_config(doc.section("world"), world);
-      have_world = true;
+      floe::world::load_world_config(doc.section("world"), f.world);
+      f.have_world = true;
     }
-    if (seed && doc.reader().has("seed")) *seed = doc.root()["seed"].as<std::uint64_t>();
-    if (gp && doc.reader().has("gp")) {
+    if (doc.reader().has("seed")) f.seed = doc.root()["seed"].as<std::uint64_t>();
+    if (doc.reader().has("gp")) {
       floe::runtime::GpProcessSettings unused;
-      floe::runtime::load_gp_block(doc.section("gp"), *gp, unused);
+      floe::runtime::load_gp_block(doc.section("gp"), f.gp, unused);
     }
   } catch (const std::exception&) {
-    // The summary still gets written from the log alone.
   }
-  return o;
+  return f;
 }
+
+void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder);
 
 }  // namespace
 
 void write_run_products(const std::string& run_dir) {
-  floe::world::WorldConfig world;
-  bool have_world = false;
-  write_run_products(run_dir, options_from_config(run_dir, world, have_world));
+  const FolderConfig folder = read_folder_config(run_dir);
+  write_products(run_dir, folder.options, folder);
 }
 
 void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
-  const fs::path dir(run_dir);
+  write_products(run_dir, opt, read_folder_config(run_dir));
+}
+
+namespace {
+
+void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder) {
   const fs::path log = dir / "run.lcmlog";
   if (!fs::exists(log)) throw std::runtime_error(log.string() + ": no log in the run folder");
-  floe::world::WorldConfig world_cfg;
-  bool have_world = false;
-  floe::gp::GpConfig gp_cfg;
-  std::uint64_t seed = 1;
-  options_from_config(dir, world_cfg, have_world, &gp_cfg, &seed);
+  const floe::world::WorldConfig& world_cfg = folder.world;
+  const bool have_world = folder.have_world;
+  const floe::gp::GpConfig& gp_cfg = folder.gp;
   // The canopy the simulator flew under (same config and seed), for the figures.
   if (have_world) {
     try {
-      floe::world::build_world(world_cfg, floe::world::world_seed(seed)).ice.save_csv((dir / "ice.csv").string());
+      floe::world::build_world(world_cfg, floe::world::world_seed(folder.seed)).ice.save_csv((dir / "ice.csv").string());
     } catch (const std::exception&) {
     }
   }
@@ -507,5 +518,7 @@ void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
   w.end_object();
   std::ofstream(dir / "summary.json") << w.str() << "\n";
 }
+
+}  // namespace
 
 }  // namespace floe::report

@@ -25,6 +25,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <set>
@@ -244,7 +245,6 @@ class Supervisor {
   double mission_start_wall_ = -1;
   double mission_time_s_ = 0;
   bool mission_ended_ = false;
-  bool logger_probe_seen_ = false;
   std::int64_t ticks_seen_ = 0;
   std::int64_t samples_ = 0;
   double last_chla_ = NAN;
@@ -252,7 +252,6 @@ class Supervisor {
   std::int64_t collisions_ = 0, warnings_ = 0;
   double last_progress_ = -1e9;
   bool tty_ = false;
-  std::string verdict_;
 };
 
 void Supervisor::on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s) {
@@ -350,49 +349,46 @@ void Supervisor::pump(double timeout_s) {
 
 void Supervisor::start_logger() {
   const std::string log_path = (dir_ / "run.lcmlog").string();
+  std::function<bool()> recording;
+  std::string what;
   if (!options_.use_lcm_logger) {
     recorder_ = std::make_unique<Recorder>(rc_.lcm_url, log_path);
-    const double deadline = steady_seconds() + 10.0;
-    while (recorder_->count() == 0) {
-      if (steady_seconds() > deadline) throw std::runtime_error("the recorder heard nothing within 10 s");
-      const std::string probe = "probe";
-      lcm_.publish("FLOE_LOGGER_PROBE", probe.data(), static_cast<unsigned>(probe.size()));
-      pump(0.02);
+    recording = [this] { return recorder_->count() > 0; };
+    what = "the recorder";
+  } else {
+    logger_pid_ = fork();
+    if (logger_pid_ == 0) {
+      setpgid(0, 0);
+      const int devnull = open("/dev/null", O_WRONLY);
+      const int log_fd = open((dir_ / "lcm-logger.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(devnull, 0);
+      dup2(log_fd, 1);
+      dup2(log_fd, 2);
+      const std::string url = "--lcm-url=" + rc_.lcm_url;
+      execlp("lcm-logger", "lcm-logger", "--force", "--flush-interval=50", url.c_str(), log_path.c_str(),
+             static_cast<char*>(nullptr));
+      _exit(127);
     }
-    return;
+    setpgid(logger_pid_, logger_pid_);
+    recording = [this, log_path] {
+      int status = 0;
+      if (waitpid(logger_pid_, &status, WNOHANG) == logger_pid_) {
+        logger_pid_ = -1;
+        throw std::runtime_error("lcm-logger exited at start (see " + (dir_ / "lcm-logger.log").string() + ")");
+      }
+      std::error_code ec;
+      return fs::exists(log_path, ec) && fs::file_size(log_path, ec) > 0;
+    };
+    what = "lcm-logger";
   }
-  logger_pid_ = fork();
-  if (logger_pid_ == 0) {
-    setpgid(0, 0);
-    const int devnull = open("/dev/null", O_WRONLY);
-    const int log_fd = open((dir_ / "lcm-logger.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(devnull, 0);
-    dup2(log_fd, 1);
-    dup2(log_fd, 2);
-    const std::string url = "--lcm-url=" + rc_.lcm_url;
-    execlp("lcm-logger", "lcm-logger", "--force", "--flush-interval=50", url.c_str(), log_path.c_str(),
-           static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  setpgid(logger_pid_, logger_pid_);
-  // Probe until the logger has recorded something: it is then subscribed.
+  // Probe until the log holds something: the recorder is then subscribed.
   const double deadline = steady_seconds() + 10.0;
-  while (steady_seconds() < deadline) {
+  while (!recording()) {
+    if (steady_seconds() > deadline) throw std::runtime_error(what + " recorded nothing within 10 s");
     const std::string probe = "probe";
     lcm_.publish("FLOE_LOGGER_PROBE", probe.data(), static_cast<unsigned>(probe.size()));
-    pump(0.05);
-    std::error_code ec;
-    if (fs::exists(log_path, ec) && fs::file_size(log_path, ec) > 0) {
-      logger_probe_seen_ = true;
-      return;
-    }
-    int status = 0;
-    if (waitpid(logger_pid_, &status, WNOHANG) == logger_pid_) {
-      logger_pid_ = -1;
-      throw std::runtime_error("lcm-logger exited at start (see " + (dir_ / "lcm-logger.log").string() + ")");
-    }
+    pump(0.02);
   }
-  throw std::runtime_error("lcm-logger recorded nothing within 10 s (see " + (dir_ / "lcm-logger.log").string() + ")");
 }
 
 void Supervisor::stop_logger() {
@@ -687,7 +683,6 @@ int Supervisor::run() {
   stop_logger();
   for (auto& c : children_) drain_output(c, true);
   write_run_json(verdict, exit_code);
-  verdict_ = verdict;
   std::cerr << "[launch] " << verdict << "; run folder " << dir_.string() << std::endl;
   return exit_code;
 }

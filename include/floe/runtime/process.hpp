@@ -143,11 +143,6 @@ class Process {
   // it. Returns the next time this process has work due.
   std::int64_t step_to(std::int64_t utime);
   std::int64_t next_due() const;
-  const std::vector<TaskStats>& task_stats() const { return stats_; }
-
- protected:
-  // Access for the derived class's own needs (e.g. handling the LCM fd).
-  lcm::LCM& lcm() { return *lcm_; }
 
  private:
   struct Task {
