@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include "command.hpp"
@@ -15,7 +16,7 @@ namespace {
 
 const char* const kSynopsis =
     "floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs] "
-    "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--verbose]";
+    "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--no-certify] [--verbose]";
 
 const char* const kHelp =
     "\n"
@@ -33,6 +34,10 @@ const char* const kHelp =
     "  --linear-solver S frontal (default: floe's frontal LDL^T, registered as Ipopt's MA27)\n"
     "                    or mumps (Ipopt's MUMPS)\n"
     "  --ipopt key=value extra Ipopt option (repeatable), e.g. --ipopt mu_strategy=adaptive\n"
+    "  --no-certify      STP: always run Ipopt from the default guess. Without it, an STP\n"
+    "                    whose reference inputs are within bounds and roll out feasibly\n"
+    "                    (violation <= 1e-6) is answered with the reference itself, which\n"
+    "                    is then the optimum (objective 0, iterations 0), as floe-stp does\n"
     "  --verbose         per-start results of a multistart on stderr\n"
     "\n"
     "Defaults: Ipopt tol 1e-6, max_iter 500, mu_strategy monotone. Exit 0 with an answer (any status,\n"
@@ -56,6 +61,7 @@ int run_plan(const std::vector<std::string>& argv) {
   const auto ipopt_options = args.options("--ipopt");
   const auto linear_solver = args.option("--linear-solver");
   const bool verbose = args.flag("--verbose");
+  const bool certify = !args.flag("--no-certify");
   const auto files = args.positionals(1, 1);
   if (repeat < 1) throw floe::core::UsageError("--repeat: expected an integer >= 1, got " + std::to_string(repeat));
   if (multistart < 1)
@@ -87,7 +93,15 @@ int run_plan(const std::vector<std::string>& argv) {
   Solution answer;
   for (int i = 0; i < repeat; ++i) {
     if (file.kind == ProblemKind::Stp) {
-      answer = solver.solve(*file.stp);
+      const double t0 = wall_seconds();
+      std::optional<Solution> certified;
+      if (certify) certified = certified_reference(make_shooting_problem(*file.stp));
+      if (certified) {
+        answer = std::move(*certified);
+        answer.solve_time_s = wall_seconds() - t0;
+      } else {
+        answer = solver.solve(*file.stp);
+      }
     } else if (multistart == 1) {
       answer = solver.solve(*file.ltp);
     } else {

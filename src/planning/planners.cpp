@@ -154,16 +154,9 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   // Tracking: the reference itself is the natural first guess.
   const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
   StpStepResult result;
-  bool certified = false;
-  if (settings_.certify_reference) {
-    Solution reference = evaluate_inputs(sp, sp.input_reference, SolveStatus::Solved);
-    certified = reference.inputs == sp.input_reference && reference.max_constraint_violation <= settings_.feasibility_tol;
-    if (certified) {
-      reference.ipopt_status = "reference certified feasible (objective 0), no solve";
-      result.solution = std::move(reference);
-    }
-  }
-  if (!certified) result.solution = solver_.solve(sp, guess);
+  std::optional<Solution> certified;
+  if (settings_.certify_reference) certified = certified_reference(sp, settings_.feasibility_tol);
+  result.solution = certified ? std::move(*certified) : solver_.solve(sp, guess);
   if (is_feasible(result.solution, settings_.feasibility_tol)) {
     result.source = PlanSource::Solve;
     result.plan = make_plan(t, problem.horizon.dt, problem.state, result.solution.inputs);

@@ -4,11 +4,49 @@
 #include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
 
+#include <dlfcn.h>
+
+#include <atomic>
 #include <cmath>
+#include <ctime>
+#include <mutex>
 #include <sstream>
 
 #include "floe/core/error.hpp"
 #include "floe/planning/frontal_ldlt.hpp"
+
+namespace floe::planning {
+
+namespace {
+
+// Processes that ask for Ipopt's max_cpu_time (SolverOptions::max_cpu_time > 0).
+std::atomic<int> cpu_time_limit_users{0};
+
+}  // namespace
+
+}  // namespace floe::planning
+
+// Ipopt 3.11 times every one of its ~30 internal tasks per iteration with
+// Ipopt::CpuTime() and Ipopt::SysTime(), i.e. two getrusage(RUSAGE_SELF)
+// system calls per start and per stop: ~640 calls for a 6-iteration STP
+// solve, ~0.3 ms on this machine (getrusage walks every thread of the
+// process under a lock, so the planner's solver threads also contend on it).
+// Those statistics are never printed here. The two functions are exported
+// from libipopt and called through its PLT, so these definitions, linked into
+// every executable that uses NlpSolver, take their place:
+//   CpuTime: the calling thread's CPU time, and only while some solver has a
+//            max_cpu_time limit (the only use that matters); 0 otherwise.
+//   SysTime: 0 (statistics only).
+// WallclockTime (gettimeofday, no system call) is left as it is.
+namespace Ipopt {
+double CpuTime() {
+  if (floe::planning::cpu_time_limit_users.load(std::memory_order_relaxed) == 0) return 0.0;
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+double SysTime() { return 0.0; }
+}  // namespace Ipopt
 
 namespace floe::planning {
 
@@ -100,7 +138,20 @@ void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
       throw floe::core::InputError("--ipopt " + key + "=" + value + ": expected an Ipopt option and a value of its type, got one Ipopt rejects");
 }
 
+// Debian's BLAS is OpenBLAS (pthreads): its worker threads spin in
+// sched_yield after every call they help with, on the core the planner's
+// second solver thread needs, for vectors of a few hundred entries where
+// threads cannot pay off. One BLAS thread per caller.
+void single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    using SetThreads = void (*)(int);
+    if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<SetThreads>(f)(1);
+  });
+}
+
 Ipopt::SmartPtr<Ipopt::IpoptApplication> make_application(const SolverOptions& options, bool console) {
+  single_threaded_blas();
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(console);
   // Initialize from an empty stream: a stray ./ipopt.opt must not change a solve.
   std::istringstream no_options_file;
@@ -156,15 +207,26 @@ Solution evaluate_inputs(const ShootingProblem& problem, const InputMatrix& inpu
   return s;
 }
 
+std::optional<Solution> certified_reference(const ShootingProblem& problem, double tolerance) {
+  if (problem.position_cost || problem.input_reference.cols() != problem.steps) return std::nullopt;
+  Solution s = evaluate_inputs(problem, problem.input_reference, SolveStatus::Solved);
+  if (s.inputs != problem.input_reference || !(s.max_constraint_violation <= tolerance)) return std::nullopt;
+  s.ipopt_status = "REFERENCE_CERTIFIED";
+  return s;
+}
+
 struct NlpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
 };
 
 NlpSolver::NlpSolver(SolverOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {
   impl_->app = make_application(options_, true);
+  if (options_.max_cpu_time > 0.0) cpu_time_limit_users.fetch_add(1);
 }
 
-NlpSolver::~NlpSolver() = default;
+NlpSolver::~NlpSolver() {
+  if (options_.max_cpu_time > 0.0) cpu_time_limit_users.fetch_sub(1);
+}
 
 Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& initial_inputs) {
   if (initial_inputs.cols() != problem.steps)

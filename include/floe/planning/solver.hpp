@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -101,5 +102,13 @@ void starting_point(const ShootingProblem& problem, const InputMatrix& initial_i
 
 // The answer built from any inputs (honest re-simulation and measurements).
 Solution evaluate_inputs(const ShootingProblem& problem, const InputMatrix& inputs, SolveStatus status);
+
+// A tracking problem's objective (the STP's, no PositionCost) is >= 0 and 0
+// exactly at its reference inputs: when those lie within their bounds and
+// roll out violating nothing by more than `tolerance`, they are the optimum
+// and no solver is needed. Returns that answer (status solved, 0 iterations,
+// solve_time_s 0), or nothing when the reference is not feasible or the
+// problem has a PositionCost.
+std::optional<Solution> certified_reference(const ShootingProblem& problem, double tolerance = 1e-6);
 
 }  // namespace floe::planning

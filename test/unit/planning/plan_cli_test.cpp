@@ -170,3 +170,45 @@ TEST_F(PlanCli, InfeasibleProblemIsAnAnswer) {
   ASSERT_EQ(ridge.code, 0) << ridge.err;
   EXPECT_NE(ridge.out.find("\"status\":\"infeasible\""), std::string::npos) << ridge.out;
 }
+
+// An STP whose reference rolls out feasibly is answered with the reference
+// (the optimum, objective 0) without Ipopt, as floe-stp does; --no-certify
+// runs Ipopt from the default guess and ends at the same inputs; a reference
+// that would cross a ridge is not certified and the solve deviates.
+TEST_F(PlanCli, CertifiesAFeasibleStpReference) {
+  std::ifstream in(std::string(FLOE_SHARED_DIR) + "/reference/planning/instances/stp_s01.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string feasible = write("stp.json", text.str());
+  const auto answer = [](const CliRun& r) { return floe::core::ConfigDocument::from_string(r.out, "answer"); };
+
+  const CliRun c = run("'" + feasible + "' --repeat 3");
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto ca = answer(c);
+  EXPECT_EQ(ca.root()["iterations"].as<int>(), 0);
+  EXPECT_EQ(ca.root()["objective"].as<double>(), 0.0);
+  EXPECT_LE(ca.root()["max_constraint_violation"].as<double>(), 1e-6);
+
+  const CliRun s = run("'" + feasible + "' --no-certify");
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto sa = answer(s);
+  EXPECT_GT(sa.root()["iterations"].as<int>(), 0);
+  EXPECT_LE(sa.root()["objective"].as<double>(), 1e-9);
+  for (std::size_t k = 0; k < 10; ++k)
+    for (std::size_t i = 0; i < 3; ++i)
+      EXPECT_NEAR(sa.root()["inputs"][k][i].as<double>(), ca.root()["inputs"][k][i].as<double>(), 1e-5);
+
+  // A thin ridge (0.15 m) on the reference's 7th state, 2.8 m ahead.
+  std::string blocked = text.str();
+  const std::string ridges = "\"ridges\":[";
+  const auto at = blocked.find(ridges);
+  ASSERT_NE(at, std::string::npos);
+  blocked.insert(at + ridges.size(), "{\"center\":[21.172,23.448,0.0],\"semi_axes\":[0.15,0.15,20.0]},");
+  const CliRun b = run("'" + write("blocked.json", blocked) + "'");
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto ba = answer(b);
+  EXPECT_EQ(ba.root()["status"].as<std::string>(), "solved");
+  EXPECT_GT(ba.root()["iterations"].as<int>(), 0);
+  EXPECT_GT(ba.root()["objective"].as<double>(), 1e-6);
+  EXPECT_LE(ba.root()["max_constraint_violation"].as<double>(), 1e-6);
+}

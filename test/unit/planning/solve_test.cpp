@@ -276,6 +276,14 @@ TEST(Solver, StatusesOfLimitsAndInfeasibility) {
   t.max_wall_time = 2.5;
   EXPECT_EQ(fp::NlpSolver(t).solve(g.problem).status, fp::SolveStatus::TimeLimit);
 
+  // Ipopt's max_cpu_time still works with floe's Ipopt::CpuTime (solver.cpp):
+  // 10 us of CPU is far less than one iteration, and without the limit the
+  // same solver set-up solves.
+  fp::SolverOptions c;
+  c.max_cpu_time = 1e-5;
+  EXPECT_EQ(fp::NlpSolver(c).solve(g.problem).status, fp::SolveStatus::TimeLimit);
+  EXPECT_EQ(fp::NlpSolver().solve(g.problem).status, fp::SolveStatus::Solved);
+
   fp::LtpProblem bad = g.problem;
   bad.constraints.ice_draft = 40.0;  // the ice margin lies below z_hi: nothing is feasible
   const fp::Solution s = fp::NlpSolver().solve(bad);
