@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <memory>
+#include <thread>
 #include <optional>
 #include <vector>
 
@@ -15,7 +17,7 @@
 namespace {
 
 const char* const kSynopsis =
-    "floe plan PROBLEM.json [--repeat K] [--multistart M] [--hessian exact|lbfgs] "
+    "floe plan PROBLEM.json [--repeat K] [--multistart M [--threads T]] [--hessian exact|lbfgs] "
     "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--no-certify] [--verbose]";
 
 const char* const kHelp =
@@ -29,7 +31,10 @@ const char* const kHelp =
     "                    the solve alone (loading the file excluded)\n"
     "  --multistart M    LTP: solve from M initial guesses (the default guess first, then\n"
     "                    turns, dives, climbs, S-turns), keep the best feasible answer;\n"
-    "                    iterations and solve_time_s are totals over the starts\n"
+    "                    iterations are summed over the starts; solve_time_s is the wall\n"
+    "                    time of the multistart (the busiest thread's solves)\n"
+    "  --threads T       multistart: solve the starts on T threads (default: the number of\n"
+    "                    cores, at most M); the answer does not depend on T\n"
     "  --hessian MODE    exact (default) or lbfgs (Ipopt limited-memory quasi-Newton)\n"
     "  --linear-solver S frontal (default: floe's frontal LDL^T, registered as Ipopt's MA27)\n"
     "                    or mumps (Ipopt's MUMPS)\n"
@@ -57,6 +62,8 @@ int run_plan(const std::vector<std::string>& argv) {
   }
   const int repeat = args.integer("--repeat", 1);
   const int multistart = args.integer("--multistart", 1);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = args.integer("--threads", std::min(cores, multistart));
   const auto hessian = args.option("--hessian");
   const auto ipopt_options = args.options("--ipopt");
   const auto linear_solver = args.option("--linear-solver");
@@ -66,6 +73,7 @@ int run_plan(const std::vector<std::string>& argv) {
   if (repeat < 1) throw floe::core::UsageError("--repeat: expected an integer >= 1, got " + std::to_string(repeat));
   if (multistart < 1)
     throw floe::core::UsageError("--multistart: expected an integer >= 1, got " + std::to_string(multistart));
+  if (threads < 1) throw floe::core::UsageError("--threads: expected an integer >= 1, got " + std::to_string(threads));
 
   SolverOptions options;
   if (hessian) {
@@ -89,6 +97,12 @@ int run_plan(const std::vector<std::string>& argv) {
     throw floe::core::UsageError("--multistart: only LTP problems have a multistart, got kind stp");
 
   NlpSolver solver(options);
+  std::vector<std::unique_ptr<NlpSolver>> extra;  // multistart threads beyond the first
+  std::vector<NlpSolver*> solvers{&solver};
+  for (int t = 1; t < std::min(threads, multistart); ++t) {
+    extra.push_back(std::make_unique<NlpSolver>(options));
+    solvers.push_back(extra.back().get());
+  }
   std::vector<double> times;
   Solution answer;
   for (int i = 0; i < repeat; ++i) {
@@ -105,7 +119,7 @@ int run_plan(const std::vector<std::string>& argv) {
     } else if (multistart == 1) {
       answer = solver.solve(*file.ltp);
     } else {
-      const MultistartResult result = solve_multistart(solver, *file.ltp, multistart);
+      const MultistartResult result = solve_multistart(solvers, *file.ltp, multistart);
       answer = result.best;
       if (verbose && i == 0) {
         for (std::size_t s = 0; s < result.starts.size(); ++s)

@@ -170,10 +170,14 @@ MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const 
 }
 
 MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, int count) {
+  return solve_multistart(std::vector<NlpSolver*>{&solver}, problem, count);
+}
+
+MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const LtpProblem& problem, int count) {
   const ShootingProblem s = make_shooting_problem(problem);
   const auto guesses = initial_guesses(problem.state, problem.constraints, problem.horizon, count,
                                        problem.initial_inputs ? &*problem.initial_inputs : nullptr);
-  MultistartResult result = solve_multistart(solver, s, guesses);
+  MultistartResult result = solve_multistart(solvers, s, guesses);
   result.best.iterations = result.total_iterations;
   result.best.solve_time_s = result.total_time_s;
   return result;

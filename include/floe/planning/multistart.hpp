@@ -77,8 +77,11 @@ MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const 
 // lowest objective, else the least violating one as `best` with winner = -1.
 MultistartResult combine_starts(std::vector<StartReport> starts, double feasibility_tol);
 
-// `floe plan --multistart M`: M guesses incl. the spec's single-start guess;
-// `best` carries the totals of iterations and solve time over the starts.
+// `floe plan --multistart M`: M guesses incl. the spec's single-start guess,
+// on one thread per solver; `best` carries the iterations summed over the
+// starts and the wall time (the busiest thread's sum of solve times; with one
+// solver, the sum).
+MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const LtpProblem& problem, int count);
 MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, int count);
 
 }  // namespace floe::planning

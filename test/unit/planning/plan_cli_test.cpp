@@ -212,3 +212,21 @@ TEST_F(PlanCli, CertifiesAFeasibleStpReference) {
   EXPECT_GT(ba.root()["objective"].as<double>(), 1e-6);
   EXPECT_LE(ba.root()["max_constraint_violation"].as<double>(), 1e-6);
 }
+
+// The multistart's answer does not depend on the number of threads.
+TEST_F(PlanCli, MultistartAnswerIsIndependentOfThreads) {
+  const std::string path = write("p.json", ltp_);
+  const auto without_time = [](std::string out) {
+    const auto at = out.find("\"solve_time_s\"");
+    const auto end = out.find(',', at);
+    if (at != std::string::npos && end != std::string::npos) out.erase(at, end - at);
+    return out;
+  };
+  const CliRun one = run("'" + path + "' --multistart 4 --threads 1");
+  const CliRun two = run("'" + path + "' --multistart 4 --threads 2");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(without_time(one.out), without_time(two.out));
+  EXPECT_NE(one.out.find("\"iterations\""), std::string::npos);
+  EXPECT_EQ(run("'" + path + "' --multistart 4 --threads 0").code, 2);
+}
