@@ -1,12 +1,10 @@
 #include "floe/planning/multistart.hpp"
 
 #include <algorithm>
-#include <exception>
-#include <thread>
-
-#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <random>
+#include <thread>
 
 #include "floe/core/angles.hpp"
 
@@ -15,10 +13,22 @@ namespace floe::planning {
 namespace {
 
 constexpr double kPi = floe::core::kPi;
+// ranked_guesses' score: objective + kViolationWeight * violation (m, rad, ...).
+constexpr double kViolationWeight = 10.0;
 
 double uniform01(std::mt19937_64& rng) {
   // 53 random bits -> [0, 1); std::uniform_real_distribution is implementation-defined.
   return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+// S-turn: yaw rate sign * r_max/2 sin(2 pi k / N), level.
+InputMatrix s_turn(const Constraints& constraints, int steps, double sign) {
+  const Bounds& b = constraints.bounds;
+  const double rmax = std::min(std::abs(b.r.lo), std::abs(b.r.hi));
+  InputMatrix inputs(3, steps);
+  for (int k = 0; k < steps; ++k)
+    inputs.col(k) = constraints.clamp_input(Input(b.u.lo, 0.0, sign * 0.5 * rmax * std::sin(2.0 * kPi * k / steps)));
+  return inputs;
 }
 
 }  // namespace
@@ -95,21 +105,60 @@ std::vector<InitialGuess> initial_guesses(const State& state, const Constraints&
   add("left180", steer(-kPi, 0.0, 0));
   add("left45_dive", steer(-kPi / 4, down, half));
   add("right45_climb", steer(kPi / 4, up, half));
-  {
-    InputMatrix s(3, horizon.steps), t(3, horizon.steps);
-    const double rmax = std::min(std::abs(b.r.lo), std::abs(b.r.hi));
-    for (int k = 0; k < horizon.steps; ++k) {
-      const double r = 0.5 * rmax * std::sin(2.0 * kPi * k / horizon.steps);
-      s.col(k) = constraints.clamp_input(Input(b.u.lo, 0.0, r));
-      t.col(k) = constraints.clamp_input(Input(b.u.lo, 0.0, -r));
-    }
-    add("s_right", s);
-    add("s_left", t);
-  }
+  add("s_right", s_turn(constraints, horizon.steps, 1.0));
+  add("s_left", s_turn(constraints, horizon.steps, -1.0));
   add("right135", steer(3 * kPi / 4, 0.0, 0));
   add("left135", steer(-3 * kPi / 4, 0.0, 0));
   for (std::uint64_t i = 0; static_cast<int>(guesses.size()) < count; ++i)
     add("random" + std::to_string(i), random_smooth_inputs(constraints, horizon, 0x5eed0000ULL + i));
+  return guesses;
+}
+
+std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int count, const InputMatrix* first) {
+  std::vector<InitialGuess> guesses;
+  if (count <= 0) return guesses;
+  const Constraints& c = problem.constraints;
+  const Horizon horizon{problem.steps, problem.dt};
+  guesses.push_back(first ? InitialGuess{"given", *first}
+                          : InitialGuess{"default", default_initial_inputs(c, problem.steps)});
+
+  std::vector<InitialGuess> pool;
+  const double down = 0.75 * c.bounds.theta.lo, up = 0.75 * c.bounds.theta.hi;
+  const int half = problem.steps / 2;
+  for (int h = -4; h <= 4; ++h) {
+    const std::string heading = h == 0 ? "ahead" : (h > 0 ? "right" : "left") + std::to_string(45 * std::abs(h));
+    for (int p = 0; p < 3; ++p) {
+      const double pitch = p == 0 ? 0.0 : (p == 1 ? down : up);
+      pool.push_back({heading + (p == 0 ? "" : (p == 1 ? "_dive" : "_climb")),
+                      steered_inputs(problem.initial_state, c, horizon, h * kPi / 4, pitch, p == 0 ? 0 : half)});
+    }
+  }
+  pool.push_back({"s_right", s_turn(c, problem.steps, 1.0)});
+  pool.push_back({"s_left", s_turn(c, problem.steps, -1.0)});
+
+  // Start 0, then the two full turns whatever their score, then by score.
+  for (const char* name : {"right90", "left90"})
+    for (auto& g : pool)
+      if (g.name == name && static_cast<int>(guesses.size()) < count) guesses.push_back(std::move(g));
+  pool.erase(std::remove_if(pool.begin(), pool.end(), [](const InitialGuess& g) { return g.inputs.size() == 0; }),
+             pool.end());
+
+  std::vector<std::pair<double, std::size_t>> score;
+  for (std::size_t i = 0; i < pool.size(); ++i) {
+    InputMatrix inputs;
+    StateMatrix states;
+    starting_point(problem, pool[i].inputs, inputs, states);
+    const Solution roll = evaluate_inputs(problem, inputs, SolveStatus::Solved);
+    const double v = roll.objective + kViolationWeight * roll.max_constraint_violation;
+    score.push_back({std::isfinite(v) ? v : INFINITY, i});
+  }
+  std::stable_sort(score.begin(), score.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [value, i] : score) {
+    if (static_cast<int>(guesses.size()) >= count) break;
+    guesses.push_back(std::move(pool[i]));
+  }
+  for (std::uint64_t i = 0; static_cast<int>(guesses.size()) < count; ++i)
+    guesses.push_back({"random" + std::to_string(i), random_smooth_inputs(c, horizon, 0x5eed0000ULL + i)});
   return guesses;
 }
 
@@ -175,8 +224,7 @@ MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, 
 
 MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const LtpProblem& problem, int count) {
   const ShootingProblem s = make_shooting_problem(problem);
-  const auto guesses = initial_guesses(problem.state, problem.constraints, problem.horizon, count,
-                                       problem.initial_inputs ? &*problem.initial_inputs : nullptr);
+  const auto guesses = ranked_guesses(s, count, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
   MultistartResult result = solve_multistart(solvers, s, guesses);
   result.best.iterations = result.total_iterations;
   result.best.solve_time_s = result.total_time_s;

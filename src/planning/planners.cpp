@@ -78,8 +78,7 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   if (previous && previous->steps() > 0) shifted = shift_plan(*previous, steps_elapsed(*previous, t), problem.constraints, settings_.fallback);
   const bool warm = settings_.warm_start && shifted;
   if (warm) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
-  auto alternatives = initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses,
-                                      problem.initial_inputs ? &*problem.initial_inputs : nullptr);
+  auto alternatives = ranked_guesses(sp, settings_.guesses, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
   const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
   // Rounds are counted over warm calls only: the first warm call has one.
   const bool alternatives_now =

@@ -6,9 +6,12 @@
 // feasible solution (is_feasible) with the lowest objective wins; ties go to
 // the earlier start, so the result is deterministic.
 //
-// The guesses, in order (dpsi: heading change, right = +psi = starboard;
-// pitch: nose up > 0 climbs, nose down < 0 dives, held for half the
-// horizon then levelled):
+// The planners (LtpPlanner, floe plan --multistart) take their guesses from
+// ranked_guesses() below: a fixed head, then the steered guesses whose
+// rollouts score best. initial_guesses() is the older fixed list, kept for
+// comparisons (planning_guess_pool); in order (dpsi: heading change,
+// right = +psi = starboard; pitch: nose up > 0 climbs, nose down < 0 dives,
+// held for half the horizon then levelled):
 //   default          [u_lo, 0, 0] (the spec's single-start guess)
 //   right90, left90  turn at up to the rate bound by +-90 deg, then straight
 //   dive, climb      pitch to 3/4 of the pitch bound for N/2 steps, level
@@ -49,6 +52,21 @@ std::vector<InitialGuess> initial_guesses(const State& state, const Constraints&
                                           const Horizon& horizon, int count,
                                           const InputMatrix* first = nullptr);
 
+// Guesses ranked by how promising they look before any solve: `first` (or
+// the spec's default guess) as start 0, right90 and left90 (as above) as
+// starts 1 and 2, then the best `count - 3` of a pool of 27: the steered
+// guesses for every heading change in 45 deg steps (ahead, right and left
+// 45/90/135/180), each level, diving and climbing as above, but the two
+// level 90s already taken, and the two S-turns; ordered by the score
+//   objective(rollout) + 10 * violation(rollout)
+// measured on the guess itself (inputs clamped, rolled out; the violation in
+// each constraint's unit, as Constraints::max_violation); ties keep pool
+// order; past 30 guesses, random_smooth_inputs. Costs 27 rollouts and
+// evaluations of the objective (for the LTP, GP values at 20 points each),
+// no solve. The rule was chosen on per-start data from planning_guess_pool
+// (README, "Against local optima").
+std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int count, const InputMatrix* first = nullptr);
+
 struct StartReport {
   std::string name;
   Solution solution;
@@ -77,7 +95,8 @@ MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const 
 // lowest objective, else the least violating one as `best` with winner = -1.
 MultistartResult combine_starts(std::vector<StartReport> starts, double feasibility_tol);
 
-// `floe plan --multistart M`: M guesses incl. the spec's single-start guess,
+// `floe plan --multistart M`: the M ranked_guesses (start 0 the spec's
+// single-start guess, or the file's initial_inputs),
 // on one thread per solver; `best` carries the iterations summed over the
 // starts and the wall time (the busiest thread's sum of solve times; with one
 // solver, the sum).

@@ -3,6 +3,9 @@
 // certified optimal without a solve, an infeasible one is still solved.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+
 #include "floe/planning/generator.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/planners.hpp"
@@ -89,4 +92,47 @@ TEST(StpCertification, FeasibleReferenceIsTheOptimumWithoutASolve) {
   EXPECT_GT(u.solution.iterations, 0);
   EXPECT_LE(u.solution.max_constraint_violation, 1e-6);
   EXPECT_GT(u.solution.objective, 0.0);
+}
+
+// ranked_guesses: start 0 is the spec's guess (or the given one), then the two
+// level 90 degree turns, then distinct pool guesses by non-decreasing score
+// (rollout objective + 10 x violation), deterministically.
+TEST(RankedGuesses, OrderAndScores) {
+  const GeneratedLtp g = generate_ltp(100, 21);
+  const ShootingProblem sp = make_shooting_problem(g.problem);
+  const auto guesses = ranked_guesses(sp, 12);
+  ASSERT_EQ(guesses.size(), 12u);
+  EXPECT_EQ(guesses[0].name, "default");
+  EXPECT_TRUE(guesses[0].inputs == default_initial_inputs(g.problem.constraints, g.problem.horizon.steps));
+  EXPECT_EQ(guesses[1].name, "right90");
+  EXPECT_EQ(guesses[2].name, "left90");
+  std::set<std::string> names;
+  double previous = -INFINITY;
+  for (std::size_t i = 0; i < guesses.size(); ++i) {
+    EXPECT_TRUE(names.insert(guesses[i].name).second) << guesses[i].name;
+    ASSERT_EQ(guesses[i].inputs.cols(), g.problem.horizon.steps);
+    if (i < 3) continue;
+    InputMatrix u;
+    StateMatrix x;
+    starting_point(sp, guesses[i].inputs, u, x);
+    const Solution roll = evaluate_inputs(sp, u, SolveStatus::Solved);
+    const double score = roll.objective + 10.0 * roll.max_constraint_violation;
+    EXPECT_GE(score, previous) << guesses[i].name;
+    previous = score;
+  }
+  // Deterministic, a prefix for smaller counts, and the given first guess honoured.
+  const auto again = ranked_guesses(sp, 8);
+  for (std::size_t i = 0; i < again.size(); ++i) {
+    EXPECT_EQ(again[i].name, guesses[i].name);
+    EXPECT_TRUE(again[i].inputs == guesses[i].inputs);
+  }
+  const InputMatrix given = guesses[5].inputs;
+  const auto with_first = ranked_guesses(sp, 3, &given);
+  ASSERT_EQ(with_first.size(), 3u);
+  EXPECT_EQ(with_first[0].name, "given");
+  EXPECT_TRUE(with_first[0].inputs == given);
+  // Past the pool (3 + 27), seeded random guesses fill up.
+  const auto many = ranked_guesses(sp, 32);
+  ASSERT_EQ(many.size(), 32u);
+  EXPECT_EQ(many[30].name, "random0");
 }
