@@ -143,13 +143,34 @@ std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int cou
   pool.erase(std::remove_if(pool.begin(), pool.end(), [](const InitialGuess& g) { return g.inputs.size() == 0; }),
              pool.end());
 
-  std::vector<std::pair<double, std::size_t>> score;
-  for (std::size_t i = 0; i < pool.size(); ++i) {
+  // Scores of all rollouts, the position costs of all their states in one
+  // batch (for the LTP one GP prediction call over 27 N points).
+  const int n = problem.steps;
+  const std::size_t count_pool = pool.size();
+  StateMatrix all_states(5, static_cast<Eigen::Index>(count_pool) * n);
+  std::vector<double> partial(count_pool);
+  for (std::size_t i = 0; i < count_pool; ++i) {
     InputMatrix inputs;
-    StateMatrix states;
-    starting_point(problem, pool[i].inputs, inputs, states);
-    const Solution roll = evaluate_inputs(problem, inputs, SolveStatus::Solved);
-    const double v = roll.objective + kViolationWeight * roll.max_constraint_violation;
+    StateMatrix clamped;
+    starting_point(problem, pool[i].inputs, inputs, clamped);
+    const StateMatrix states = rollout(problem.initial_state, inputs, problem.dt);
+    all_states.middleCols(static_cast<Eigen::Index>(i) * n, n) = states;
+    double f = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const Input d = inputs.col(k) - problem.input_reference.col(k);
+      f += d.dot(problem.input_weights.cwiseProduct(d));
+    }
+    partial[i] = f + kViolationWeight * c.max_violation(inputs, states);
+  }
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(all_states.cols());
+  if (problem.position_cost) {
+    Eigen::Matrix3Xd gradients;
+    std::vector<Eigen::Matrix3d> hessians;
+    problem.position_cost->evaluate(all_states.topRows<3>(), 0, values, gradients, hessians);
+  }
+  std::vector<std::pair<double, std::size_t>> score;
+  for (std::size_t i = 0; i < count_pool; ++i) {
+    const double v = partial[i] + values.segment(static_cast<Eigen::Index>(i) * n, n).sum();
     score.push_back({std::isfinite(v) ? v : INFINITY, i});
   }
   std::stable_sort(score.begin(), score.end(), [](const auto& a, const auto& b) { return a.first < b.first; });

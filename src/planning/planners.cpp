@@ -78,11 +78,14 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   if (previous && previous->steps() > 0) shifted = shift_plan(*previous, steps_elapsed(*previous, t), problem.constraints, settings_.fallback);
   const bool warm = settings_.warm_start && shifted;
   if (warm) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
-  auto alternatives = ranked_guesses(sp, settings_.guesses, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
   const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
   // Rounds are counted over warm calls only: the first warm call has one.
   const bool alternatives_now =
       !warm || warm_calls_++ % static_cast<std::size_t>(std::max(1, settings_.alternatives_every)) == 0;
+  // Ranking costs the rollouts and one batch of GP values: only when used.
+  std::vector<InitialGuess> alternatives;
+  if (!(warm && per_call > 0 && !alternatives_now))
+    alternatives = ranked_guesses(sp, settings_.guesses, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
   if (warm && per_call > 0 && !alternatives_now) {
     // the warm start alone this call
   } else if (warm && per_call > 0 && per_call < alternatives.size()) {

@@ -117,7 +117,8 @@ TEST(RankedGuesses, OrderAndScores) {
     starting_point(sp, guesses[i].inputs, u, x);
     const Solution roll = evaluate_inputs(sp, u, SolveStatus::Solved);
     const double score = roll.objective + 10.0 * roll.max_constraint_violation;
-    EXPECT_GE(score, previous) << guesses[i].name;
+    // (ranked_guesses scores all rollouts in one batch: rounding may differ)
+    EXPECT_GE(score, previous - 1e-9 * (1.0 + std::abs(previous))) << guesses[i].name;
     previous = score;
   }
   // Deterministic, a prefix for smaller counts, and the given first guess honoured.
