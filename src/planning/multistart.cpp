@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kPi = floe::core::kPi;
 // ranked_guesses' score: objective + kViolationWeight * violation (m, rad, ...).
-constexpr double kViolationWeight = 10.0;
+constexpr double kViolationWeight = 1000.0;
 
 double uniform01(std::mt19937_64& rng) {
   // 53 random bits -> [0, 1); std::uniform_real_distribution is implementation-defined.

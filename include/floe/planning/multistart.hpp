@@ -58,13 +58,15 @@ std::vector<InitialGuess> initial_guesses(const State& state, const Constraints&
 // guesses for every heading change in 45 deg steps (ahead, right and left
 // 45/90/135/180), each level, diving and climbing as above, but the two
 // level 90s already taken, and the two S-turns; ordered by the score
-//   objective(rollout) + 10 * violation(rollout)
+//   objective(rollout) + 1000 * violation(rollout)
 // measured on the guess itself (inputs clamped, rolled out; the violation in
 // each constraint's unit, as Constraints::max_violation); ties keep pool
 // order; past 30 guesses, random_smooth_inputs. Costs 27 rollouts and
 // evaluations of the objective (for the LTP, GP values at 20 points each),
-// no solve. The rule was chosen on per-start data from planning_guess_pool
-// (README, "Against local optima").
+// no solve. The weight 1000 puts rollouts that (nearly) satisfy the
+// constraints first: on per-start data from planning_guess_pool (89
+// generated problems, seeds 1 and 2) every weight from 100 to 10^4 did
+// as well or better than 10 or less (README, "Against local optima").
 std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int count, const InputMatrix* first = nullptr);
 
 struct StartReport {

@@ -7,6 +7,7 @@
 // any solve: a cheap score a selection rule can use.
 //
 //   planning_guess_pool [--sizes 0,50,100,200,400,800] [--problems 8] [--random 30] [--seed 1]
+// and test/bench/planning/guess_pool_analysis.py scores selection rules on the CSV.
 #include <cmath>
 #include <cstdio>
 #include <sstream>

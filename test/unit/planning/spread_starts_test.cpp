@@ -96,7 +96,7 @@ TEST(StpCertification, FeasibleReferenceIsTheOptimumWithoutASolve) {
 
 // ranked_guesses: start 0 is the spec's guess (or the given one), then the two
 // level 90 degree turns, then distinct pool guesses by non-decreasing score
-// (rollout objective + 10 x violation), deterministically.
+// (rollout objective + 1000 x violation), deterministically.
 TEST(RankedGuesses, OrderAndScores) {
   const GeneratedLtp g = generate_ltp(100, 21);
   const ShootingProblem sp = make_shooting_problem(g.problem);
@@ -116,7 +116,7 @@ TEST(RankedGuesses, OrderAndScores) {
     StateMatrix x;
     starting_point(sp, guesses[i].inputs, u, x);
     const Solution roll = evaluate_inputs(sp, u, SolveStatus::Solved);
-    const double score = roll.objective + 10.0 * roll.max_constraint_violation;
+    const double score = roll.objective + 1000.0 * roll.max_constraint_violation;
     // (ranked_guesses scores all rollouts in one batch: rounding may differ)
     EXPECT_GE(score, previous - 1e-9 * (1.0 + std::abs(previous))) << guesses[i].name;
     previous = score;
