@@ -1,8 +1,8 @@
 if(TARGET floe_planning)
   # Solve-time benchmarks (Google Benchmark).
-  floe_add_benchmark(planning_bench SOURCES planning_bench.cpp LIBS floe_planning)
+  floe_add_benchmark(planning_bench SOURCES planning_bench.cpp LIBS floe_planning floe_small_alloc)
   # Multistart hit rate against a wide random search on generated problems.
-  floe_add_benchmark(planning_multistart_eval SOURCES multistart_eval.cpp LIBS floe_planning)
+  floe_add_benchmark(planning_multistart_eval SOURCES multistart_eval.cpp LIBS floe_planning floe_small_alloc)
   # Per-start data (a wide pool of steered and random guesses) for choosing the multistart guesses.
-  floe_add_benchmark(planning_guess_pool SOURCES guess_pool.cpp LIBS floe_planning)
+  floe_add_benchmark(planning_guess_pool SOURCES guess_pool.cpp LIBS floe_planning floe_small_alloc)
 endif()
