@@ -52,14 +52,24 @@ void BM_LtpGenerated(benchmark::State& state) {
 BENCHMARK(BM_LtpGenerated)->ArgsProduct({{0, 200, 400, 800}, {0}})->ArgNames({"n", "lbfgs"})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LtpGenerated)->ArgsProduct({{0, 200}, {1}})->ArgNames({"n", "lbfgs"})->Unit(benchmark::kMillisecond);
 
+// M = 8 ranked guesses on `threads` threads (wall time: UseRealTime).
 void BM_LtpMultistart8(benchmark::State& state) {
   const fp::LtpProblem& p = generated_ltp(static_cast<int>(state.range(0)));
-  fp::NlpSolver solver;
+  std::vector<std::unique_ptr<fp::NlpSolver>> owned;
+  std::vector<fp::NlpSolver*> solvers;
+  for (int t = 0; t < state.range(1); ++t) {
+    owned.push_back(std::make_unique<fp::NlpSolver>());
+    solvers.push_back(owned.back().get());
+  }
   fp::MultistartResult r;
-  for (auto _ : state) r = fp::solve_multistart(solver, p, 8);
+  for (auto _ : state) r = fp::solve_multistart(solvers, p, 8);
   report(state, r.best);
 }
-BENCHMARK(BM_LtpMultistart8)->Arg(0)->Arg(200)->Arg(800)->ArgName("n")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LtpMultistart8)
+    ->ArgsProduct({{0, 200, 800}, {1, 2}})
+    ->ArgNames({"n", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void BM_SharedInstance(benchmark::State& state, const std::string& name) {
   const std::string path = std::string(FLOE_SHARED_DIR) + "/reference/planning/instances/" + name + ".json";
