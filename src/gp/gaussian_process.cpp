@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <unordered_set>
 
 #include "linalg.hpp"
+#include "predict_kernels.hpp"
 
 namespace floe::gp {
 
@@ -114,18 +116,53 @@ class AlignedBuffer {
   std::size_t capacity_ = 0;
 };
 
+constexpr std::size_t kChunk = detail::kMaxPoints;  // points per block of right-hand sides
+
+// Identity of a model state: a process-wide counter, drawn anew by every
+// mutation (mutable_impl) and by every construction, so two states never
+// share one (no reuse of a freed state's address can alias).
+std::atomic<std::uint64_t> g_next_epoch{1};
+std::uint64_t next_epoch() { return g_next_epoch.fetch_add(1, std::memory_order_relaxed); }
+
+std::atomic<bool> g_reuse_enabled{true};
+
+// What the reuse buffer holds: v = L^-1 k for `count` points (bitwise
+// coordinates) of the model state `epoch`, solved by the kernel set `kernels`.
+struct ReuseKey {
+  bool valid = false;
+  std::uint64_t epoch = 0;
+  const char* kernels = nullptr;
+  std::size_t n = 0, count = 0;
+  double xyz[3 * kChunk] = {};
+
+  bool matches(std::uint64_t e, const char* k, std::size_t m, const double* pts, std::size_t nc) const {
+    return valid && epoch == e && kernels == k && n == m && count == nc &&
+           std::memcmp(xyz, pts, 3 * nc * sizeof(double)) == 0;
+  }
+  void set(std::uint64_t e, const char* k, std::size_t m, const double* pts, std::size_t nc) {
+    epoch = e;
+    kernels = k;
+    n = m;
+    count = nc;
+    std::memcpy(xyz, pts, 3 * nc * sizeof(double));
+    valid = true;
+  }
+};
+
 // Per-thread scratch space of the predictions (the model itself is shared
 // read-only between threads).
 struct Workspace {
   AlignedBuffer kernel;  // n x ldk, k(x_i, p_j)
-  AlignedBuffer rhs;     // n x ldr, [k | dk/dp] then L^-1 of it, then beta
+  AlignedBuffer rhs;     // n x ldr, [dk/dp | k] then L^-1 of it (Hessian)
+  AlignedBuffer beta;    // n x ldk, v then beta = L^-T v (Gradient, Hessian)
+  AlignedBuffer reuse;   // n x ldk, v = L^-1 k of the last Derivatives::None solve
+  ReuseKey key;          // of `reuse`
+  unsigned long long hits = 0;
 };
 Workspace& workspace() {
   thread_local Workspace ws;
   return ws;
 }
-
-constexpr std::size_t kChunk = 32;  // points per block of right-hand sides
 
 }  // namespace
 
@@ -138,6 +175,7 @@ struct GaussianProcess::Impl {
   GpStatistics stats;
   std::uint64_t version = 0;
   std::uint64_t next_auto_id = 0;
+  std::uint64_t epoch = next_epoch();  // identity of this state (prediction reuse), see mutable_impl
 
   // Ordered samples.
   std::vector<std::uint64_t> ids;
@@ -481,177 +519,142 @@ void GaussianProcess::Impl::predict(const double* pts, std::size_t count, Deriva
     predict_chunk(pts + 3 * s, std::min(kChunk, count - s), deriv, out + s);
 }
 
-namespace {
-
-// Per-point sums over the samples, w_ij = weight_ij k_ij, d_ij = p_j - x_i:
-//   S0 = sum w, S1_a = sum w d_a, S2_ab = sum w d_a d_b (ab = xx xy xz yy yz zz).
-// Structure of arrays over the points so the inner loops vectorise.
-struct PointSums {
-  double s0[kChunk], s1[3][kChunk], s2[6][kChunk];
-  void clear() {
-    std::fill(&s0[0], &s0[0] + kChunk, 0.0);
-    std::fill(&s1[0][0], &s1[0][0] + 3 * kChunk, 0.0);
-    std::fill(&s2[0][0], &s2[0][0] + 6 * kChunk, 0.0);
-  }
-};
-
-template <bool Grad, bool Hess>
-inline void accumulate_row(PointSums& S, const double* k, const double* weight, double scalar_weight,
-                           const double* px, const double* py, const double* pz, const double* x, std::size_t ldk) {
-  for (std::size_t j = 0; j < ldk; ++j) {
-    const double w = (weight ? weight[j] : scalar_weight) * k[j];
-    S.s0[j] += w;
-    if constexpr (Grad) {
-      const double d0 = px[j] - x[0], d1 = py[j] - x[1], d2 = pz[j] - x[2];
-      S.s1[0][j] += w * d0;
-      S.s1[1][j] += w * d1;
-      S.s1[2][j] += w * d2;
-      if constexpr (Hess) {
-        S.s2[0][j] += w * d0 * d0;
-        S.s2[1][j] += w * d0 * d1;
-        S.s2[2][j] += w * d0 * d2;
-        S.s2[3][j] += w * d1 * d1;
-        S.s2[4][j] += w * d1 * d2;
-        S.s2[5][j] += w * d2 * d2;
-      }
-    }
-  }
-}
-
-Eigen::Matrix3d symmetric(const PointSums& S, std::size_t j) {
-  Eigen::Matrix3d m;
-  m << S.s2[0][j], S.s2[1][j], S.s2[2][j], S.s2[1][j], S.s2[3][j], S.s2[4][j], S.s2[2][j], S.s2[4][j], S.s2[5][j];
-  return m;
-}
-
-}  // namespace
-
 void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Derivatives deriv,
                                           PointPrediction* out) const {
   const bool grad = deriv != Derivatives::None;
   const bool hess = deriv == Derivatives::Hessian;
+  const int level = hess ? 2 : (grad ? 1 : 0);
   const std::size_t m = n();
-  const std::size_t ldk = round_up(nc, 4);
+  // Stride of the n x ldk blocks: whole 64-byte lines on AVX-512 (a 20-point
+  // row split across lines costs the solves ~25%), else a multiple of 4 (the
+  // kernels' need). Padding columns hold k = 0 and change no other column.
+  const char* kset = detail::kernel_name();
+  const std::size_t lane = std::strcmp(kset, "avx512") == 0 ? 8 : 4;
+  const std::size_t ldk = round_up(nc, lane);
+  // Hessian right-hand sides [dk/dp_x | dk/dp_y | dk/dp_z | k | padding]: the
+  // dk/dp block starts each row (aligned; alone it is what a reuse hit solves).
+  const std::size_t voff = 3 * nc;
   const Eigen::Matrix3d lambda = inv_l2.asDiagonal();
 
-  alignas(64) double px[kChunk], py[kChunk], pz[kChunk];
-  for (std::size_t j = 0; j < ldk; ++j) {
+  detail::PointBlock P;
+  P.count = nc;
+  P.ldk = ldk;
+  for (std::size_t j = 0; j < kChunk; ++j) {
     const bool real = j < nc;
-    px[j] = real ? pts[3 * j] : 0.0;
-    py[j] = real ? pts[3 * j + 1] : 0.0;
-    pz[j] = real ? pts[3 * j + 2] : 0.0;
+    P.x[j] = real ? pts[3 * j] : 0.0;
+    P.y[j] = real ? pts[3 * j + 1] : 0.0;
+    P.z[j] = real ? pts[3 * j + 2] : 0.0;
   }
 
-  PointSums A;  // alpha sums (mean)
-  A.clear();
-  PointSums Bs;  // beta sums (variance)
-  Bs.clear();
-  double q[kChunk] = {};   // |L^-1 k|^2
-  double uu[6][kChunk] = {};  // (L^-1 dk/dp)^T (L^-1 dk/dp), Hessian only
+  detail::PointSums A;   // alpha sums (mean)
+  detail::PointSums Bs;  // beta sums (variance)
+  alignas(64) double q[kChunk] = {};      // |L^-1 k|^2
+  alignas(64) double uu[6][kChunk] = {};  // (L^-1 dk/dp)^T (L^-1 dk/dp), Hessian only
 
   if (m > 0) {
     Workspace& ws = workspace();
-    const std::size_t ldr = hess ? round_up(ldk + 3 * nc, 4) : ldk;
+    const std::size_t ldr = round_up(voff + nc, lane);
     ws.kernel.reserve(m * ldk);
-    ws.rhs.reserve(m * ldr);
-    double* kern = ws.kernel.data();
-    double* rhs = ws.rhs.data();
+    ws.reuse.reserve(m * ldk);
+    ws.beta.reserve(m * ldk);
+    if (hess) ws.rhs.reserve(m * ldr);
+    const double* L = lbuf.data();
+    // v = L^-1 k of these very points and this very state already in the
+    // workspace (the planner's None at a trial point, then Hessian there).
+    const bool hit = g_reuse_enabled.load(std::memory_order_relaxed) && ws.key.matches(epoch, kset, m, pts, nc);
+    if (hit) ++ws.hits;
+    // A None solve without a hit builds k in the reuse buffer and solves in place.
+    double* kern = (!grad && !hit) ? ws.reuse.data() : ws.kernel.data();
+    if (kern == ws.reuse.data()) ws.key.valid = false;
 
-    // k_ij = sigma^2 exp(e_ij): exponents first, then one vectorised exp over
-    // the block (which flushes e < -300 to 0: no denormal reaches the solves).
-    for (std::size_t i = 0; i < m; ++i) {
-      const double x0 = xs[3 * i], x1 = xs[3 * i + 1], x2 = xs[3 * i + 2];
-      double* ki = kern + i * ldk;
-      for (std::size_t j = 0; j < ldk; ++j) {
-        const double d0 = px[j] - x0, d1 = py[j] - x1, d2 = pz[j] - x2;
-        const double e = -0.5 * (d0 * d0 * inv_l2[0] + d1 * d1 * inv_l2[1] + d2 * d2 * inv_l2[2]);
-        ki[j] = e;
-      }
-    }
+    // k_ij = sigma^2 exp(e_ij); padding columns get e = -inf, i.e. k = 0
+    // (exp_scaled flushes e < -300 to 0: no denormal reaches the solves).
+    detail::kernel_exponents(P, xs.data(), m, inv_l2.data(), kern);
     detail::exp_scaled(kern, m * ldk, sigma2);
-    if (nc < ldk)
-      for (std::size_t i = 0; i < m; ++i)
-        for (std::size_t j = nc; j < ldk; ++j) kern[i * ldk + j] = 0.0;
+    detail::point_sums(level, P, xs.data(), m, kern, alpha.data(), nullptr, 0, A);
 
-    for (std::size_t i = 0; i < m; ++i) {
-      const double* ki = kern + i * ldk;
-      if (hess)
-        accumulate_row<true, true>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
-      else if (grad)
-        accumulate_row<true, false>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
-      else
-        accumulate_row<false, false>(A, ki, nullptr, alpha[i], px, py, pz, &xs[3 * i], ldk);
-    }
-
-    // Right-hand sides: [k | dk/dp (Hessian only), point-major], padding zero.
-    for (std::size_t i = 0; i < m; ++i) {
-      const double* ki = kern + i * ldk;
-      double* ri = rhs + i * ldr;
-      std::memcpy(ri, ki, ldk * sizeof(double));
-      if (!hess) continue;
-      const double* x = &xs[3 * i];
-      for (std::size_t j = 0; j < nc; ++j) {
-        ri[ldk + 3 * j] = -ki[j] * inv_l2[0] * (px[j] - x[0]);
-        ri[ldk + 3 * j + 1] = -ki[j] * inv_l2[1] * (py[j] - x[1]);
-        ri[ldk + 3 * j + 2] = -ki[j] * inv_l2[2] * (pz[j] - x[2]);
+    if (!grad) {
+      if (!hit) {
+        detail::forward_solve(L, cap, m, kern, ldk, ldk);
+        ws.key.set(epoch, kset, m, pts, nc);
       }
-      for (std::size_t c = ldk + 3 * nc; c < ldr; ++c) ri[c] = 0.0;
-    }
-    detail::forward_solve(lbuf.data(), cap, m, rhs, ldr, ldr);
-
-    for (std::size_t i = 0; i < m; ++i) {
-      const double* ri = rhs + i * ldr;
-      for (std::size_t j = 0; j < ldk; ++j) q[j] += ri[j] * ri[j];
-      if (!hess) continue;
-      for (std::size_t j = 0; j < nc; ++j) {
-        const double* u = ri + ldk + 3 * j;
-        uu[0][j] += u[0] * u[0];
-        uu[1][j] += u[0] * u[1];
-        uu[2][j] += u[0] * u[2];
-        uu[3][j] += u[1] * u[1];
-        uu[4][j] += u[1] * u[2];
-        uu[5][j] += u[2] * u[2];
+      detail::square_sums(P, m, ws.reuse.data(), ldk, nullptr, 0, q, nullptr);
+    } else {
+      // beta = K^-1 k = L^-T v, solved in a compact n x ldk block.
+      double* beta = ws.beta.data();
+      const double* v = nullptr;  // L^-1 k, stride ldv
+      std::size_t ldv = ldk;
+      if (hess) {
+        // On a hit only the dk/dp columns are solved (v is in the reuse
+        // buffer; the k columns stay zero and take no part).
+        double* rhs = ws.rhs.data();
+        detail::hessian_rhs(P, xs.data(), m, kern, inv_l2.data(), rhs, ldr, ldr);
+        if (hit) {
+          detail::forward_solve(L, cap, m, rhs, ldr, round_up(voff, 4));
+          v = ws.reuse.data();
+        } else {
+          for (std::size_t i = 0; i < m; ++i) std::memcpy(rhs + i * ldr + voff, kern + i * ldk, nc * sizeof(double));
+          detail::forward_solve(L, cap, m, rhs, ldr, ldr);
+          v = rhs + voff;
+          ldv = ldr;
+        }
+        detail::square_sums(P, m, v, ldv, rhs, ldr, q, uu);
+        for (std::size_t i = 0; i < m; ++i) {
+          std::memcpy(beta + i * ldk, v + i * ldv, nc * sizeof(double));
+          std::fill(beta + i * ldk + nc, beta + (i + 1) * ldk, 0.0);
+        }
+      } else {
+        if (hit) {
+          std::memcpy(beta, ws.reuse.data(), m * ldk * sizeof(double));
+        } else {
+          std::memcpy(beta, kern, m * ldk * sizeof(double));
+          detail::forward_solve(L, cap, m, beta, ldk, ldk);
+        }
+        detail::square_sums(P, m, beta, ldk, nullptr, 0, q, nullptr);
       }
+      detail::backward_solve(L, cap, m, beta, ldk, ldk);
+      detail::point_sums(level, P, xs.data(), m, kern, nullptr, beta, ldk, Bs);
     }
-
-    if (grad) {
-      detail::backward_solve(lbuf.data(), cap, m, rhs, ldr, ldk);  // beta = K^-1 k
-      for (std::size_t i = 0; i < m; ++i) {
-        const double* ki = kern + i * ldk;
-        const double* bi = rhs + i * ldr;
-        if (hess)
-          accumulate_row<true, true>(Bs, ki, bi, 0.0, px, py, pz, &xs[3 * i], ldk);
-        else
-          accumulate_row<true, false>(Bs, ki, bi, 0.0, px, py, pz, &xs[3 * i], ldk);
-      }
-    }
+  } else {
+    A = detail::PointSums{};
+    Bs = detail::PointSums{};
   }
 
+  auto sym = [](const detail::PointSums& S, std::size_t j) {
+    Eigen::Matrix3d h;
+    h << S.s[4][j], S.s[5][j], S.s[6][j], S.s[5][j], S.s[7][j], S.s[8][j], S.s[6][j], S.s[8][j], S.s[9][j];
+    return h;
+  };
   for (std::size_t j = 0; j < nc; ++j) {
-    const Eigen::Vector3d p(px[j], py[j], pz[j]);
+    const Eigen::Vector3d p(P.x[j], P.y[j], P.z[j]);
     PointPrediction& o = out[j];
     const double v = sigma2 - q[j];
     o.variance = v > 0 ? v : (std::isnan(v) ? v : 0.0);
-    o.mean = prior.value_at(p) + A.s0[j];
+    o.mean = prior.value_at(p) + A.s[0][j];
     o.mean_gradient.setZero();
     o.variance_gradient.setZero();
     o.mean_hessian.setZero();
     o.variance_hessian.setZero();
     if (!grad) continue;
     // dm/dp = dm0/dp - Lambda sum a_i k_i d_i;  dV/dp = 2 Lambda sum beta_i k_i d_i
-    const Eigen::Vector3d a1(A.s1[0][j], A.s1[1][j], A.s1[2][j]);
-    const Eigen::Vector3d b1(Bs.s1[0][j], Bs.s1[1][j], Bs.s1[2][j]);
+    const Eigen::Vector3d a1(A.s[1][j], A.s[2][j], A.s[3][j]);
+    const Eigen::Vector3d b1(Bs.s[1][j], Bs.s[2][j], Bs.s[3][j]);
     o.mean_gradient = prior.gradient(p) - a1.cwiseProduct(inv_l2);
     o.variance_gradient = 2.0 * b1.cwiseProduct(inv_l2);
     if (!hess) continue;
     // d2m/dp2 = d2m0/dp2 + Lambda S2 Lambda - S0 Lambda
-    o.mean_hessian = prior.hessian(p) + lambda * symmetric(A, j) * lambda - A.s0[j] * lambda;
+    o.mean_hessian = prior.hessian(p) + lambda * sym(A, j) * lambda - A.s[0][j] * lambda;
     // d2V/dp2 = -2 [ (L^-1 J)^T (L^-1 J) + Lambda T2 Lambda - T0 Lambda ]
     Eigen::Matrix3d U;
     U << uu[0][j], uu[1][j], uu[2][j], uu[1][j], uu[3][j], uu[4][j], uu[2][j], uu[4][j], uu[5][j];
-    o.variance_hessian = -2.0 * (U + lambda * symmetric(Bs, j) * lambda - Bs.s0[j] * lambda);
+    o.variance_hessian = -2.0 * (U + lambda * sym(Bs, j) * lambda - Bs.s[0][j] * lambda);
   }
 }
+
+namespace detail {
+void set_prediction_reuse(bool enabled) { g_reuse_enabled.store(enabled, std::memory_order_relaxed); }
+unsigned long long prediction_reuse_hits() { return workspace().hits; }
+}  // namespace detail
 
 // ---- public API -------------------------------------------------------------
 
@@ -691,6 +694,7 @@ GaussianProcess GaussianProcess::from_snapshot(const Hyperparameters& hyper, con
   s.resid.resize(s.n());
   s.rebuild();
   s.version = version;
+  s.epoch = next_epoch();
   return gp;
 }
 
@@ -703,6 +707,9 @@ std::uint64_t GaussianProcess::version() const { return impl_->version; }
 
 GaussianProcess::Impl& GaussianProcess::mutable_impl() {
   if (impl_.use_count() > 1) impl_ = std::make_shared<Impl>(*impl_);
+  // Every mutation goes through here: a new identity for the state to be,
+  // so no prediction reuse can find the old state's v (a copy keeps it).
+  impl_->epoch = next_epoch();
   return *impl_;
 }
 

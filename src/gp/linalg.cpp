@@ -50,6 +50,8 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 
 #ifdef FLOE_GP_HAVE_AVX2_KERNELS
 // ---- AVX2 + FMA and AVX-512 kernels -------------------------------------------
+// (AVX2: the row-block kernels of linalg_simd.inc; AVX-512: the cache-blocked
+// solves of linalg_blocked.inc. Both give the same bits.)
 
 #define FLOE_AVX2 __attribute__((target("avx2,fma")))
 #define FLOE_AVX512 __attribute__((target("avx512f,avx2,fma")))
@@ -65,16 +67,6 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 #define KDIV _mm256_div_pd
 #include "linalg_simd.inc"
 
-#define KNS avx512
-#define KATTR FLOE_AVX512
-#define KVEC __m512d
-#define KW 8
-#define KLOAD _mm512_loadu_pd
-#define KSTORE _mm512_storeu_pd
-#define KBCAST(p) _mm512_set1_pd(*(p))
-#define KFNMADD _mm512_fnmadd_pd
-#define KDIV _mm512_div_pd
-#include "linalg_simd.inc"
 
 // Columns beyond the last multiple of 4 fall back to the generic loops (no
 // FMA): callers pad m to a multiple of 4 so that every column gets the same
@@ -108,47 +100,20 @@ FLOE_AVX2 void backward_avx2(const double* L, std::size_t ldl, std::size_t n, do
   if (m4 < m) backward_generic(L, ldl, n, B + m4, ldb, m - m4, row_min);
 }
 
-// AVX-512: multiples of 8 columns in zmm, a last group of 4 in ymm (the same
-// per-lane arithmetic, so the results equal the AVX2 kernels' bit for bit).
-template <int R>
-FLOE_AVX512 inline void forward_rows512(const double* L, std::size_t ldl, std::size_t i, double* B, std::size_t ldb,
-                                        std::size_t m8, std::size_t m4) {
-  if (m8 > 0) avx512::forward_rows<R>(L, ldl, i, B, ldb, m8);
-  if (m4 > m8) avx2::forward_block<R, 1>(L, ldl, i, B, ldb, m8);
-}
+#include "linalg_blocked.inc"
 
-template <int R>
-FLOE_AVX512 inline void backward_rows512(const double* L, std::size_t ldl, std::size_t i, double* B, std::size_t ldb,
-                                         std::size_t m8, std::size_t m4, std::size_t row_min) {
-  if (m8 > 0) avx512::backward_rows<R>(L, ldl, i, B, ldb, m8, row_min);
-  if (m4 > m8) avx2::backward_block<R, 1>(L, ldl, i, B, ldb, m8, row_min);
-}
-
+// Columns beyond the last multiple of 4: the generic loops, as in the AVX2 set.
 FLOE_AVX512 void forward_avx512(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
                                 std::size_t m) {
-  const std::size_t m4 = m / 4 * 4, m8 = m / 8 * 8;
-  if (m4 > 0) {
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4) forward_rows512<4>(L, ldl, i, B, ldb, m8, m4);
-    for (; i < n; ++i) forward_rows512<1>(L, ldl, i, B, ldb, m8, m4);
-  }
+  const std::size_t m4 = m / 4 * 4;
+  if (m4 > 0 && n > 0) blocked::forward(L, ldl, n, B, ldb, m4);
   if (m4 < m) forward_generic(L, ldl, n, B + m4, ldb, m - m4);
 }
 
 FLOE_AVX512 void backward_avx512(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
                                  std::size_t m, std::size_t row_min) {
-  const std::size_t m4 = m / 4 * 4, m8 = m / 8 * 8;
-  if (m4 > 0) {
-    std::size_t end = n;
-    while (end >= row_min + 4) {
-      backward_rows512<4>(L, ldl, end - 4, B, ldb, m8, m4, row_min);
-      end -= 4;
-    }
-    while (end > row_min) {
-      backward_rows512<1>(L, ldl, end - 1, B, ldb, m8, m4, row_min);
-      --end;
-    }
-  }
+  const std::size_t m4 = m / 4 * 4;
+  if (m4 > 0 && n > row_min) blocked::backward(L, ldl, n, B, ldb, m4, row_min);
   if (m4 < m) backward_generic(L, ldl, n, B + m4, ldb, m - m4, row_min);
 }
 
@@ -186,6 +151,44 @@ FLOE_AVX2 void exp_scaled_avx2(double* x, std::size_t count, double scale) {
   }
   for (; i < count; ++i) x[i] = x[i] < kExpFlush ? 0.0 : scale * std::exp(x[i]);
 }
+
+// GCC 12 warns inside its own AVX-512 headers (_mm512_undefined_pd, GCC bug 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// exp_scaled_avx2's arithmetic 8 at a time (the same operations per lane,
+// so the same bits); the last < 8 values through exp_scaled_avx2.
+FLOE_AVX512 void exp_scaled_avx512(double* x, std::size_t count, double scale) {
+  const __m512d hi = _mm512_set1_pd(708.0), lo = _mm512_set1_pd(-708.0);
+  const __m512d log2e = _mm512_set1_pd(1.4426950408889634073599), half = _mm512_set1_pd(0.5);
+  const __m512d c1 = _mm512_set1_pd(6.93145751953125E-1), c2 = _mm512_set1_pd(1.42860682030941723212E-6);
+  const __m512d p0 = _mm512_set1_pd(1.26177193074810590878E-4), p1 = _mm512_set1_pd(3.02994407707441961300E-2),
+                p2 = _mm512_set1_pd(9.99999999999999999910E-1);
+  const __m512d q0 = _mm512_set1_pd(3.00198505138664455042E-6), q1 = _mm512_set1_pd(2.52448340349684104192E-3),
+                q2 = _mm512_set1_pd(2.27265548208155028766E-1), q3 = _mm512_set1_pd(2.00000000000000000009E0);
+  const __m512d one = _mm512_set1_pd(1.0), two = _mm512_set1_pd(2.0), s = _mm512_set1_pd(scale);
+  const __m512d flush = _mm512_set1_pd(kExpFlush);
+  std::size_t i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const __m512d in = _mm512_loadu_pd(x + i);
+    __m512d v = _mm512_min_pd(_mm512_max_pd(in, lo), hi);
+    const __m512d k = _mm512_roundscale_pd(_mm512_fmadd_pd(v, log2e, half), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    v = _mm512_fnmadd_pd(k, c1, v);
+    v = _mm512_fnmadd_pd(k, c2, v);
+    const __m512d xx = _mm512_mul_pd(v, v);
+    const __m512d px = _mm512_mul_pd(v, _mm512_fmadd_pd(_mm512_fmadd_pd(p0, xx, p1), xx, p2));
+    const __m512d qx = _mm512_fmadd_pd(_mm512_fmadd_pd(_mm512_fmadd_pd(q0, xx, q1), xx, q2), xx, q3);
+    __m512d r = _mm512_fmadd_pd(two, _mm512_div_pd(px, _mm512_sub_pd(qx, px)), one);
+    const __m256i k32 = _mm512_cvtpd_epi32(k);
+    const __m512i k64 = _mm512_cvtepi32_epi64(k32);
+    const __m512i bits = _mm512_slli_epi64(_mm512_add_epi64(k64, _mm512_set1_epi64(1023)), 52);
+    r = _mm512_mul_pd(r, _mm512_castsi512_pd(bits));
+    r = _mm512_mul_pd(r, s);
+    r = _mm512_maskz_mov_pd(static_cast<__mmask8>(~_mm512_cmp_pd_mask(in, flush, _CMP_LT_OQ)), r);
+    _mm512_storeu_pd(x + i, _mm512_mask_blend_pd(_mm512_cmp_pd_mask(in, in, _CMP_UNORD_Q), r, in));
+  }
+  if (i < count) exp_scaled_avx2(x + i, count - i, scale);
+}
+#pragma GCC diagnostic pop
 #endif
 
 void exp_scaled_generic(double* x, std::size_t count, double scale) {
@@ -206,7 +209,7 @@ Kernels choose() {
   const bool avx2_only = force && std::strcmp(force, "avx2-fma") == 0;
   if (!generic && !avx2_only && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
       __builtin_cpu_supports("fma"))
-    return {forward_avx512, backward_avx512, exp_scaled_avx2, "avx512"};
+    return {forward_avx512, backward_avx512, exp_scaled_avx512, "avx512"};
   if (!generic && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
     return {forward_avx2, backward_avx2, exp_scaled_avx2, "avx2-fma"};
 #endif
@@ -363,7 +366,7 @@ bool use_kernels(const char* name) {
   }
   if (std::strcmp(name, "avx512") == 0 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2") &&
       __builtin_cpu_supports("fma")) {
-    kernels() = {forward_avx512, backward_avx512, exp_scaled_avx2, "avx512"};
+    kernels() = {forward_avx512, backward_avx512, exp_scaled_avx512, "avx512"};
     return true;
   }
 #endif

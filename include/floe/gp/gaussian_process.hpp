@@ -188,6 +188,16 @@ class GaussianProcess {
   //    right-hand sides in the first for d2V/dp2. No heap allocation once the
   //    per-thread workspace has grown to the largest (n, N) seen; thread-safe.
   //  - A non-finite query coordinate gives non-finite outputs for that point.
+  //  - Reuse (an addition): each thread keeps v = L^-1 k of its last
+  //    Derivatives::None solve (its last block of at most 32 points). A later
+  //    call on that thread at exactly those points (bitwise, same count) on
+  //    the same model state skips that solve: a Hessian right after a None
+  //    at the same points (Ipopt's trial point, then its derivatives) solves
+  //    3N instead of 4N right-hand sides, a Gradient only the backward solve
+  //    for beta = L^-T v. A model
+  //    state is the shared state of copies; every mutation, of any copy,
+  //    makes a new one, as does every construction. Results are bit-identical
+  //    with and without a hit.
   // Same, for `count` points stored as x, y, z triples, into out[0 .. count).
   void predict_points(const double* xyz, std::size_t count, Derivatives derivatives,
                       PointPrediction* out) const;

@@ -106,6 +106,25 @@ BENCHMARK(BM_Predict20)
     ->ArgNames({"n", "deriv"})
     ->Unit(benchmark::kMicrosecond);
 
+// The planner's pair of calls per accepted Ipopt point: mean + variance at
+// the trial point, then the Hessian at the same 20 points (which reuses the
+// first call's solve v = L^-1 k, see predict_batch).
+void BM_Predict20NoneThenHessian(benchmark::State& state) {
+  const GaussianProcess gp = model(static_cast<std::size_t>(state.range(0)));
+  Draw d(3);
+  Eigen::Matrix3Xd pts(3, 20);
+  for (int j = 0; j < 20; ++j) pts.col(j) = d.point();
+  std::vector<PointPrediction> out;
+  gp.predict_batch(pts, Derivatives::Hessian, out);  // grows the workspace
+  for (auto _ : state) {
+    pts(0, 0) += 1e-9;
+    gp.predict_batch(pts, Derivatives::None, out);
+    gp.predict_batch(pts, Derivatives::Hessian, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_Predict20NoneThenHessian)->Arg(200)->Arg(1000)->ArgName("n")->Unit(benchmark::kMicrosecond);
+
 // One evaluation of the log marginal likelihood with its gradient at n.
 void BM_LogLikGradient(benchmark::State& state) {
   const GaussianProcess gp = model(static_cast<std::size_t>(state.range(0)));
