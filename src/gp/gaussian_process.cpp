@@ -588,12 +588,11 @@ void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Der
         // On a hit only the dk/dp columns are solved (v is in the reuse
         // buffer; the k columns stay zero and take no part).
         double* rhs = ws.rhs.data();
-        detail::hessian_rhs(P, xs.data(), m, kern, inv_l2.data(), rhs, ldr, ldr);
+        detail::hessian_rhs(P, xs.data(), m, kern, inv_l2.data(), rhs, ldr, ldr, !hit);
         if (hit) {
           detail::forward_solve(L, cap, m, rhs, ldr, round_up(voff, 4));
           v = ws.reuse.data();
         } else {
-          for (std::size_t i = 0; i < m; ++i) std::memcpy(rhs + i * ldr + voff, kern + i * ldk, nc * sizeof(double));
           detail::forward_solve(L, cap, m, rhs, ldr, ldr);
           v = rhs + voff;
           ldv = ldr;

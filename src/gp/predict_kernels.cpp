@@ -67,7 +67,7 @@ void point_sums_generic(const PointBlock& p, const double* xs, std::size_t m, co
 }
 
 void hessian_rhs_generic(const PointBlock& p, const double* xs, std::size_t m, const double* k, const double* inv_l2,
-                         double* u, std::size_t ldr, std::size_t width) {
+                         double* u, std::size_t ldr, std::size_t width, bool with_k) {
   const std::size_t ldk = p.ldk, nc = p.count;
   for (std::size_t i = 0; i < m; ++i) {
     const double* ki = k + i * ldk;
@@ -77,8 +77,9 @@ void hessian_rhs_generic(const PointBlock& p, const double* xs, std::size_t m, c
       ri[j] = -ki[j] * inv_l2[0] * (p.x[j] - x[0]);
       ri[nc + j] = -ki[j] * inv_l2[1] * (p.y[j] - x[1]);
       ri[2 * nc + j] = -ki[j] * inv_l2[2] * (p.z[j] - x[2]);
+      if (with_k) ri[3 * nc + j] = ki[j];
     }
-    for (std::size_t c = 3 * nc; c < width; ++c) ri[c] = 0.0;
+    for (std::size_t c = (with_k ? 4 : 3) * nc; c < width; ++c) ri[c] = 0.0;
   }
 }
 
@@ -224,7 +225,7 @@ FLOE_AVX512 void point_sums_avx512(const PointBlock& p, const double* xs, std::s
 }
 
 FLOE_AVX512 void hessian_rhs_avx512(const PointBlock& p, const double* xs, std::size_t m, const double* k,
-                                    const double* inv_l2, double* u, std::size_t ldr, std::size_t width) {
+                                    const double* inv_l2, double* u, std::size_t ldr, std::size_t width, bool with_k) {
   const std::size_t ldk = p.ldk, nc = p.count;
   const std::size_t ng = (nc + 7) / 8;
   const __m512d l0 = _mm512_set1_pd(inv_l2[0]), l1 = _mm512_set1_pd(inv_l2[1]), l2 = _mm512_set1_pd(inv_l2[2]);
@@ -241,8 +242,9 @@ FLOE_AVX512 void hessian_rhs_avx512(const PointBlock& p, const double* xs, std::
       _mm512_mask_storeu_pd(ri + c0, mask, _mm512_mul_pd(_mm512_mul_pd(nk, l0), _mm512_sub_pd(px, x0)));
       _mm512_mask_storeu_pd(ri + nc + c0, mask, _mm512_mul_pd(_mm512_mul_pd(nk, l1), _mm512_sub_pd(py, x1)));
       _mm512_mask_storeu_pd(ri + 2 * nc + c0, mask, _mm512_mul_pd(_mm512_mul_pd(nk, l2), _mm512_sub_pd(pz, x2)));
+      if (with_k) _mm512_mask_storeu_pd(ri + 3 * nc + c0, mask, _mm512_maskz_loadu_pd(mask, ki + c0));
     }
-    for (std::size_t c = 3 * nc; c < width; ++c) ri[c] = 0.0;
+    for (std::size_t c = (with_k ? 4 : 3) * nc; c < width; ++c) ri[c] = 0.0;
   }
 }
 
@@ -357,11 +359,11 @@ void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m,
 }
 
 void hessian_rhs(const PointBlock& p, const double* xs, std::size_t m, const double* k, const double* inv_l2,
-                 double* u, std::size_t ldr, std::size_t width) {
+                 double* u, std::size_t ldr, std::size_t width, bool with_k) {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
-  if (use_avx512()) return hessian_rhs_avx512(p, xs, m, k, inv_l2, u, ldr, width);
+  if (use_avx512()) return hessian_rhs_avx512(p, xs, m, k, inv_l2, u, ldr, width, with_k);
 #endif
-  hessian_rhs_generic(p, xs, m, k, inv_l2, u, ldr, width);
+  hessian_rhs_generic(p, xs, m, k, inv_l2, u, ldr, width, with_k);
 }
 
 void square_sums(const PointBlock& p, std::size_t m, const double* v, std::size_t ldv, const double* u,

@@ -44,9 +44,9 @@ void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m,
 
 // Rows i of the Hessian's right-hand sides (stride ldr) from k (stride
 // ldk): columns [a count, (a + 1) count) of u = dk/dp_a = (-k_ij l_a)(p_aj - x_ia),
-// columns [3 count, width) zero.
+// with_k: columns [3 count, 4 count) = k; the rest of [0, width) zero.
 void hessian_rhs(const PointBlock& p, const double* xs, std::size_t m, const double* k, const double* inv_l2,
-                 double* u, std::size_t ldr, std::size_t width);
+                 double* u, std::size_t ldr, std::size_t width, bool with_k);
 
 // q_j = sum_i v_ij^2 of v (stride ldv) and, when u is given (the solved
 // dk/dp columns as hessian_rhs lays them out, stride ldu), uu[c]_j = sum_i

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "gp_test_support.hpp"
@@ -123,24 +125,48 @@ TEST_P(GpLinalg, ExpMatchesStdExp) {
 INSTANTIATE_TEST_SUITE_P(Kernels, GpLinalg, ::testing::Values("generic", "avx2-fma", "avx512"));
 
 // The two SIMD sets do the same arithmetic per element: identical results.
+// n = 300 takes the blocked AVX-512 solves through several blocks of rows
+// (both directions), their remainders and row_min inside a block.
 TEST(GpLinalgSets, Avx512EqualsAvx2BitForBit) {
   if (!detail::use_kernels("avx512")) GTEST_SKIP() << "no AVX-512 on this CPU";
   test::Rng rng(4);
-  const std::size_t n = 53, ldl = 56;
-  const RowMat L = random_factor(n, ldl, rng);
-  for (std::size_t m : {4, 8, 12, 20, 28, 80}) {
-    RowMat B(n, static_cast<Eigen::Index>(m));
-    for (Eigen::Index i = 0; i < B.rows(); ++i)
-      for (Eigen::Index c = 0; c < B.cols(); ++c) B(i, c) = rng.uniform(-1, 1);
-    RowMat a = B, b = B;
-    detail::use_kernels("avx512");
-    detail::forward_solve(L.data(), ldl, n, a.data(), m, m);
-    detail::backward_solve(L.data(), ldl, n, a.data(), m, m, 5);
-    ASSERT_TRUE(detail::use_kernels("avx2-fma"));
-    detail::forward_solve(L.data(), ldl, n, b.data(), m, m);
-    detail::backward_solve(L.data(), ldl, n, b.data(), m, m, 5);
-    EXPECT_EQ(a, b) << m;
+  for (std::size_t n : {53, 300}) {
+    const std::size_t ldl = n + 3;
+    const RowMat L = random_factor(n, ldl, rng);
+    for (std::size_t m : {4, 8, 12, 20, 24, 28, 60, 80, 88}) {
+      for (std::size_t row_min : {std::size_t{0}, std::size_t{5}, n / 3 + 1}) {
+        const std::size_t ldb = m + (m % 8 == 4 ? 4 : 0);
+        RowMat B(n, static_cast<Eigen::Index>(ldb));
+        for (Eigen::Index i = 0; i < B.rows(); ++i)
+          for (Eigen::Index c = 0; c < B.cols(); ++c) B(i, c) = rng.uniform(-1, 1);
+        RowMat a = B, b = B;
+        detail::use_kernels("avx512");
+        detail::forward_solve(L.data(), ldl, n, a.data(), ldb, m);
+        detail::backward_solve(L.data(), ldl, n, a.data(), ldb, m, row_min);
+        ASSERT_TRUE(detail::use_kernels("avx2-fma"));
+        detail::forward_solve(L.data(), ldl, n, b.data(), ldb, m);
+        detail::backward_solve(L.data(), ldl, n, b.data(), ldb, m, row_min);
+        EXPECT_EQ(a, b) << n << " " << m << " " << row_min;
+      }
+    }
   }
+  // exp_scaled: 8 at a time and the AVX2 remainder, against AVX2 alone.
+  std::vector<double> x(1003);
+  for (auto& v : x) v = rng.uniform(-720, 720);
+  x[10] = std::nan("");
+  x[11] = -std::numeric_limits<double>::infinity();
+  x[12] = -300.0;
+  std::vector<double> a = x, b = x;
+  detail::use_kernels("avx512");
+  detail::exp_scaled(a.data(), a.size(), 0.7);
+  ASSERT_TRUE(detail::use_kernels("avx2-fma"));
+  detail::exp_scaled(b.data(), b.size(), 0.7);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!std::isnan(b[i])) {
+      EXPECT_EQ(a[i], b[i]) << x[i];
+    }
+  EXPECT_TRUE(std::isnan(a[10]));
+  EXPECT_EQ(a[11], 0.0);
   detail::use_kernels("avx512");
 }
 
