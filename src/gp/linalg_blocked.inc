@@ -23,6 +23,10 @@
 // (and those of the row-block AVX-512 kernels these replace).
 namespace blocked {
 
+// The register blocks are inlined into the row loops of update / forward /
+// backward: a call per block (thousands per solve) cost ~3% in calls,
+// vzeroupper and register setup.
+
 constexpr __mmask8 kHalf = 0x0F;  // the 4-wide last vector of a row
 
 // Vector v of V, masked when it is the last one and the row ends half-way.
@@ -45,7 +49,7 @@ FLOE_AVX512 inline void store_vec(double* p, int v, __m512d x) {
 // prefetched, one cache line per step (j0 a multiple of 8): the next
 // register block's rows.
 template <int R, int V, bool Tail, bool Tri>
-FLOE_AVX512 inline void fwd(const double* L, std::size_t ldl, std::size_t i0, std::size_t j0, std::size_t j1,
+FLOE_AVX512 __attribute__((always_inline)) inline void fwd(const double* L, std::size_t ldl, std::size_t i0, std::size_t j0, std::size_t j1,
                             double* B, std::size_t ldb, std::size_t c0, std::size_t pf_rows) {
   __m512d acc[R][V];
 #pragma GCC unroll 8
@@ -97,7 +101,7 @@ FLOE_AVX512 inline void fwd(const double* L, std::size_t ldl, std::size_t i0, st
 // With pf, the next cache line of each row s of L (the next register
 // block's columns, R == 8) is prefetched.
 template <int R, int V, bool Tail, bool Tri>
-FLOE_AVX512 inline void bwd(const double* L, std::size_t ldl, std::size_t i0, std::size_t s0, std::size_t s1,
+FLOE_AVX512 __attribute__((always_inline)) inline void bwd(const double* L, std::size_t ldl, std::size_t i0, std::size_t s0, std::size_t s1,
                             double* B, std::size_t ldb, std::size_t c0, bool pf) {
   __m512d acc[R][V];
 #pragma GCC unroll 8
@@ -143,7 +147,7 @@ FLOE_AVX512 inline void bwd(const double* L, std::size_t ldl, std::size_t i0, st
 // One panel of V vectors from vector v0 (tail: its last vector is the row's
 // half-width one); the prefetch pf goes with the first panel only.
 template <int R, bool Fwd, bool Tri, int V>
-FLOE_AVX512 inline void panel(const double* L, std::size_t ldl, std::size_t i0, std::size_t k0, std::size_t k1,
+FLOE_AVX512 __attribute__((always_inline)) inline void panel(const double* L, std::size_t ldl, std::size_t i0, std::size_t k0, std::size_t k1,
                               double* B, std::size_t ldb, std::size_t v0, bool tail, std::size_t pf, bool first) {
   if constexpr (Fwd) {
     if (tail)
@@ -171,7 +175,7 @@ constexpr int max_vectors() {
 // prefetch of the next row block (forward: its number of rows; backward:
 // 0 or 1), done by the first panel only.
 template <int R, bool Fwd, bool Tri>
-FLOE_AVX512 inline void panels(const double* L, std::size_t ldl, std::size_t i0, std::size_t k0, std::size_t k1,
+FLOE_AVX512 __attribute__((always_inline)) inline void panels(const double* L, std::size_t ldl, std::size_t i0, std::size_t k0, std::size_t k1,
                                double* B, std::size_t ldb, std::size_t m, std::size_t pf = 0) {
   constexpr std::size_t vmax = max_vectors<R>();
   const std::size_t nv = (m + 7) / 8;
