@@ -16,8 +16,8 @@ namespace floe::gp::detail {
 
 constexpr std::size_t kMaxPoints = 32;
 
-// The query points, structure of arrays, columns [0, ldk) (ldk a multiple
-// of 4, <= kMaxPoints; columns >= count are padding).
+// The query points, structure of arrays, columns [0, ldk) (ldk <= kMaxPoints;
+// columns >= count are padding, coordinates 0).
 struct PointBlock {
   alignas(64) double x[kMaxPoints];
   alignas(64) double y[kMaxPoints];
@@ -37,7 +37,8 @@ struct PointSums {
 // columns -infinity (exp_scaled makes them exactly 0).
 void kernel_exponents(const PointBlock& p, const double* xs, std::size_t m, const double* inv_l2, double* out);
 
-// level 0: S0 only, 1: S0 and S1, 2: all. Weights: weight_ij = row_weight[i]
+// level 0: S0 only, 1: S0 and S1, 2: all (the AVX-512 path writes only the
+// level's rows of `out`). Weights: weight_ij = row_weight[i]
 // when row_weight is given, else weights[i * ldw + j]. Columns [0, ldk).
 void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m, const double* k,
                 const double* row_weight, const double* weights, std::size_t ldw, PointSums& out);
