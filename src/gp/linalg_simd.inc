@@ -1,5 +1,6 @@
 // SIMD triangular-solve blocks, included by linalg.cpp once per instruction
-// set with these macros defined:
+// set (now the AVX2 set only; AVX-512 uses linalg_blocked.inc, same bits)
+// with these macros defined:
 //   KNS (namespace), KATTR (target attribute), KVEC (vector type), KW (lanes),
 //   KLOAD(p), KSTORE(p, v), KBCAST(p), KFNMADD(a, b, c) = c - a b, KDIV(a, b);
 // it undefines them at its end.
