@@ -4,7 +4,8 @@
 //
 // Why: MUMPS 5.5 (Debian's Ipopt 3.11) costs ~1e6 instructions of fixed
 // overhead per call, about 1 ms per Ipopt iteration on these small systems;
-// this solver does the same work in ~1e5.
+// this solver factors the LTP's KKT matrix (n = 320, fronts ~8) in ~1.6e5
+// instructions and solves with it in ~5e4.
 //
 // Method:
 //   analyse: reverse Cuthill-McKee ordering of the pattern (small fronts);
@@ -18,10 +19,21 @@
 //            at the end the remaining front is eliminated with the same
 //            tests, the largest pivot forced if none passes.
 //   inertia: Sylvester's law on the 1x1 and 2x2 blocks of D.
-// The factors live in caller-provided arrays (MA27's convention), so the
-// solver can stand in for MA27 behind Ipopt's HSL loader (LSL_setMA27):
-// register_frontal_ldlt_as_ma27() does that, then Ipopt's `linear_solver
-// ma27` uses this code.
+// Implementation: the front keeps both triangles and updates each entry by
+// itself (F_ij -= (F_ip / d) F_jp, so the two triangles round apart) in the
+// order of the plain elimination, so the factors and solutions are bit for
+// bit those of a straightforward implementation. An eliminated slot is
+// refilled by the front's last one (column pointers swapped, one row
+// moved); the rank-1/2 updates run on the columns with GCC vectors, unrolled
+// for each front size up to 16, and in an AVX clone picked at load time on
+// CPUs that have it (mul/sub only, no fused multiply-add: the same bits as
+// the SSE2 path). The row lists of the assembly are cached per thread and
+// rebuilt only when (n, pattern, order) differ from the previous call's;
+// the front storage is per thread too, and nothing else carries over.
+// The factors live in caller-provided arrays (MA27's convention, in a private
+// format), so the solver can stand in for MA27 behind Ipopt's HSL loader
+// (LSL_setMA27): register_frontal_ldlt_as_ma27() does that, then Ipopt's
+// `linear_solver ma27` uses this code.
 #pragma once
 
 #include <vector>

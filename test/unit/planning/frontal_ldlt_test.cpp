@@ -1,10 +1,19 @@
 // FrontalLdlt against dense Eigen: solutions and inertia on random sparse
 // symmetric indefinite matrices, KKT-like ones with zero diagonal blocks,
-// and a singular one; and the MA27 route through Ipopt agrees with MUMPS.
+// large fronts, and a singular one; the per-thread state (pattern cache,
+// front) never shows in the results (same bits as in a fresh thread, whatever
+// came before); the NeedMore* protocol; and the MA27 route through Ipopt
+// agrees with MUMPS.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numeric>
 #include <random>
+#include <thread>
 
 #include "floe/planning/frontal_ldlt.hpp"
 #include "floe/planning/generator.hpp"
@@ -97,6 +106,70 @@ int dense_negative(const Eigen::MatrixXd& A) {
   return static_cast<int>((ev.array() < 0).count());
 }
 
+std::vector<int> analysed_order(const Triplets& t) {
+  std::vector<int> order(static_cast<std::size_t>(t.n));
+  long re = 0, ie = 0;
+  fp::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), order.data(), re, ie);
+  return order;
+}
+
+// What one factorisation in a given order gives: status, inertia, the
+// solution for a fixed right-hand side.
+struct Outcome {
+  fp::FrontalLdlt::Status status = fp::FrontalLdlt::Status::Singular;
+  int negative = -1;
+  std::vector<double> x;
+};
+
+Outcome outcome(const Triplets& t, const std::vector<int>& order, double u) {
+  Outcome o;
+  const long la = 40L * t.n * t.n + 64, liw = 40L * t.n * t.n + 64;  // ample
+  std::vector<double> a(static_cast<std::size_t>(la));
+  std::vector<int> iw(static_cast<std::size_t>(liw));
+  long required = 0;
+  o.status = fp::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(),
+                                     order.data(), u, a.data(), la, iw.data(), liw, o.negative, required);
+  if (o.status == fp::FrontalLdlt::Status::Ok) {
+    o.x.resize(static_cast<std::size_t>(t.n));
+    for (int i = 0; i < t.n; ++i) o.x[static_cast<std::size_t>(i)] = std::sin(1.0 + i);
+    fp::FrontalLdlt::solve(a.data(), iw.data(), o.x.data());
+  }
+  return o;
+}
+
+// The same in a new thread (fresh per-thread state).
+Outcome fresh_outcome(const Triplets& t, const std::vector<int>& order, double u) {
+  Outcome o;
+  std::thread([&] { o = outcome(t, order, u); }).join();
+  return o;
+}
+
+bool same_bits(const Outcome& a, const Outcome& b) {
+  return a.status == b.status && a.negative == b.negative && a.x.size() == b.x.size() &&
+         (a.x.empty() || std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)) == 0);
+}
+
+// t with its variables renumbered by a random permutation (same n and nnz, another pattern).
+Triplets relabelled(const Triplets& t, std::mt19937_64& rng) {
+  std::vector<int> perm(static_cast<std::size_t>(t.n));
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  Triplets s = t;
+  for (std::size_t k = 0; k < t.v.size(); ++k)
+    s.r[k] = perm[static_cast<std::size_t>(t.r[k])], s.c[k] = perm[static_cast<std::size_t>(t.c[k])];
+  return s;
+}
+
+void expect_solves(const Triplets& t, const Outcome& o, const char* what) {
+  const Eigen::MatrixXd A = t.dense();
+  ASSERT_EQ(o.status, fp::FrontalLdlt::Status::Ok) << what;
+  EXPECT_EQ(o.negative, dense_negative(A)) << what;
+  Eigen::VectorXd b(t.n);
+  for (int i = 0; i < t.n; ++i) b(i) = std::sin(1.0 + i);
+  const Eigen::Map<const Eigen::VectorXd> x(o.x.data(), t.n);
+  EXPECT_LT((A * x - b).norm(), 1e-9 * (1 + A.norm() * x.norm())) << what;
+}
+
 }  // namespace
 
 TEST(FrontalLdlt, SolvesAndCountsInertiaOnKktChains) {
@@ -148,6 +221,20 @@ TEST(FrontalLdlt, ReportsASingularMatrix) {
   EXPECT_EQ(factor(t, 0.1).status, fp::FrontalLdlt::Status::Singular);
 }
 
+TEST(FrontalLdlt, ReportsNonFiniteValuesAsSingular) {
+  std::mt19937_64 rng(14);
+  const Triplets t = kkt_chain(6, rng, true);
+  const std::vector<int> order = analysed_order(t);
+  for (const double bad : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()})
+    for (const std::size_t k : {std::size_t{0}, t.v.size() / 2, t.v.size() - 1}) {
+      Triplets u = t;
+      u.v[k] = bad;
+      EXPECT_EQ(outcome(u, order, 0.1).status, fp::FrontalLdlt::Status::Singular) << bad << " at " << k;
+    }
+  expect_solves(t, outcome(t, order, 0.1), "finite again");
+}
+
 TEST(FrontalLdlt, IpoptWithItMatchesMumps) {
   fp::SolverOptions mumps, frontal;
   mumps.linear_solver = "mumps";
@@ -170,4 +257,110 @@ TEST(FrontalLdlt, IpoptWithItMatchesMumps) {
     EXPECT_EQ(b.status, fp::SolveStatus::Solved) << n;
     EXPECT_LE(b.max_constraint_violation, 1e-6) << n;
   }
+}
+
+TEST(FrontalLdlt, PerThreadStateFollowsPatternValuesAndOrder) {
+  // Same n and nnz, other patterns; the same pattern in two orders; new
+  // values on a known pattern: factored alternately, each must give the bits
+  // a fresh thread gives (so the cached assembly is rebuilt exactly when the
+  // pattern or the order changes) and solve the system.
+  std::mt19937_64 rng(11);
+  const Triplets a = kkt_chain(14, rng, true);
+  const Triplets b = relabelled(a, rng);
+  Triplets a2 = a;
+  for (double& x : a2.v) x *= 1.0 + 0.5 * std::sin(x);
+  const std::vector<int> oa = analysed_order(a), ob = analysed_order(b);
+  std::vector<int> oa_reversed(oa.rbegin(), oa.rend());
+  struct Case {
+    const Triplets* t;
+    const std::vector<int>* order;
+    const char* what;
+  };
+  const Case cases[] = {{&a, &oa, "a"}, {&b, &ob, "b"}, {&a, &oa_reversed, "a reversed order"}, {&a2, &oa, "a new values"}};
+  std::vector<Outcome> reference;
+  for (const Case& c : cases) reference.push_back(fresh_outcome(*c.t, *c.order, 0.1));
+  for (std::size_t i = 0; i < 4; ++i) expect_solves(*cases[i].t, reference[i], cases[i].what);
+  for (const std::size_t i : {0, 1, 0, 2, 2, 1, 3, 0, 3, 1}) {
+    const Outcome o = outcome(*cases[i].t, *cases[i].order, 0.1);
+    EXPECT_TRUE(same_bits(o, reference[i])) << cases[i].what;
+  }
+  // The pattern compared by content, not by address: overwrite the arrays in place.
+  Triplets buffer = a;
+  EXPECT_TRUE(same_bits(outcome(buffer, oa, 0.1), reference[0]));
+  buffer.r = b.r, buffer.c = b.c;  // same sizes: the vectors keep their storage
+  EXPECT_TRUE(same_bits(outcome(buffer, ob, 0.1), reference[1]));
+}
+
+TEST(FrontalLdlt, LargeFrontsAndStateLeftByASingularMatrix) {
+  // A dense indefinite matrix (one front of 40: the front storage grows),
+  // a singular one (the factorisation stops with non-zero entries left in
+  // the front), then a chain again: all as in a fresh thread.
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  Triplets dense;
+  dense.n = 40;
+  for (int i = 0; i < dense.n; ++i)
+    for (int j = 0; j <= i; ++j) dense.r.push_back(i), dense.c.push_back(j), dense.v.push_back(i == j ? 0.1 * U(rng) : U(rng));
+  // Singular by the pivot threshold (1e-20 max |a_ij| = 1e10): the 2x2
+  // block's entries stay in the front when the factorisation gives up.
+  Triplets singular;
+  singular.n = 3;
+  singular.r = {0, 1, 2, 2};
+  singular.c = {0, 1, 1, 2};
+  singular.v = {1e30, 5e9, 2e9, 5e9};
+  const Triplets chain = kkt_chain(10, rng, true);
+  const std::vector<int> od = analysed_order(dense), os = analysed_order(singular), oc = analysed_order(chain);
+  const Outcome dense_ref = fresh_outcome(dense, od, 0.1), chain_ref = fresh_outcome(chain, oc, 0.1);
+  expect_solves(dense, dense_ref, "dense");
+  expect_solves(chain, chain_ref, "chain");
+  std::thread([&] {
+    EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref));
+    EXPECT_TRUE(same_bits(outcome(dense, od, 0.1), dense_ref));
+    EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref)) << "after a large front";
+    EXPECT_EQ(outcome(singular, os, 0.1).status, fp::FrontalLdlt::Status::Singular);
+    EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref)) << "after a singular matrix";
+    EXPECT_EQ(outcome(singular, os, 0.1).status, fp::FrontalLdlt::Status::Singular);
+    EXPECT_TRUE(same_bits(outcome(dense, od, 0.1), dense_ref)) << "after a singular matrix";
+  }).join();
+}
+
+TEST(FrontalLdlt, AsksForStorageAndThenFitsInExactlyThat) {
+  // MA27's protocol: too small arrays give NeedMoreInt / NeedMoreReal with the
+  // size needed; with exactly that the factors are the same as with ample
+  // room, one less is still too small.
+  std::mt19937_64 rng(13);
+  const Triplets t = kkt_chain(9, rng, true);
+  const std::vector<int> order = analysed_order(t);
+  const Outcome ample = outcome(t, order, 0.1);
+  expect_solves(t, ample, "ample");
+  const int nnz = static_cast<int>(t.v.size());
+  long la = 1, liw = 1, required = 0;
+  int negative = 0;
+  std::vector<double> a(1);
+  std::vector<int> iw(1);
+  const auto factor = [&] {
+    a.assign(static_cast<std::size_t>(la), 0.0);
+    iw.assign(static_cast<std::size_t>(liw), 0);
+    return fp::FrontalLdlt::factor(t.n, nnz, t.r.data(), t.c.data(), t.v.data(), order.data(), 0.1, a.data(), la,
+                                   iw.data(), liw, negative, required);
+  };
+  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreInt);
+  const long int_needed = required;
+  ASSERT_GT(int_needed, 1);
+  liw = int_needed - 1;
+  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreInt);
+  EXPECT_EQ(required, int_needed);
+  liw = int_needed;
+  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreReal);
+  const long real_needed = required;
+  la = real_needed - 1;
+  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreReal);
+  EXPECT_EQ(required, real_needed);
+  la = real_needed;
+  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::Ok);
+  EXPECT_EQ(negative, ample.negative);
+  std::vector<double> x(static_cast<std::size_t>(t.n));
+  for (int i = 0; i < t.n; ++i) x[static_cast<std::size_t>(i)] = std::sin(1.0 + i);
+  fp::FrontalLdlt::solve(a.data(), iw.data(), x.data());
+  EXPECT_EQ(0, std::memcmp(x.data(), ample.x.data(), x.size() * sizeof(double)));
 }
