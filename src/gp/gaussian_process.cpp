@@ -555,6 +555,9 @@ void GaussianProcess::Impl::predict_chunk(const double* pts, std::size_t nc, Der
     Workspace& ws = workspace();
     const std::size_t ldr = round_up(voff + nc, lane);
     ws.kernel.reserve(m * ldk);
+    // Growing the reuse buffer discards its contents (a larger model's call
+    // may grow it between a None call and the Hessian call that would reuse it).
+    if (ws.reuse.capacity() < m * ldk) ws.key.valid = false;
     ws.reuse.reserve(m * ldk);
     ws.beta.reserve(m * ldk);
     if (hess) ws.rhs.reserve(m * ldr);

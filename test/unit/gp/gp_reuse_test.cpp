@@ -157,6 +157,9 @@ TEST_F(GpReuse, CopiesShareTheirStateUntilAMutation) {
   GaussianProcess a = model(8, 90);
   GaussianProcess b = a;
   std::vector<PointPrediction> out, out_a;
+  // Grow this thread's workspace first (a larger model), so that b's growth
+  // by one sample below does not reallocate, and discard, the stored v.
+  model(30, 200).predict_batch(pts, Derivatives::Hessian, out);
   a.predict_batch(pts, Derivatives::None, out);
   unsigned long long before = hits();
   b.predict_batch(pts, Derivatives::Hessian, out);
@@ -175,6 +178,22 @@ TEST_F(GpReuse, CopiesShareTheirStateUntilAMutation) {
   a.predict_batch(pts, Derivatives::Hessian, out_a);
   EXPECT_EQ(hits(), before + 1);
   expect_bit_equal(out_a, fresh(a, pts, Derivatives::Hessian));
+}
+
+// Growing the workspace discards the stored v: a larger model's prediction
+// between a None call and the Hessian call must not leave a stale hit.
+TEST_F(GpReuse, WorkspaceGrowthInvalidates) {
+  const Eigen::Matrix3Xd pts = points(31, 20);
+  std::thread([&] {  // a fresh thread: a fresh, small workspace
+    const GaussianProcess small = model(32, 40), large = model(33, 400);
+    std::vector<PointPrediction> out, big;
+    small.predict_batch(pts, Derivatives::None, out);
+    large.predict_batch(pts, Derivatives::Gradient, big);  // grows every buffer
+    const unsigned long long before = hits();
+    small.predict_batch(pts, Derivatives::Hessian, out);
+    EXPECT_EQ(hits(), before);
+    expect_bit_equal(out, fresh(small, pts, Derivatives::Hessian));
+  }).join();
 }
 
 TEST_F(GpReuse, OtherModelsDoNotHit) {
