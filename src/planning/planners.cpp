@@ -82,10 +82,19 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   // Rounds are counted over warm calls only: the first warm call has one.
   const bool alternatives_now =
       !warm || warm_calls_++ % static_cast<std::size_t>(std::max(1, settings_.alternatives_every)) == 0;
-  // Ranking costs the rollouts and one batch of GP values: only when used.
+  // The alternatives: the ranked guesses when all are solved at once (no
+  // warm start, or alternatives_per_call 0); when they are spread round-robin
+  // over calls, the fixed list, whose order does not change from call to
+  // call, so the rotation visits every direction in turn. (Measured on the
+  // 1200 s mission: round-robin over re-ranked lists gave mean Chla 1.05
+  // mg/m^3 against 1.13 over the fixed list.)
+  const bool spread = warm && per_call > 0;
+  const InputMatrix* first = problem.initial_inputs ? &*problem.initial_inputs : nullptr;
   std::vector<InitialGuess> alternatives;
-  if (!(warm && per_call > 0 && !alternatives_now))
-    alternatives = ranked_guesses(sp, settings_.guesses, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
+  if (!spread)
+    alternatives = ranked_guesses(sp, settings_.guesses, first);
+  else if (alternatives_now)
+    alternatives = initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses, first);
   if (warm && per_call > 0 && !alternatives_now) {
     // the warm start alone this call
   } else if (warm && per_call > 0 && per_call < alternatives.size()) {

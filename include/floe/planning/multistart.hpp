@@ -6,10 +6,11 @@
 // feasible solution (is_feasible) with the lowest objective wins; ties go to
 // the earlier start, so the result is deterministic.
 //
-// The planners (LtpPlanner, floe plan --multistart) take their guesses from
-// ranked_guesses() below: a fixed head, then the steered guesses whose
-// rollouts score best. initial_guesses() is the older fixed list, kept for
-// comparisons (planning_guess_pool); in order (dpsi: heading change,
+// floe plan --multistart, and LtpPlanner when it solves all its guesses at
+// once, take them from ranked_guesses() below: a fixed head, then the steered
+// guesses whose rollouts score best. initial_guesses() is the fixed list,
+// which LtpPlanner rotates through when it spreads the guesses over calls
+// (planners.hpp); in order (dpsi: heading change,
 // right = +psi = starboard; pitch: nose up > 0 climbs, nose down < 0 dives,
 // held for half the horizon then levelled):
 //   default          [u_lo, 0, 0] (the spec's single-start guess)

@@ -52,7 +52,8 @@ enum class PlanSource {
 const char* to_string(PlanSource source);
 
 struct LtpPlannerSettings {
-  int guesses = 8;                 // alternative starts incl. the default: ranked_guesses (multistart.hpp), >= 1
+  int guesses = 8;                 // alternative starts incl. the default (multistart.hpp), >= 1: ranked_guesses
+                                   // when solved together, initial_guesses when spread round-robin
   bool warm_start = true;          // start 0 = the previous plan shifted to t
   // Spreading the starts over time: with a warm start, each call solves it
   // and only this many of the guesses, taken round-robin from call to call
