@@ -4,8 +4,8 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
-#include <thread>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include "command.hpp"

@@ -122,26 +122,26 @@ std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int cou
   guesses.push_back(first ? InitialGuess{"given", *first}
                           : InitialGuess{"default", default_initial_inputs(c, problem.steps)});
 
+  // Start 0, then the two level 90 degree turns whatever their score, then the pool by score.
+  const auto steer = [&](int turn45, double pitch, int steps) {  // heading change turn45 x 45 deg
+    return steered_inputs(problem.initial_state, c, horizon, turn45 * kPi / 4, pitch, steps);
+  };
+  for (const auto& [name, turn45] : {std::pair<const char*, int>{"right90", 2}, {"left90", -2}})
+    if (static_cast<int>(guesses.size()) < count) guesses.push_back({name, steer(turn45, 0.0, 0)});
+
   std::vector<InitialGuess> pool;
   const double down = 0.75 * c.bounds.theta.lo, up = 0.75 * c.bounds.theta.hi;
   const int half = problem.steps / 2;
   for (int h = -4; h <= 4; ++h) {
     const std::string heading = h == 0 ? "ahead" : (h > 0 ? "right" : "left") + std::to_string(45 * std::abs(h));
     for (int p = 0; p < 3; ++p) {
+      if (p == 0 && std::abs(h) == 2) continue;  // right90, left90: taken above
       const double pitch = p == 0 ? 0.0 : (p == 1 ? down : up);
-      pool.push_back({heading + (p == 0 ? "" : (p == 1 ? "_dive" : "_climb")),
-                      steered_inputs(problem.initial_state, c, horizon, h * kPi / 4, pitch, p == 0 ? 0 : half)});
+      pool.push_back({heading + (p == 0 ? "" : (p == 1 ? "_dive" : "_climb")), steer(h, pitch, p == 0 ? 0 : half)});
     }
   }
   pool.push_back({"s_right", s_turn(c, problem.steps, 1.0)});
   pool.push_back({"s_left", s_turn(c, problem.steps, -1.0)});
-
-  // Start 0, then the two full turns whatever their score, then by score.
-  for (const char* name : {"right90", "left90"})
-    for (auto& g : pool)
-      if (g.name == name && static_cast<int>(guesses.size()) < count) guesses.push_back(std::move(g));
-  pool.erase(std::remove_if(pool.begin(), pool.end(), [](const InitialGuess& g) { return g.inputs.size() == 0; }),
-             pool.end());
 
   // Scores of all rollouts, the position costs of all their states in one
   // batch (for the LTP one GP prediction call over 27 N points).
@@ -150,17 +150,10 @@ std::vector<InitialGuess> ranked_guesses(const ShootingProblem& problem, int cou
   StateMatrix all_states(5, static_cast<Eigen::Index>(count_pool) * n);
   std::vector<double> partial(count_pool);
   for (std::size_t i = 0; i < count_pool; ++i) {
-    InputMatrix inputs;
-    StateMatrix clamped;
-    starting_point(problem, pool[i].inputs, inputs, clamped);
+    const InputMatrix inputs = c.clamp_inputs(pool[i].inputs);
     const StateMatrix states = rollout(problem.initial_state, inputs, problem.dt);
     all_states.middleCols(static_cast<Eigen::Index>(i) * n, n) = states;
-    double f = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const Input d = inputs.col(k) - problem.input_reference.col(k);
-      f += d.dot(problem.input_weights.cwiseProduct(d));
-    }
-    partial[i] = f + kViolationWeight * c.max_violation(inputs, states);
+    partial[i] = input_objective(problem, inputs) + kViolationWeight * c.max_violation(inputs, states);
   }
   Eigen::VectorXd values = Eigen::VectorXd::Zero(all_states.cols());
   if (problem.position_cost) {

@@ -95,9 +95,9 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
     alternatives = ranked_guesses(sp, settings_.guesses, first);
   else if (alternatives_now)
     alternatives = initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses, first);
-  if (warm && per_call > 0 && !alternatives_now) {
+  if (spread && !alternatives_now) {
     // the warm start alone this call
-  } else if (warm && per_call > 0 && per_call < alternatives.size()) {
+  } else if (spread && per_call < alternatives.size()) {
     for (std::size_t j = 0; j < per_call; ++j)
       guesses.push_back(std::move(alternatives[(rotation_ + j) % alternatives.size()]));
     rotation_ = (rotation_ + per_call) % alternatives.size();

@@ -47,6 +47,12 @@ Input Constraints::clamp_input(const Input& nu) const {
   return Input(bounds.u.clamp(nu[0]), bounds.q.clamp(nu[1]), bounds.r.clamp(nu[2]));
 }
 
+InputMatrix Constraints::clamp_inputs(const InputMatrix& inputs) const {
+  InputMatrix out(3, inputs.cols());
+  for (Eigen::Index k = 0; k < inputs.cols(); ++k) out.col(k) = clamp_input(inputs.col(k));
+  return out;
+}
+
 State Constraints::clamp_state(const State& eta) const {
   State s = eta;
   s[0] = bounds.x.clamp(s[0]);

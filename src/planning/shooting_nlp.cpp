@@ -84,12 +84,17 @@ ShootingProblem make_shooting_problem(const StpProblem& problem) {
   return s;
 }
 
-double shooting_objective(const ShootingProblem& problem, const InputMatrix& inputs, const StateMatrix& states) {
+double input_objective(const ShootingProblem& problem, const InputMatrix& inputs) {
   double f = 0.0;
   for (int k = 0; k < problem.steps; ++k) {
     const Input d = inputs.col(k) - problem.input_reference.col(k);
     f += d.dot(problem.input_weights.cwiseProduct(d));
   }
+  return f;
+}
+
+double shooting_objective(const ShootingProblem& problem, const InputMatrix& inputs, const StateMatrix& states) {
+  double f = input_objective(problem, inputs);
   if (problem.position_cost) {
     Eigen::VectorXd values;
     Eigen::Matrix3Xd gradients;

@@ -15,16 +15,12 @@
 #include "floe/core/error.hpp"
 #include "floe/planning/frontal_ldlt.hpp"
 
-namespace floe::planning {
-
 namespace {
 
-// Processes that ask for Ipopt's max_cpu_time (SolverOptions::max_cpu_time > 0).
+// Solvers that ask for Ipopt's max_cpu_time (SolverOptions::max_cpu_time > 0).
 std::atomic<int> cpu_time_limit_users{0};
 
 }  // namespace
-
-}  // namespace floe::planning
 
 // Ipopt 3.11 times every one of its ~30 internal tasks per iteration with
 // Ipopt::CpuTime() and Ipopt::SysTime(), i.e. two getrusage(RUSAGE_SELF)
@@ -40,7 +36,7 @@ std::atomic<int> cpu_time_limit_users{0};
 // WallclockTime (gettimeofday, no system call) is left as it is.
 namespace Ipopt {
 double CpuTime() {
-  if (floe::planning::cpu_time_limit_users.load(std::memory_order_relaxed) == 0) return 0.0;
+  if (cpu_time_limit_users.load(std::memory_order_relaxed) == 0) return 0.0;
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
@@ -190,8 +186,7 @@ bool is_feasible(const Solution& solution, double tolerance) {
 void starting_point(const ShootingProblem& problem, const InputMatrix& initial_inputs, InputMatrix& inputs,
                     StateMatrix& states) {
   const Constraints& c = problem.constraints;
-  inputs.resize(3, problem.steps);
-  for (int k = 0; k < problem.steps; ++k) inputs.col(k) = c.clamp_input(initial_inputs.col(k));
+  inputs = c.clamp_inputs(initial_inputs.leftCols(problem.steps));
   states = rollout(problem.initial_state, inputs, problem.dt);
   for (int k = 0; k < problem.steps; ++k) states.col(k) = c.clamp_state(states.col(k));
 }
@@ -199,8 +194,7 @@ void starting_point(const ShootingProblem& problem, const InputMatrix& initial_i
 Solution evaluate_inputs(const ShootingProblem& problem, const InputMatrix& inputs, SolveStatus status) {
   Solution s;
   s.status = status;
-  s.inputs.resize(3, problem.steps);
-  for (int k = 0; k < problem.steps; ++k) s.inputs.col(k) = problem.constraints.clamp_input(inputs.col(k));
+  s.inputs = problem.constraints.clamp_inputs(inputs.leftCols(problem.steps));
   s.states = rollout(problem.initial_state, s.inputs, problem.dt);
   s.objective = shooting_objective(problem, s.inputs, s.states);
   s.max_constraint_violation = problem.constraints.max_violation(s.inputs, s.states);

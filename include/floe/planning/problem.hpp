@@ -69,6 +69,7 @@ struct Constraints {
   double max_violation(const InputMatrix& inputs, const StateMatrix& states) const;
   double max_state_violation(const State& eta) const;
   Input clamp_input(const Input& nu) const;
+  InputMatrix clamp_inputs(const InputMatrix& inputs) const;  // every column by clamp_input
   State clamp_state(const State& eta) const;  // x, y, z, theta to the bounds (z to z_min() too)
 };
 

@@ -84,6 +84,8 @@ ShootingProblem make_shooting_problem(const StpProblem& problem);
 
 // Objective on given inputs and states (the same function the NLP minimises).
 double shooting_objective(const ShootingProblem& problem, const InputMatrix& inputs, const StateMatrix& states);
+// Its input term alone: sum_k (nu_k - nu_ref_k)^T W (nu_k - nu_ref_k).
+double input_objective(const ShootingProblem& problem, const InputMatrix& inputs);
 
 class ShootingNlp : public Ipopt::TNLP {
  public:
