@@ -63,6 +63,28 @@ void dynamics_in_w(const Vec5& w, bool second, StageDerivatives& d) {
   set(hpsi, kWTheta, kWR, st * sec * sec);
 }
 
+// sum_m mu_m d2F_m/dw2 at w, from the closed forms of dynamics_in_w.
+Mat5 weighted_dynamics_hessian(const Vec5& w, const Vec5& mu) {
+  const double th = w[kWTheta], ps = w[kWPsi], u = w[kWU], r = w[kWR];
+  const double ct = std::cos(th), st = std::sin(th), cp = std::cos(ps), sp = std::sin(ps);
+  const double sec = 1.0 / ct;
+  // x' and y' share their structure: combine them first.
+  const double xy_c = mu[0] * cp + mu[1] * sp;   // weight on u cos/sin(psi) terms
+  const double xy_s = mu[1] * cp - mu[0] * sp;
+  Mat5 h = Mat5::Zero();
+  h(kWTheta, kWTheta) = -u * ct * xy_c + mu[2] * u * st + mu[4] * r * (ct * ct + 2.0 * st * st) * sec * sec * sec;
+  h(kWTheta, kWPsi) = -u * st * xy_s;
+  h(kWTheta, kWU) = -st * xy_c - mu[2] * ct;
+  h(kWTheta, kWR) = mu[4] * st * sec * sec;
+  h(kWPsi, kWPsi) = -u * ct * xy_c;
+  h(kWPsi, kWU) = ct * xy_s;
+  h(kWPsi, kWTheta) = h(kWTheta, kWPsi);
+  h(kWU, kWTheta) = h(kWTheta, kWU);
+  h(kWR, kWTheta) = h(kWTheta, kWR);
+  h(kWU, kWPsi) = h(kWPsi, kWU);
+  return h;
+}
+
 }  // namespace
 
 State planner_dynamics(const State& eta, const Input& nu) {
@@ -151,6 +173,57 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
   out.jacobian_w(4, kWPsi) += 1.0;
   if (second)
     for (int m = 0; m < 5; ++m) out.hessian_w[m] = c * d2sum[m];
+}
+
+void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights, Mat5& hessian) {
+  static constexpr double kWeight[4] = {1.0, 2.0, 2.0, 1.0};
+  const double offset[4] = {0.0, 0.5 * dt, 0.5 * dt, dt};
+  const double c = dt / 6.0;
+
+  // Forward: stage points w_i and dw_i/dw = I + e_theta alpha_i^T + e_psi beta_i^T.
+  const Vec5 w0(eta[3], eta[4], nu[0], nu[1], nu[2]);
+  std::array<Vec5, 4> wi;
+  std::array<Mat5, 4> jac;  // dF/dw at w_i
+  std::array<Eigen::Matrix<double, 1, 5>, 4> alpha, beta;
+  Vec5 k_prev = Vec5::Zero();
+  Mat5 dk_prev = Mat5::Zero();
+  StageDerivatives st;
+  for (int i = 0; i < 4; ++i) {
+    const double a = offset[i];
+    wi[i] = w0;
+    wi[i][kWTheta] += a * k_prev[3];
+    wi[i][kWPsi] += a * k_prev[4];
+    alpha[i] = a * dk_prev.row(3);
+    beta[i] = a * dk_prev.row(4);
+    dynamics_in_w(wi[i], false, st);
+    jac[i] = st.jacobian;
+    Mat5 dwi = Mat5::Identity();
+    dwi.row(kWTheta) += alpha[i];
+    dwi.row(kWPsi) += beta[i];
+    dk_prev = st.jacobian * dwi;
+    k_prev = st.value;
+  }
+
+  // Reverse: kbar_i = c w_i weights + (k_i feeds theta, psi of w_{i+1}).
+  hessian.setZero();
+  Vec5 wbar_next = Vec5::Zero();
+  for (int i = 3; i >= 0; --i) {
+    Vec5 kbar = (c * kWeight[i]) * weights;
+    if (i < 3) {
+      kbar[3] += offset[i + 1] * wbar_next[kWTheta];
+      kbar[4] += offset[i + 1] * wbar_next[kWPsi];
+    }
+    wbar_next = jac[i].transpose() * kbar;
+    const Mat5 m = weighted_dynamics_hessian(wi[i], kbar);
+    if (i == 0) {  // dw_0/dw = I
+      hessian += m;
+      continue;
+    }
+    Mat5 n = m;
+    n.noalias() += m.col(kWTheta) * alpha[i] + m.col(kWPsi) * beta[i];
+    hessian += n;
+    hessian.noalias() += alpha[i].transpose() * n.row(kWTheta) + beta[i].transpose() * n.row(kWPsi);
+  }
 }
 
 StateMatrix rollout(const State& initial, const InputMatrix& inputs, double dt) {

@@ -53,6 +53,16 @@ struct Rk4Derivatives {
 // `second` = false skips the Hessians (they are left untouched).
 void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool second, Rk4Derivatives& out);
 
+// H = sum_i weights_i d2 f_i / dw2 (5x5, symmetric), the curvature a defect
+// row's multipliers put on the Lagrangian, without forming the five Hessians:
+// a forward pass through the four stages (their points w_i and dw_i/dw), a
+// reverse pass for the total adjoint kbar_i of each stage derivative k_i, then
+//   H = sum_i (dw_i/dw)^T [sum_m kbar_i,m  d2F_m(w_i)] (dw_i/dw),
+// the second-order chain rule (every other node of the step is affine).
+// Equal to contracting rk4_step_derivatives' hessian_w to rounding.
+void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights,
+                          Eigen::Matrix<double, 5, 5>& hessian);
+
 // eta_1 .. eta_N from eta_0 = `initial` under inputs nu_0 .. nu_{N-1}.
 StateMatrix rollout(const State& initial, const InputMatrix& inputs, double dt);
 

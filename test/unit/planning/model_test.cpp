@@ -108,6 +108,44 @@ TEST(PlannerModel, Rk4DerivativesMatchCentralDifferences) {
   }
 }
 
+TEST(PlannerModel, WeightedHessianIsTheContractedTensorAndItsFiniteDifference) {
+  std::mt19937_64 rng(43);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Point p = random_point(rng);
+    fp::State weights;
+    for (int i = 0; i < 5; ++i) weights[i] = normal(rng);
+    Eigen::Matrix<double, 5, 5> h;
+    fp::rk4_weighted_hessian(p.eta, p.nu, p.dt, weights, h);
+    EXPECT_LT((h - h.transpose()).norm(), 1e-12 * std::max(1.0, h.norm()));
+
+    fp::Rk4Derivatives d;
+    fp::rk4_step_derivatives(p.eta, p.nu, p.dt, true, d);
+    Eigen::Matrix<double, 5, 5> contracted = Eigen::Matrix<double, 5, 5>::Zero();
+    for (int i = 0; i < 5; ++i) contracted += weights[i] * d.hessian_w[static_cast<std::size_t>(i)];
+    EXPECT_LT((h - contracted).cwiseAbs().maxCoeff(), 1e-11 * std::max(1.0, contracted.cwiseAbs().maxCoeff()))
+        << "trial " << trial;
+
+    // Independently of the tensor: central differences of weights^T (d f / d w).
+    const auto w = w_of(p);
+    const double step = 1e-5;
+    for (int j = 0; j < 5; ++j) {
+      auto wp = w, wm = w;
+      wp[j] += step;
+      wm[j] -= step;
+      fp::Rk4Derivatives dp, dm;
+      fp::State ep = p.eta, em = p.eta;
+      ep[3] = wp[0], ep[4] = wp[1];
+      em[3] = wm[0], em[4] = wm[1];
+      fp::rk4_step_derivatives(ep, fp::Input(wp[2], wp[3], wp[4]), p.dt, false, dp);
+      fp::rk4_step_derivatives(em, fp::Input(wm[2], wm[3], wm[4]), p.dt, false, dm);
+      const Eigen::Matrix<double, 1, 5> fd = weights.transpose() * (dp.jacobian_w - dm.jacobian_w) / (2 * step);
+      for (int a = 0; a < 5; ++a)
+        EXPECT_NEAR(h(a, j), fd[a], 1e-6 * std::max(1.0, std::abs(fd[a]))) << "trial " << trial << " w" << a << " w" << j;
+    }
+  }
+}
+
 TEST(PlannerModel, PositionEntersAsIdentity) {
   std::mt19937_64 rng(7);
   const Point p = random_point(rng);
