@@ -50,23 +50,13 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 
 #ifdef FLOE_GP_HAVE_AVX2_KERNELS
 // ---- AVX2 + FMA and AVX-512 kernels -------------------------------------------
-// (AVX2: the row-block kernels of linalg_simd.inc; AVX-512: the cache-blocked
-// solves of linalg_blocked.inc. Both give the same bits.)
+// (cache-blocked solves: AVX2 in linalg_blocked_avx2.inc, AVX-512 in
+// linalg_blocked.inc. Both give the same bits.)
 
 #define FLOE_AVX2 __attribute__((target("avx2,fma")))
 #define FLOE_AVX512 __attribute__((target("avx512f,avx2,fma")))
 
-#define KNS avx2
-#define KATTR FLOE_AVX2
-#define KVEC __m256d
-#define KW 4
-#define KLOAD _mm256_loadu_pd
-#define KSTORE _mm256_storeu_pd
-#define KBCAST _mm256_broadcast_sd
-#define KFNMADD _mm256_fnmadd_pd
-#define KDIV _mm256_div_pd
-#include "linalg_simd.inc"
-
+#include "linalg_blocked_avx2.inc"
 
 // Columns beyond the last multiple of 4 fall back to the generic loops (no
 // FMA): callers pad m to a multiple of 4 so that every column gets the same
@@ -74,29 +64,14 @@ void backward_generic(const double* L, std::size_t ldl, std::size_t n, double* B
 FLOE_AVX2 void forward_avx2(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
                             std::size_t m) {
   const std::size_t m4 = m / 4 * 4;
-  if (m4 > 0) {
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4) avx2::forward_rows<4>(L, ldl, i, B, ldb, m4);
-    for (; i < n; ++i) avx2::forward_rows<1>(L, ldl, i, B, ldb, m4);
-  }
+  if (m4 > 0 && n > 0) blocked_avx2::forward(L, ldl, n, B, ldb, m4);
   if (m4 < m) forward_generic(L, ldl, n, B + m4, ldb, m - m4);
 }
 
 FLOE_AVX2 void backward_avx2(const double* L, std::size_t ldl, std::size_t n, double* B, std::size_t ldb,
                              std::size_t m, std::size_t row_min) {
   const std::size_t m4 = m / 4 * 4;
-  if (m4 > 0) {
-    // Blocks of 4 rows from the bottom; the rows left at the top one at a time.
-    std::size_t end = n;  // rows [end, n) are solved and subtracted
-    while (end >= row_min + 4) {
-      avx2::backward_rows<4>(L, ldl, end - 4, B, ldb, m4, row_min);
-      end -= 4;
-    }
-    while (end > row_min) {
-      avx2::backward_rows<1>(L, ldl, end - 1, B, ldb, m4, row_min);
-      --end;
-    }
-  }
+  if (m4 > 0 && n > row_min) blocked_avx2::backward(L, ldl, n, B, ldb, m4, row_min);
   if (m4 < m) backward_generic(L, ldl, n, B + m4, ldb, m - m4, row_min);
 }
 

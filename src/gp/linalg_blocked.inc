@@ -1,7 +1,7 @@
 // AVX-512 cache-blocked triangular solves with many right-hand sides,
 // included by linalg.cpp inside its AVX kernels section (FLOE_AVX512 defined).
 //
-// Why: the row-block kernels of linalg_simd.inc read, for every block of 4
+// Why: row-block kernels (as the AVX2 set had before its own blocking) read, for every block of 4
 // rows, all the solved rows above from L2 (B is n x m, up to 640 KB) and
 // the block's rows of L too: ~37 bytes per cycle, the solves ran at half the
 // FMA peak, and a 20-column B (the planner's variance solve) took a zmm pass
@@ -15,12 +15,12 @@
 // of 4 but not of 8 columns ends with a half-width (masked) vector, so all
 // its columns go through one pass.
 //
-// Same arithmetic as linalg_simd.inc, element by element: forward, x_i =
+// Same arithmetic as linalg_blocked_avx2.inc, element by element: forward, x_i =
 // (b_i - sum_j L_ij x_j) / L_ii with the correctly rounded FMAs in increasing
 // j; backward, x_i = (b_i - sum_j L_ji x_j) / L_ii in decreasing j. An
 // accumulator stored to B and loaded back between blocks is exact, so the
 // blocking changes no bit: the results equal the AVX2 kernels' bit for bit
-// (and those of the row-block AVX-512 kernels these replace).
+// (and those of the row-block kernels these replace).
 namespace blocked {
 
 // The register blocks are inlined into the row loops of update / forward /

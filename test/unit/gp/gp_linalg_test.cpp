@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "gp_test_support.hpp"
@@ -119,6 +120,49 @@ TEST_P(GpLinalg, ExpMatchesStdExp) {
     if (i == 1 || i == 2) continue;
     const double e = x[i] < -300 ? 0.0 : 0.25 * std::exp(x[i]);
     EXPECT_NEAR(y[i], e, 4e-16 * e) << x[i];
+  }
+}
+
+// The SIMD sets promise one operation sequence per element (linalg.hpp):
+// forward x_i = (b_i - sum_j L_ij x_j) / L_ii, one correctly rounded FMA per
+// term in increasing j; backward x_i = (b_i - sum_s L_si x_s) / L_ii in
+// decreasing s. Scalar std::fma in that order must give the same bits, for
+// sizes that cross several row blocks, register-block remainders and a
+// row_min inside a block.
+TEST_P(GpLinalg, SimdSetsEqualTheScalarFmaSequence) {
+  if (std::string(GetParam()) == "generic") GTEST_SKIP() << "the generic set uses no FMA";
+  test::Rng rng(5);
+  for (std::size_t n : {7, 53, 301}) {
+    const std::size_t ldl = n + 3;
+    const RowMat L = random_factor(n, ldl, rng);
+    for (std::size_t m : {4, 8, 12, 20, 24, 28, 60, 80, 100}) {
+      for (std::size_t row_min : {std::size_t{0}, std::size_t{5}, n / 3 + 1}) {
+        const std::size_t ldb = m + 4;
+        RowMat B(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(ldb));
+        for (Eigen::Index i = 0; i < B.rows(); ++i)
+          for (Eigen::Index c = 0; c < B.cols(); ++c) B(i, c) = rng.uniform(-1, 1);
+        RowMat ref = B;
+        for (std::size_t c = 0; c < m; ++c) {
+          const auto col = static_cast<Eigen::Index>(c);
+          for (std::size_t i = 0; i < n; ++i) {
+            double acc = ref(static_cast<Eigen::Index>(i), col);
+            for (std::size_t j = 0; j < i; ++j)
+              acc = std::fma(-L(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)), ref(static_cast<Eigen::Index>(j), col), acc);
+            ref(static_cast<Eigen::Index>(i), col) = acc / L(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+          }
+          for (std::size_t i = n; i-- > row_min;) {
+            double acc = ref(static_cast<Eigen::Index>(i), col);
+            for (std::size_t s = n; s-- > i + 1;)
+              acc = std::fma(-L(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(i)), ref(static_cast<Eigen::Index>(s), col), acc);
+            ref(static_cast<Eigen::Index>(i), col) = acc / L(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+          }
+        }
+        RowMat got = B;
+        detail::forward_solve(L.data(), ldl, n, got.data(), ldb, m);
+        detail::backward_solve(L.data(), ldl, n, got.data(), ldb, m, row_min);
+        EXPECT_EQ(got, ref) << GetParam() << " n " << n << " m " << m << " row_min " << row_min;
+      }
+    }
   }
 }
 
