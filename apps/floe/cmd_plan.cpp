@@ -17,7 +17,7 @@
 namespace {
 
 const char* const kSynopsis =
-    "floe plan PROBLEM.json [--repeat K] [--multistart M [--threads T]] [--hessian exact|lbfgs] "
+    "floe plan PROBLEM.json [--repeat K] [--multistart M [--threads T]] [--gp-threads G] [--hessian exact|lbfgs] "
     "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--no-certify] [--verbose]";
 
 const char* const kHelp =
@@ -36,6 +36,9 @@ const char* const kHelp =
     "                    time of the multistart (the busiest thread's solves)\n"
     "  --threads T       multistart: solve the starts on T threads (default: the number of\n"
     "                    cores, at most M); the answer does not depend on T\n"
+    "  --gp-threads G    threads sharing each GP evaluation of one LTP solve (default: the\n"
+    "                    cores the starts leave idle, e.g. 2 for a single start on 2 cores;\n"
+    "                    used from 64 GP samples); the answer does not depend on G\n"
     "  --hessian MODE    exact (default) or lbfgs (Ipopt limited-memory quasi-Newton)\n"
     "  --linear-solver S frontal (default: floe's frontal LDL^T, registered as Ipopt's MA27)\n"
     "                    or mumps (Ipopt's MUMPS)\n"
@@ -65,6 +68,8 @@ int run_plan(const std::vector<std::string>& argv) {
   const int multistart = args.integer("--multistart", 1);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = args.integer("--threads", std::min(cores, multistart));
+  // The cores the starts leave idle share each solve's GP evaluations.
+  const int gp_threads = args.integer("--gp-threads", std::max(1, cores / std::max(1, std::min(threads, multistart))));
   const auto hessian = args.option("--hessian");
   const auto ipopt_options = args.options("--ipopt");
   const auto linear_solver = args.option("--linear-solver");
@@ -75,6 +80,8 @@ int run_plan(const std::vector<std::string>& argv) {
   if (multistart < 1)
     throw floe::core::UsageError("--multistart: expected an integer >= 1, got " + std::to_string(multistart));
   if (threads < 1) throw floe::core::UsageError("--threads: expected an integer >= 1, got " + std::to_string(threads));
+  if (gp_threads < 1 || gp_threads > 64)
+    throw floe::core::UsageError("--gp-threads: expected an integer in 1..64, got " + std::to_string(gp_threads));
 
   SolverOptions options;
   if (hessian) {
@@ -92,6 +99,7 @@ int run_plan(const std::vector<std::string>& argv) {
   }
   for (const auto& o : ipopt_options) options.ipopt.push_back(parse_ipopt_option(o));
   options.clock = wall_seconds;
+  options.gp_threads = gp_threads;
 
   const ProblemFile file = load_problem_file(files[0]);
   if (multistart > 1 && file.kind != ProblemKind::Ltp)

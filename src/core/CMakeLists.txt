@@ -2,9 +2,11 @@ add_library(floe_core
   args.cpp
   config.cpp
   csv.cpp
-  json.cpp)
+  json.cpp
+  task_team.cpp)
 target_include_directories(floe_core PUBLIC ${FLOE_SOURCE_DIR}/include)
-target_link_libraries(floe_core PUBLIC Eigen3::Eigen ${FLOE_YAML_TARGET} PRIVATE floe_warnings)
+find_package(Threads REQUIRED)
+target_link_libraries(floe_core PUBLIC Eigen3::Eigen ${FLOE_YAML_TARGET} Threads::Threads PRIVATE floe_warnings)
 
 # The small-block operator new/delete (small_alloc.cpp), as objects so that an
 # executable linking it always gets the replacement.

@@ -16,6 +16,7 @@ void load_solver_options(ConfigReader r, SolverOptions& o) {
   r.optional("mu_strategy", o.mu_strategy, floe::core::one_of({"monotone", "adaptive"}));
   r.optional("linear_solver", o.linear_solver, floe::core::one_of({"frontal", "mumps"}));
   r.optional("print_level", o.print_level, floe::core::int_in_range(0, 12));
+  r.optional("gp_threads", o.gp_threads, floe::core::int_in_range(1, 64));
   if (r.has("ipopt")) {
     const YAML::Node extra = r.raw("ipopt");
     if (!extra.IsMap()) r.fail("ipopt", "a map of Ipopt options {key: value}", floe::core::describe_node(extra));

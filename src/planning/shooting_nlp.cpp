@@ -1,7 +1,10 @@
 #include "floe/planning/shooting_nlp.hpp"
 
+#include "floe/core/task_team.hpp"
+
 #include <IpIpoptData.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -27,8 +30,13 @@ const std::vector<int>& jacobian_pattern(int row) {
 
 // ---- GP reward --------------------------------------------------------------
 
-GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean)
-    : gp_(gp), w_variance_(w_variance), w_mean_(w_mean) {}
+GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads)
+    : gp_(gp), w_variance_(w_variance), w_mean_(w_mean), threads_(std::max(1, threads)) {}
+
+int GpRewardCost::parts_for(std::size_t samples, std::size_t points) const {
+  if (threads_ == 1 || samples < kParallelMinSamples) return 1;
+  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), points));
+}
 
 void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen::VectorXd& values,
                             Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const {
@@ -36,8 +44,25 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
   const Derivatives level = order >= 2 ? Derivatives::Hessian : (order == 1 ? Derivatives::Gradient : Derivatives::None);
   // Per-thread buffer: one cost object is shared by the starts solved in parallel.
   thread_local std::vector<floe::gp::PointPrediction> predictions;
-  gp_.predict_batch(positions, level, predictions);
   const Eigen::Index n = positions.cols();
+  const std::size_t count = static_cast<std::size_t>(n);
+  predictions.resize(count);
+  const int parts = parts_for(gp_.size(), count);
+  if (parts == 1) {
+    gp_.predict_points(positions.data(), count, level, predictions.data());
+  } else {
+    // Contiguous ranges, the same split for the same count, so that each
+    // thread's cached L^-1 k (GaussianProcess reuse) meets the same points
+    // again at Ipopt's Hessian call; every point's prediction is
+    // independent of the others, so the split never changes a bit.
+    floe::gp::PointPrediction* out = predictions.data();
+    const double* xyz = positions.data();
+    floe::core::TaskTeam::for_this_thread(parts - 1).run(parts, [&](int part) {
+      const std::size_t begin = count * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
+      const std::size_t end = count * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
+      if (end > begin) gp_.predict_points(xyz + 3 * begin, end - begin, level, out + begin);
+    });
+  }
   values.resize(n);
   if (order >= 1) gradients.resize(3, n);
   if (order >= 2) hessians.resize(static_cast<std::size_t>(n));
@@ -69,11 +94,11 @@ ShootingProblem common_part(const State& state, const Horizon& horizon, const Co
 
 }  // namespace
 
-ShootingProblem make_shooting_problem(const LtpProblem& problem) {
+ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads) {
   ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.weights.input;
   s.input_reference = InputMatrix::Zero(3, problem.horizon.steps);
-  s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights.variance, problem.weights.mean);
+  s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights.variance, problem.weights.mean, gp_threads);
   return s;
 }
 
@@ -257,7 +282,7 @@ bool ShootingNlp::get_starting_point(Index n, bool init_x, Number* x, bool init_
 void ShootingNlp::invalidate(bool new_x) {
   if (!new_x) return;
   cost_order_ = -1;
-  dyn_level_ = -1;
+  dynamics_current_ = false;
 }
 
 void ShootingNlp::update_cost(const Number* x, int order) {
@@ -267,12 +292,11 @@ void ShootingNlp::update_cost(const Number* x, int order) {
   cost_order_ = order;
 }
 
-void ShootingNlp::update_dynamics(const Number* x, bool second) {
-  const int level = second ? 1 : 0;
-  if (dyn_level_ >= level) return;
+void ShootingNlp::update_dynamics(const Number* x) {
+  if (dynamics_current_) return;
   for (int k = 0; k < problem_.steps; ++k)
-    rk4_step_derivatives(state_at(x, k), input_at(x, k), problem_.dt, second, dyn_[static_cast<std::size_t>(k)]);
-  dyn_level_ = level;
+    rk4_step_derivatives(state_at(x, k), input_at(x, k), problem_.dt, false, dyn_[static_cast<std::size_t>(k)]);
+  dynamics_current_ = true;
 }
 
 bool ShootingNlp::eval_f(Index, const Number* x, bool new_x, Number& obj_value) {
@@ -326,7 +350,7 @@ bool ShootingNlp::eval_jac_g(Index, const Number* x, bool new_x, Index, Index ne
   }
   // The Lagrangian's Hessian follows at this point in exact mode.
   invalidate(new_x);
-  update_dynamics(x, exact_hessian_);
+  update_dynamics(x);
   const int n = problem_.steps;
   Index e = 0;
   for (int k = 0; k < n; ++k) {
@@ -359,15 +383,13 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
     return true;
   }
   invalidate(new_x);
-  update_dynamics(x, true);
   if (obj_factor != 0.0) update_cost(x, 2);
   const int n = problem_.steps;
   Index e = 0;
   for (int k = 0; k < n; ++k) {
-    const Rk4Derivatives& d = dyn_[static_cast<std::size_t>(k)];
-    Eigen::Matrix<double, 5, 5> h = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 5> h;
     // Defect c = eta_{k+1} - f: curvature -sum_i lambda_i d2 f_i.
-    for (int i = 0; i < 5; ++i) h -= lambda[5 * k + i] * d.hessian_w[static_cast<std::size_t>(i)];
+    rk4_weighted_hessian(state_at(x, k), input_at(x, k), problem_.dt, -Eigen::Map<const State>(lambda + 5 * k), h);
     for (int j = 0; j < 3; ++j) h(kWU + j, kWU + j) += obj_factor * 2.0 * problem_.input_weights[j];
     const int first = k == 0 ? kWU : kWTheta;
     for (int a = first; a < 5; ++a)

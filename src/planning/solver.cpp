@@ -265,7 +265,7 @@ Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& ini
 }
 
 Solution NlpSolver::solve(const LtpProblem& problem) {
-  const ShootingProblem s = make_shooting_problem(problem);
+  const ShootingProblem s = make_shooting_problem(problem, options_.gp_threads);
   return solve(s, problem.initial_inputs ? *problem.initial_inputs
                                          : default_initial_inputs(problem.constraints, problem.horizon.steps));
 }

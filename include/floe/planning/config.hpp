@@ -13,6 +13,7 @@
 //   mu_strategy: monotone    # monotone | adaptive
 //   linear_solver: frontal   # frontal | mumps
 //   print_level: 0           # Ipopt print_level 0..12
+//   gp_threads: 1            # threads per GP evaluation of one solve (1..64; same answers)
 //   ipopt: {key: value}      # extra Ipopt options, applied last
 // ltp block (LtpPlannerSettings): guesses (8, >= 1), warm_start (true),
 //   alternatives_per_call (0 = all, >= 0), alternatives_every (1, >= 1), threads (1, 1..64), feasibility_tol (1e-6, >= 0), fallback {...}

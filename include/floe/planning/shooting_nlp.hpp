@@ -56,16 +56,23 @@ class PositionCost {
 // The LTP's reward as a cost: c(p) = -(w_var V(p)^2 + w_mean m(p)^2);
 //   dc  = -(2 w_var V dV + 2 w_mean m dm)
 //   d2c = -(2 w_var (dV dV^T + V d2V) + 2 w_mean (dm dm^T + m d2m)).
+// With threads > 1 the predictions of one call are split into contiguous
+// ranges over the calling thread's TaskTeam (bit-identical to threads = 1);
+// below kParallelMinSamples samples a call is too short to gain from it.
 class GpRewardCost : public PositionCost {
  public:
-  GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean);
+  static constexpr std::size_t kParallelMinSamples = 64;
+  GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads = 1);
   void evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen::VectorXd& values,
                 Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const override;
+  // How many ranges a call with `points` positions on `samples` samples uses.
+  int parts_for(std::size_t samples, std::size_t points) const;
 
  private:
   floe::gp::GaussianProcess gp_;  // shared, copy-on-write
   double w_variance_;
   double w_mean_;
+  int threads_;
 };
 
 // Everything the NLP needs, independent of the file format.
@@ -79,7 +86,8 @@ struct ShootingProblem {
   std::shared_ptr<const PositionCost> position_cost;  // null: none (STP)
 };
 
-ShootingProblem make_shooting_problem(const LtpProblem& problem);
+// gp_threads: GpRewardCost's threads (SolverOptions::gp_threads).
+ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads = 1);
 ShootingProblem make_shooting_problem(const StpProblem& problem);
 
 // Objective on given inputs and states (the same function the NLP minimises).
@@ -149,7 +157,7 @@ class ShootingNlp : public Ipopt::TNLP {
   void build_structure();
   // Caches per X: the positions' cost (to `order`) and the RK4 derivatives.
   void update_cost(const Number* x, int order);
-  void update_dynamics(const Number* x, bool second);
+  void update_dynamics(const Number* x);  // f and d f / d w at every step (Hessians: eval_h)
   void invalidate(bool new_x);
   State state_at(const Number* x, int k) const;  // eta_k, k = 0..N
   Input input_at(const Number* x, int k) const;
@@ -172,7 +180,7 @@ class ShootingNlp : public Ipopt::TNLP {
   Eigen::VectorXd cost_values_;
   Eigen::Matrix3Xd cost_gradients_;
   std::vector<Eigen::Matrix3d> cost_hessians_;
-  int dyn_level_ = -1;  // -1 none, 0 first derivatives, 1 with Hessians
+  bool dynamics_current_ = false;  // dyn_ holds f and d f / d w at the current x
   std::vector<Rk4Derivatives> dyn_;
 
   Ipopt::SolverReturn status_ = Ipopt::UNASSIGNED;

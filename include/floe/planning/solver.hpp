@@ -42,6 +42,11 @@ struct SolverOptions {
   // frontal_ldlt.hpp; ~10x faster on these small systems) or "mumps".
   std::string linear_solver = "frontal";
   int print_level = 0;
+  // Threads that share each GP evaluation of one LTP solve (the caller plus
+  // gp_threads - 1 helpers, floe::core::TaskTeam). Answers are bit-identical
+  // for every value; more than 1 pays off only with cores to spare (a single
+  // solve, not starts already solved in parallel) and a GP of >= 64 samples.
+  int gp_threads = 1;
   std::vector<std::pair<std::string, std::string>> ipopt;  // extra "key=value" options, applied last
   // Wall clock in seconds supplied by the caller (the library reads no clock):
   // used for solve_time_s and the wall-time limit. Empty: solve_time_s = 0.

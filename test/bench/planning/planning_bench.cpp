@@ -40,17 +40,27 @@ void BM_StpGenerated(benchmark::State& state) {
 }
 BENCHMARK(BM_StpGenerated)->Unit(benchmark::kMillisecond);
 
+// gp_threads 2: the second core shares each GP evaluation (wall time).
 void BM_LtpGenerated(benchmark::State& state) {
   const fp::LtpProblem& p = generated_ltp(static_cast<int>(state.range(0)));
   fp::SolverOptions o;
   o.hessian = state.range(1) ? fp::HessianMode::LimitedMemory : fp::HessianMode::Exact;
+  o.gp_threads = static_cast<int>(state.range(2));
   fp::NlpSolver solver(o);
   fp::Solution s;
   for (auto _ : state) s = solver.solve(p);
   report(state, s);
 }
-BENCHMARK(BM_LtpGenerated)->ArgsProduct({{0, 200, 400, 800}, {0}})->ArgNames({"n", "lbfgs"})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_LtpGenerated)->ArgsProduct({{0, 200}, {1}})->ArgNames({"n", "lbfgs"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LtpGenerated)
+    ->ArgsProduct({{0, 200, 400, 800}, {0}, {1, 2}})
+    ->ArgNames({"n", "lbfgs", "gp_threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LtpGenerated)
+    ->ArgsProduct({{0, 200}, {1}, {1}})
+    ->ArgNames({"n", "lbfgs", "gp_threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // M = 8 ranked guesses on `threads` threads (wall time: UseRealTime).
 void BM_LtpMultistart8(benchmark::State& state) {

@@ -251,6 +251,52 @@ TEST(ShootingNlp, CachesFollowNewX) {
   EXPECT_GT((g1 - g2).norm(), 0.0);
 }
 
+// The GP reward split over a TaskTeam (gp_threads > 1) gives the bits of the
+// single-threaded cost, at every order and count (including a value call
+// followed by a Hessian call at the same points: the GP's per-thread reuse),
+// and a whole solve gives the same answer.
+TEST(GpRewardCost, ThreadsChangeNoBit) {
+  const fp::GeneratedLtp g = fp::generate_ltp(150, 31);
+  const floe::gp::GaussianProcess& gp = g.problem.gp;
+  ASSERT_GE(gp.size(), fp::GpRewardCost::kParallelMinSamples);
+  const fp::GpRewardCost one(gp, 0.7, 0.3, 1), two(gp, 0.7, 0.3, 2), three(gp, 0.7, 0.3, 3);
+  EXPECT_EQ(two.parts_for(gp.size(), 20), 2);
+  EXPECT_EQ(three.parts_for(gp.size(), 2), 2);
+  EXPECT_EQ(two.parts_for(fp::GpRewardCost::kParallelMinSamples - 1, 20), 1);
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const int count : {1, 7, 20, 33, 70}) {
+    Eigen::Matrix3Xd pos(3, count);
+    for (int k = 0; k < count; ++k) pos.col(k) << 400 * u(rng), 400 * u(rng), 5 + 40 * u(rng);
+    for (const int order : {0, 2, 1}) {
+      Eigen::VectorXd v1, v2, v3;
+      Eigen::Matrix3Xd g1, g2, g3;
+      std::vector<Eigen::Matrix3d> h1, h2, h3;
+      one.evaluate(pos, order, v1, g1, h1);
+      two.evaluate(pos, order, v2, g2, h2);
+      three.evaluate(pos, order, v3, g3, h3);
+      EXPECT_EQ(v1, v2) << count << " " << order;
+      EXPECT_EQ(v1, v3) << count << " " << order;
+      if (order >= 1) {
+        EXPECT_EQ(g1, g2) << count << " " << order;
+        EXPECT_EQ(g1, g3) << count << " " << order;
+      }
+      if (order >= 2) {
+        EXPECT_EQ(h1, h2) << count << " " << order;
+        EXPECT_EQ(h1, h3) << count << " " << order;
+      }
+    }
+  }
+  fp::SolverOptions o1, o2;
+  o2.gp_threads = 2;
+  fp::NlpSolver s1(o1), s2(o2);
+  const fp::Solution a = s1.solve(g.problem), b = s2.solve(g.problem);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(a.inputs, b.inputs);
+}
+
 TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
   fp::SolverOptions options;
   fp::NlpSolver solver(options);

@@ -230,3 +230,23 @@ TEST_F(PlanCli, MultistartAnswerIsIndependentOfThreads) {
   EXPECT_NE(one.out.find("\"iterations\""), std::string::npos);
   EXPECT_EQ(run("'" + path + "' --multistart 4 --threads 0").code, 2);
 }
+
+TEST_F(PlanCli, AnswerIsIndependentOfGpThreads) {
+  // 100 samples: above GpRewardCost::kParallelMinSamples, so the split is used.
+  const fp::GeneratedLtp g = fp::generate_ltp(100, 5);
+  const std::string path = write("g.json", fp::problem_json(g.problem, g.gp));
+  const auto without_time = [](std::string out) {
+    const auto at = out.find("\"solve_time_s\"");
+    const auto end = out.find(',', at);
+    if (at != std::string::npos && end != std::string::npos) out.erase(at, end - at);
+    return out;
+  };
+  const CliRun one = run("'" + path + "' --gp-threads 1");
+  const CliRun two = run("'" + path + "' --gp-threads 2");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(without_time(one.out), without_time(two.out));
+  const CliRun bad = run("'" + path + "' --gp-threads 0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--gp-threads"), std::string::npos) << bad.err;
+}
