@@ -107,7 +107,12 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
 
   std::vector<NlpSolver*> solvers;
   for (auto& s : solvers_) solvers.push_back(s.get());
-  const MultistartResult ms = solve_multistart(solvers, sp, guesses, settings_.feasibility_tol);
+  // Threads no start needs this call (the warm start alone) share the GP
+  // evaluations instead; the answers are the same bits either way.
+  const std::size_t spare = guesses.empty() ? 1 : solvers.size() / guesses.size();
+  ShootingProblem split_gp;
+  if (spare > 1) split_gp = make_shooting_problem(problem, static_cast<int>(spare));
+  const MultistartResult ms = solve_multistart(solvers, spare > 1 ? split_gp : sp, guesses, settings_.feasibility_tol);
   LtpPlanResult result;
   result.status = ms.best.status;
   result.winner = ms.winner;
