@@ -12,9 +12,10 @@ TEST(PlanningConfig, DefaultsAndValues) {
   fp::load_solver_options(ConfigDocument::from_string("{}", "c.yaml").reader(), o);
   EXPECT_EQ(o.max_iter, 500);
   EXPECT_EQ(o.linear_solver, "frontal");
+  EXPECT_EQ(o.gp_threads, 1);
   const auto doc = ConfigDocument::from_string(
       "solver: {tol: 1e-7, max_iter: 40, hessian: lbfgs, mu_strategy: adaptive, linear_solver: mumps,"
-      " max_cpu_time_s: 0.5, ipopt: {bound_push: 0.001}}\n"
+      " max_cpu_time_s: 0.5, gp_threads: 2, ipopt: {bound_push: 0.001}}\n"
       "ltp: {guesses: 4, warm_start: false, fallback: {depth_margin_m: 3}}\n"
       "stp: {feasibility_tol: 1e-5}\n",
       "c.yaml");
@@ -25,6 +26,7 @@ TEST(PlanningConfig, DefaultsAndValues) {
   EXPECT_EQ(o.mu_strategy, "adaptive");
   EXPECT_EQ(o.linear_solver, "mumps");
   EXPECT_EQ(o.max_cpu_time, 0.5);
+  EXPECT_EQ(o.gp_threads, 2);
   ASSERT_EQ(o.ipopt.size(), 1u);
   EXPECT_EQ(o.ipopt[0].first, "bound_push");
   fp::LtpPlannerSettings l;
@@ -55,6 +57,7 @@ TEST(PlanningConfig, ErrorsNameTheKey) {
   expect_error("solver: {hessian: newton}", "solver.hessian: expected one of exact, lbfgs");
   expect_error("solver: {linear_solver: ma57}", "solver.linear_solver");
   expect_error("solver: {colour: 1}", "solver.colour");
+  expect_error("solver: {gp_threads: 0}", "solver.gp_threads");
   expect_error("solver: {ipopt: [1, 2]}", "solver.ipopt");
   expect_error("ltp: {guesses: 0}", "ltp.guesses");
   expect_error("ltp: {fallback: {lookahead_time_s: -2}}", "ltp.fallback.lookahead_time_s");

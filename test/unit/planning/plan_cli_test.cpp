@@ -23,6 +23,14 @@ struct CliRun {
   std::string out, err;
 };
 
+// An answer without its solve_time_s, for comparing runs.
+std::string without_time(std::string out) {
+  const auto at = out.find("\"solve_time_s\"");
+  const auto end = out.find(',', at);
+  if (at != std::string::npos && end != std::string::npos) out.erase(at, end - at);
+  return out;
+}
+
 class PlanCli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -216,12 +224,6 @@ TEST_F(PlanCli, CertifiesAFeasibleStpReference) {
 // The multistart's answer does not depend on the number of threads.
 TEST_F(PlanCli, MultistartAnswerIsIndependentOfThreads) {
   const std::string path = write("p.json", ltp_);
-  const auto without_time = [](std::string out) {
-    const auto at = out.find("\"solve_time_s\"");
-    const auto end = out.find(',', at);
-    if (at != std::string::npos && end != std::string::npos) out.erase(at, end - at);
-    return out;
-  };
   const CliRun one = run("'" + path + "' --multistart 4 --threads 1");
   const CliRun two = run("'" + path + "' --multistart 4 --threads 2");
   ASSERT_EQ(one.code, 0) << one.err;
@@ -235,12 +237,6 @@ TEST_F(PlanCli, AnswerIsIndependentOfGpThreads) {
   // 100 samples: above GpRewardCost::kParallelMinSamples, so the split is used.
   const fp::GeneratedLtp g = fp::generate_ltp(100, 5);
   const std::string path = write("g.json", fp::problem_json(g.problem, g.gp));
-  const auto without_time = [](std::string out) {
-    const auto at = out.find("\"solve_time_s\"");
-    const auto end = out.find(',', at);
-    if (at != std::string::npos && end != std::string::npos) out.erase(at, end - at);
-    return out;
-  };
   const CliRun one = run("'" + path + "' --gp-threads 1");
   const CliRun two = run("'" + path + "' --gp-threads 2");
   ASSERT_EQ(one.code, 0) << one.err;
