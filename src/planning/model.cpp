@@ -110,13 +110,12 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
   // Stage derivative k_{i-1} (value, d/dw, d2/dw2) carried into stage i.
   Vec5 k_prev = Vec5::Zero();
   Mat5 dk_prev = Mat5::Zero();
-  std::array<Mat5, 5> d2k_prev{};
-  for (auto& h : d2k_prev) h.setZero();
+  std::array<Mat5, 5> d2k_prev, d2sum;  // second order only
+  if (second)
+    for (int m = 0; m < 5; ++m) d2k_prev[m].setZero(), d2sum[m].setZero();
 
   State sum = State::Zero();
   Mat5 dsum = Mat5::Zero();
-  std::array<Mat5, 5> d2sum{};
-  for (auto& h : d2sum) h.setZero();
 
   StageDerivatives st;
   for (int i = 0; i < 4; ++i) {
@@ -125,11 +124,16 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
     Vec5 wi = w0;
     wi[kWTheta] += a * k_prev[3];
     wi[kWPsi] += a * k_prev[4];
+    Rk4Stages& stage = out.stages;
+    stage.point[i] = wi;
+    stage.alpha[i] = a * dk_prev.row(3);
+    stage.beta[i] = a * dk_prev.row(4);
     Mat5 dwi = Mat5::Identity();
-    dwi.row(kWTheta) += a * dk_prev.row(3);
-    dwi.row(kWPsi) += a * dk_prev.row(4);
+    dwi.row(kWTheta) += stage.alpha[i];
+    dwi.row(kWPsi) += stage.beta[i];
 
     dynamics_in_w(wi, second, st);
+    stage.dynamics_jacobian[i] = st.jacobian;
     const Mat5 dk = st.jacobian * dwi;
     std::array<Mat5, 5> d2k{};
     if (second) {
@@ -175,35 +179,11 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
     for (int m = 0; m < 5; ++m) out.hessian_w[m] = c * d2sum[m];
 }
 
-void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights, Mat5& hessian) {
+void rk4_weighted_hessian(const Rk4Derivatives& derivatives, double dt, const State& weights, Mat5& hessian) {
   static constexpr double kWeight[4] = {1.0, 2.0, 2.0, 1.0};
   const double offset[4] = {0.0, 0.5 * dt, 0.5 * dt, dt};
   const double c = dt / 6.0;
-
-  // Forward: stage points w_i and dw_i/dw = I + e_theta alpha_i^T + e_psi beta_i^T.
-  const Vec5 w0(eta[3], eta[4], nu[0], nu[1], nu[2]);
-  std::array<Vec5, 4> wi;
-  std::array<Mat5, 4> jac;  // dF/dw at w_i
-  std::array<Eigen::Matrix<double, 1, 5>, 4> alpha, beta;
-  Vec5 k_prev = Vec5::Zero();
-  Mat5 dk_prev = Mat5::Zero();
-  StageDerivatives st;
-  for (int i = 0; i < 4; ++i) {
-    const double a = offset[i];
-    wi[i] = w0;
-    wi[i][kWTheta] += a * k_prev[3];
-    wi[i][kWPsi] += a * k_prev[4];
-    alpha[i] = a * dk_prev.row(3);
-    beta[i] = a * dk_prev.row(4);
-    dynamics_in_w(wi[i], false, st);
-    jac[i] = st.jacobian;
-    Mat5 dwi = Mat5::Identity();
-    dwi.row(kWTheta) += alpha[i];
-    dwi.row(kWPsi) += beta[i];
-    dk_prev = st.jacobian * dwi;
-    k_prev = st.value;
-  }
-
+  const Rk4Stages& s = derivatives.stages;
   // Reverse: kbar_i = c w_i weights + (k_i feeds theta, psi of w_{i+1}).
   hessian.setZero();
   Vec5 wbar_next = Vec5::Zero();
@@ -213,17 +193,23 @@ void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const St
       kbar[3] += offset[i + 1] * wbar_next[kWTheta];
       kbar[4] += offset[i + 1] * wbar_next[kWPsi];
     }
-    wbar_next = jac[i].transpose() * kbar;
-    const Mat5 m = weighted_dynamics_hessian(wi[i], kbar);
+    wbar_next = s.dynamics_jacobian[i].transpose() * kbar;
+    const Mat5 m = weighted_dynamics_hessian(s.point[i], kbar);
     if (i == 0) {  // dw_0/dw = I
       hessian += m;
       continue;
     }
     Mat5 n = m;
-    n.noalias() += m.col(kWTheta) * alpha[i] + m.col(kWPsi) * beta[i];
+    n.noalias() += m.col(kWTheta) * s.alpha[i] + m.col(kWPsi) * s.beta[i];
     hessian += n;
-    hessian.noalias() += alpha[i].transpose() * n.row(kWTheta) + beta[i].transpose() * n.row(kWPsi);
+    hessian.noalias() += s.alpha[i].transpose() * n.row(kWTheta) + s.beta[i].transpose() * n.row(kWPsi);
   }
+}
+
+void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights, Mat5& hessian) {
+  Rk4Derivatives d;
+  rk4_step_derivatives(eta, nu, dt, false, d);
+  rk4_weighted_hessian(d, dt, weights, hessian);
 }
 
 StateMatrix rollout(const State& initial, const InputMatrix& inputs, double dt) {

@@ -1,6 +1,7 @@
 #include "floe/planning/multistart.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <random>
@@ -213,15 +214,19 @@ MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const 
   std::vector<double> busy(solvers.size(), 0.0);
   std::vector<std::exception_ptr> errors(solvers.size());
   std::vector<std::thread> threads;
+  // Each thread takes the next unsolved start: starts differ in cost (16 to
+  // 300 iterations), and a start's answer does not depend on its thread.
+  std::atomic<std::size_t> next{0};
   for (std::size_t t = 0; t < solvers.size(); ++t)
     threads.emplace_back([&, t] {
       try {
-        for (std::size_t i = t; i < guesses.size(); i += solvers.size()) {
+        for (std::size_t i = next++; i < guesses.size(); i = next++) {
           starts[i] = {guesses[i].name, solvers[t]->solve(problem, guesses[i].inputs)};
           busy[t] += starts[i].solution.solve_time_s;
         }
       } catch (...) {
         errors[t] = std::current_exception();
+        next = guesses.size();  // the others stop after their current start
       }
     });
   for (auto& th : threads) th.join();

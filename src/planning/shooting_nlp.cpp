@@ -383,13 +383,14 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
     return true;
   }
   invalidate(new_x);
+  update_dynamics(x);  // the stages the curvature is computed from
   if (obj_factor != 0.0) update_cost(x, 2);
   const int n = problem_.steps;
   Index e = 0;
   for (int k = 0; k < n; ++k) {
     Eigen::Matrix<double, 5, 5> h;
     // Defect c = eta_{k+1} - f: curvature -sum_i lambda_i d2 f_i.
-    rk4_weighted_hessian(state_at(x, k), input_at(x, k), problem_.dt, -Eigen::Map<const State>(lambda + 5 * k), h);
+    rk4_weighted_hessian(dyn_[static_cast<std::size_t>(k)], problem_.dt, -Eigen::Map<const State>(lambda + 5 * k), h);
     for (int j = 0; j < 3; ++j) h(kWU + j, kWU + j) += obj_factor * 2.0 * problem_.input_weights[j];
     const int first = k == 0 ? kWU : kWTheta;
     for (int a = first; a < 5; ++a)

@@ -42,10 +42,19 @@ State planner_dynamics(const State& eta, const Input& nu);
 // One RK4 step f(eta, nu, dt).
 State rk4_step(const State& eta, const Input& nu, double dt);
 
+// The four stages of one step as the first-order pass sees them: the stage
+// points w_i, dF/dw at w_i, and dw_i/dw = I + e_theta alpha_i^T + e_psi beta_i^T.
+struct Rk4Stages {
+  std::array<Eigen::Matrix<double, 5, 1>, 4> point{};
+  std::array<Eigen::Matrix<double, 5, 5>, 4> dynamics_jacobian{};
+  std::array<Eigen::Matrix<double, 1, 5>, 4> alpha{}, beta{};
+};
+
 struct Rk4Derivatives {
   State value = State::Zero();                                 // f(eta, nu, dt)
   Eigen::Matrix<double, 5, 5> jacobian_w = Eigen::Matrix<double, 5, 5>::Zero();  // d f_i / d w_j
   std::array<Eigen::Matrix<double, 5, 5>, 5> hessian_w{};      // [i](a, b) = d2 f_i / d w_a d w_b (symmetric)
+  Rk4Stages stages;                                            // for rk4_weighted_hessian
 };
 
 // f and its derivatives with respect to w = [theta, psi, u, q, r] (forward-mode
@@ -61,6 +70,10 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
 // the second-order chain rule (every other node of the step is affine).
 // Equal to contracting rk4_step_derivatives' hessian_w to rounding.
 void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights,
+                          Eigen::Matrix<double, 5, 5>& hessian);
+// Same, from the stages a first-order rk4_step_derivatives(eta, nu, dt) stored
+// (no forward pass; the same bits).
+void rk4_weighted_hessian(const Rk4Derivatives& derivatives, double dt, const State& weights,
                           Eigen::Matrix<double, 5, 5>& hessian);
 
 // eta_1 .. eta_N from eta_0 = `initial` under inputs nu_0 .. nu_{N-1}.
