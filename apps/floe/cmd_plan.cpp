@@ -36,9 +36,10 @@ const char* const kHelp =
     "                    time of the multistart (the busiest thread's solves)\n"
     "  --threads T       multistart: solve the starts on T threads (default: the number of\n"
     "                    cores, at most M); the answer does not depend on T\n"
-    "  --gp-threads G    threads sharing each GP evaluation of one LTP solve (default: the\n"
-    "                    cores the starts leave idle, e.g. 2 for a single start on 2 cores;\n"
-    "                    used from 64 GP samples); the answer does not depend on G\n"
+    "  --gp-threads G    threads sharing each GP evaluation of one LTP solve (1..64; default:\n"
+    "                    the cores the starts leave idle, at most 4, e.g. 2 for a single\n"
+    "                    start on 2 cores; used from 64 GP samples); the answer does not\n"
+    "                    depend on G\n"
     "  --hessian MODE    exact (default) or lbfgs (Ipopt limited-memory quasi-Newton)\n"
     "  --linear-solver S frontal (default: floe's frontal LDL^T, registered as Ipopt's MA27)\n"
     "                    or mumps (Ipopt's MUMPS)\n"
@@ -68,8 +69,11 @@ int run_plan(const std::vector<std::string>& argv) {
   const int multistart = args.integer("--multistart", 1);
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = args.integer("--threads", std::min(cores, multistart));
-  // The cores the starts leave idle share each solve's GP evaluations.
-  const int gp_threads = args.integer("--gp-threads", std::max(1, cores / std::max(1, std::min(threads, multistart))));
+  // The cores the starts leave idle share each solve's GP evaluations, at
+  // most 4 by default: a call has ~20 points, and every helper spins ~1 ms
+  // after each call before it sleeps.
+  const int idle_cores = cores / std::max(1, std::min(threads, multistart));
+  const int gp_threads = args.integer("--gp-threads", std::clamp(idle_cores, 1, 4));
   const auto hessian = args.option("--hessian");
   const auto ipopt_options = args.options("--ipopt");
   const auto linear_solver = args.option("--linear-solver");
