@@ -1,7 +1,7 @@
 // The O(n N) passes of a batch prediction (predict_kernels.hpp): AVX-512
 // (8 points per vector, the sums of all the points' vectors carried in
-// registers over the samples) and generic loops, the same operations per
-// element. Compiled with -ffp-contract=off (src/gp/CMakeLists.txt): a
+// registers over the samples), AVX2 point sums (4 per vector, the same way)
+// and generic loops, the same operations per element. Compiled with -ffp-contract=off (src/gp/CMakeLists.txt): a
 // product and a sum written apart must stay apart for the two to agree.
 #include "predict_kernels.hpp"
 
@@ -320,12 +320,100 @@ FLOE_AVX512 void square_sums_avx512(const PointBlock& p, std::size_t m, const do
     }
   }
 }
+
+// ---- AVX2 (point sums only: the largest of these passes on an AVX2 CPU) ------
+
+#define FLOE_AVX2_PASSES __attribute__((target("avx2")))
+
+// G groups of 4 columns from group g0 (ldk is a multiple of 4: the padding
+// columns are computed as the generic loop computes them), the Level's sums
+// in registers over the samples; the same operations per element as
+// point_sums_generic (no FMA: -ffp-contract=off and no fma target).
+template <int Level, int G, bool RowWeight>
+FLOE_AVX2_PASSES void point_sums_groups_avx2(const PointBlock& p, const double* xs, std::size_t m, const double* k,
+                                             const double* row_weight, const double* weights, std::size_t ldw,
+                                             std::size_t g0, PointSums& S) {
+  constexpr int C = Level == 0 ? 1 : (Level == 1 ? 4 : 10);
+  const std::size_t ldk = p.ldk;
+  __m256d acc[G][C];
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g)
+#pragma GCC unroll 10
+    for (int c = 0; c < C; ++c) acc[g][c] = _mm256_setzero_pd();
+  for (std::size_t i = 0; i < m; ++i) {
+    const double* ki = k + i * ldk + 4 * g0;
+    const __m256d x0 = _mm256_set1_pd(xs[3 * i]), x1 = _mm256_set1_pd(xs[3 * i + 1]), x2 = _mm256_set1_pd(xs[3 * i + 2]);
+    const __m256d rw = RowWeight ? _mm256_set1_pd(row_weight[i]) : _mm256_setzero_pd();
+#pragma GCC unroll 4
+    for (int g = 0; g < G; ++g) {
+      const std::size_t c0 = 4 * (g0 + g);
+      const __m256d kv = _mm256_loadu_pd(ki + 4 * g);
+      const __m256d wt = RowWeight ? rw : _mm256_loadu_pd(weights + i * ldw + c0);
+      const __m256d w = _mm256_mul_pd(wt, kv);
+      acc[g][0] = _mm256_add_pd(acc[g][0], w);
+      if constexpr (Level >= 1) {
+        const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(p.x + c0), x0);
+        const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(p.y + c0), x1);
+        const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(p.z + c0), x2);
+        const __m256d w0 = _mm256_mul_pd(w, d0), w1 = _mm256_mul_pd(w, d1), w2 = _mm256_mul_pd(w, d2);
+        acc[g][1] = _mm256_add_pd(acc[g][1], w0);
+        acc[g][2] = _mm256_add_pd(acc[g][2], w1);
+        acc[g][3] = _mm256_add_pd(acc[g][3], w2);
+        if constexpr (Level >= 2) {
+          acc[g][4] = _mm256_add_pd(acc[g][4], _mm256_mul_pd(w0, d0));
+          acc[g][5] = _mm256_add_pd(acc[g][5], _mm256_mul_pd(w0, d1));
+          acc[g][6] = _mm256_add_pd(acc[g][6], _mm256_mul_pd(w0, d2));
+          acc[g][7] = _mm256_add_pd(acc[g][7], _mm256_mul_pd(w1, d1));
+          acc[g][8] = _mm256_add_pd(acc[g][8], _mm256_mul_pd(w1, d2));
+          acc[g][9] = _mm256_add_pd(acc[g][9], _mm256_mul_pd(w2, d2));
+        }
+      }
+    }
+  }
+#pragma GCC unroll 4
+  for (int g = 0; g < G; ++g)
+#pragma GCC unroll 10
+    for (int c = 0; c < C; ++c) _mm256_storeu_pd(S.s[c] + 4 * (g0 + g), acc[g][c]);
+}
+
+template <int Level, bool RowWeight>
+FLOE_AVX2_PASSES void point_sums_avx2(const PointBlock& p, const double* xs, std::size_t m, const double* k,
+                                      const double* row_weight, const double* weights, std::size_t ldw, PointSums& S) {
+  // Groups per pass: the sums of a pass fit in the 16 ymm registers with
+  // the broadcasts and temporaries.
+  constexpr std::size_t per_pass = Level == 2 ? 1 : (Level == 1 ? 2 : 4);
+  const std::size_t ng = p.ldk / 4;
+  for (std::size_t g0 = 0; g0 < ng; g0 += per_pass) {
+    switch (std::min(per_pass, ng - g0)) {
+      case 1: point_sums_groups_avx2<Level, 1, RowWeight>(p, xs, m, k, row_weight, weights, ldw, g0, S); break;
+      case 2:
+        if constexpr (per_pass >= 2) point_sums_groups_avx2<Level, 2, RowWeight>(p, xs, m, k, row_weight, weights, ldw, g0, S);
+        break;
+      case 3:
+        if constexpr (per_pass >= 3) point_sums_groups_avx2<Level, 3, RowWeight>(p, xs, m, k, row_weight, weights, ldw, g0, S);
+        break;
+      default:
+        if constexpr (per_pass >= 4) point_sums_groups_avx2<Level, 4, RowWeight>(p, xs, m, k, row_weight, weights, ldw, g0, S);
+        break;
+    }
+  }
+}
 #endif
 
 bool use_avx512() {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
   return std::strcmp(kernel_name(), "avx512") == 0;
 #else
+  return false;
+#endif
+}
+
+// The AVX2 point sums need ldk a multiple of 4 (PointBlock's contract).
+bool use_avx2_sums(const PointBlock& p) {
+#ifdef FLOE_GP_HAVE_AVX512_PASSES
+  return p.ldk % 4 == 0 && std::strcmp(kernel_name(), "avx2-fma") == 0;
+#else
+  (void)p;
   return false;
 #endif
 }
@@ -351,6 +439,17 @@ void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m,
     if (level == 0) return point_sums_avx512<0, false>(p, xs, m, k, row_weight, weights, ldw, out);
     if (level == 1) return point_sums_avx512<1, false>(p, xs, m, k, row_weight, weights, ldw, out);
     return point_sums_avx512<2, false>(p, xs, m, k, row_weight, weights, ldw, out);
+  }
+  if (use_avx2_sums(p)) {
+    // As the AVX-512 path, only the level's rows of `out` are written.
+    if (row_weight) {
+      if (level == 0) return point_sums_avx2<0, true>(p, xs, m, k, row_weight, weights, ldw, out);
+      if (level == 1) return point_sums_avx2<1, true>(p, xs, m, k, row_weight, weights, ldw, out);
+      return point_sums_avx2<2, true>(p, xs, m, k, row_weight, weights, ldw, out);
+    }
+    if (level == 0) return point_sums_avx2<0, false>(p, xs, m, k, row_weight, weights, ldw, out);
+    if (level == 1) return point_sums_avx2<1, false>(p, xs, m, k, row_weight, weights, ldw, out);
+    return point_sums_avx2<2, false>(p, xs, m, k, row_weight, weights, ldw, out);
   }
 #endif
   if (level == 0) return point_sums_generic<0>(p, xs, m, k, row_weight, weights, ldw, out);

@@ -37,7 +37,7 @@ struct PointSums {
 // columns -infinity (exp_scaled makes them exactly 0).
 void kernel_exponents(const PointBlock& p, const double* xs, std::size_t m, const double* inv_l2, double* out);
 
-// level 0: S0 only, 1: S0 and S1, 2: all (the AVX-512 path writes only the
+// level 0: S0 only, 1: S0 and S1, 2: all (the AVX-512 and AVX2 paths write only the
 // level's rows of `out`). Weights: weight_ij = row_weight[i]
 // when row_weight is given, else weights[i * ldw + j]. Columns [0, ldk).
 void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m, const double* k,

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <thread>
+#include <random>
 #include <vector>
 
 #include "gp_test_support.hpp"
@@ -293,6 +294,44 @@ TEST(GpKernelSets, PredictionsAvx512EqualAvx2BitForBit) {
   }
   detail::use_kernels("avx512");
   detail::set_prediction_reuse(true);
+}
+
+// The AVX2 point sums against the generic loops, bit for bit, for every
+// level, both weight forms and widths that leave partial passes of groups.
+TEST(GpKernelSets, Avx2PointSumsEqualGenericBitForBit) {
+  if (!detail::use_kernels("avx2-fma")) GTEST_SKIP() << "no AVX2 + FMA on this CPU";
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  for (std::size_t count : {1u, 3u, 4u, 7u, 12u, 20u, 31u, 32u}) {
+    detail::PointBlock p;
+    p.count = count;
+    p.ldk = (count + 3) / 4 * 4;
+    for (std::size_t j = 0; j < p.ldk; ++j) {
+      p.x[j] = j < count ? u(rng) : 0.0;
+      p.y[j] = j < count ? u(rng) : 0.0;
+      p.z[j] = j < count ? u(rng) : 0.0;
+    }
+    const std::size_t m = 97, ldw = p.ldk + 4;
+    std::vector<double> xs(3 * m), k(m * p.ldk), rw(m), w(m * ldw);
+    for (auto& v : xs) v = u(rng);
+    for (auto& v : k) v = std::exp(u(rng) / 10.0);
+    for (auto& v : rw) v = u(rng);
+    for (auto& v : w) v = u(rng);
+    for (int level : {0, 1, 2}) {
+      for (bool by_row : {true, false}) {
+        detail::PointSums a, b;
+        ASSERT_TRUE(detail::use_kernels("avx2-fma"));
+        detail::point_sums(level, p, xs.data(), m, k.data(), by_row ? rw.data() : nullptr, w.data(), ldw, a);
+        ASSERT_TRUE(detail::use_kernels("generic"));
+        detail::point_sums(level, p, xs.data(), m, k.data(), by_row ? rw.data() : nullptr, w.data(), ldw, b);
+        const int rows = level == 0 ? 1 : (level == 1 ? 4 : 10);
+        for (int c = 0; c < rows; ++c)
+          for (std::size_t j = 0; j < p.ldk; ++j)
+            ASSERT_EQ(a.s[c][j], b.s[c][j]) << "count " << count << " level " << level << " row " << c << " col " << j;
+      }
+    }
+  }
+  detail::use_kernels("avx512") || detail::use_kernels("avx2-fma");
 }
 
 }  // namespace
