@@ -242,7 +242,8 @@ MultistartResult solve_multistart(NlpSolver& solver, const LtpProblem& problem, 
 }
 
 MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const LtpProblem& problem, int count) {
-  const ShootingProblem s = make_shooting_problem(problem);
+  // The solvers' gp_threads (the first's: they share one problem) split the GP evaluations.
+  const ShootingProblem s = make_shooting_problem(problem, solvers.at(0)->options().gp_threads);
   const auto guesses = ranked_guesses(s, count, problem.initial_inputs ? &*problem.initial_inputs : nullptr);
   MultistartResult result = solve_multistart(solvers, s, guesses);
   result.best.iterations = result.total_iterations;
