@@ -1,7 +1,7 @@
 // The O(n N) passes of a batch prediction (predict_kernels.hpp): AVX-512
 // (8 points per vector, the sums of all the points' vectors carried in
-// registers over the samples), AVX2 point sums (4 per vector, the same way)
-// and generic loops, the same operations per element. Compiled with -ffp-contract=off (src/gp/CMakeLists.txt): a
+// registers over the samples), AVX2 (4 per vector, the same way) and
+// generic loops, the same operations per element. Compiled with -ffp-contract=off (src/gp/CMakeLists.txt): a
 // product and a sum written apart must stay apart for the two to agree.
 #include "predict_kernels.hpp"
 
@@ -321,7 +321,7 @@ FLOE_AVX512 void square_sums_avx512(const PointBlock& p, std::size_t m, const do
   }
 }
 
-// ---- AVX2 (point sums only: the largest of these passes on an AVX2 CPU) ------
+// ---- AVX2 (4 points per vector; the sums carried in registers) -------------
 
 #define FLOE_AVX2_PASSES __attribute__((target("avx2")))
 
@@ -376,6 +376,88 @@ FLOE_AVX2_PASSES void point_sums_groups_avx2(const PointBlock& p, const double* 
     for (int c = 0; c < C; ++c) _mm256_storeu_pd(S.s[c] + 4 * (g0 + g), acc[g][c]);
 }
 
+// Lanes j < count of the 4 from column c0, as an AVX2 mask (all-ones lanes).
+FLOE_AVX2_PASSES inline __m256i lanes_avx2(std::size_t count, std::size_t c0) {
+  const long long n = static_cast<long long>(count) - static_cast<long long>(c0);
+  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(n), _mm256_set_epi64x(3, 2, 1, 0));
+}
+
+FLOE_AVX2_PASSES void kernel_exponents_avx2(const PointBlock& p, const double* xs, std::size_t m, const double* inv_l2,
+                                            double* out) {
+  const std::size_t ng = p.ldk / 4;
+  const __m256d l0 = _mm256_set1_pd(inv_l2[0]), l1 = _mm256_set1_pd(inv_l2[1]), l2 = _mm256_set1_pd(inv_l2[2]);
+  const __m256d mhalf = _mm256_set1_pd(-0.5), ninf = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < m; ++i) {
+    const __m256d x0 = _mm256_set1_pd(xs[3 * i]), x1 = _mm256_set1_pd(xs[3 * i + 1]), x2 = _mm256_set1_pd(xs[3 * i + 2]);
+    double* oi = out + i * p.ldk;
+    for (std::size_t g = 0; g < ng; ++g) {
+      const std::size_t c0 = 4 * g;
+      const __m256d d0 = _mm256_sub_pd(_mm256_load_pd(p.x + c0), x0);
+      const __m256d d1 = _mm256_sub_pd(_mm256_load_pd(p.y + c0), x1);
+      const __m256d d2 = _mm256_sub_pd(_mm256_load_pd(p.z + c0), x2);
+      const __m256d sum = _mm256_add_pd(
+          _mm256_add_pd(_mm256_mul_pd(_mm256_mul_pd(d0, d0), l0), _mm256_mul_pd(_mm256_mul_pd(d1, d1), l1)),
+          _mm256_mul_pd(_mm256_mul_pd(d2, d2), l2));
+      const __m256d real = _mm256_castsi256_pd(lanes_avx2(p.count, c0));
+      _mm256_storeu_pd(oi + c0, _mm256_blendv_pd(ninf, _mm256_mul_pd(mhalf, sum), real));
+    }
+  }
+}
+
+FLOE_AVX2_PASSES void hessian_rhs_avx2(const PointBlock& p, const double* xs, std::size_t m, const double* k,
+                                       const double* inv_l2, double* u, std::size_t ldr, std::size_t width, bool with_k) {
+  const std::size_t ldk = p.ldk, nc = p.count;
+  const std::size_t ng = (nc + 3) / 4;
+  const __m256d l0 = _mm256_set1_pd(inv_l2[0]), l1 = _mm256_set1_pd(inv_l2[1]), l2 = _mm256_set1_pd(inv_l2[2]);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  for (std::size_t i = 0; i < m; ++i) {
+    const double* ki = k + i * ldk;
+    const __m256d x0 = _mm256_set1_pd(xs[3 * i]), x1 = _mm256_set1_pd(xs[3 * i + 1]), x2 = _mm256_set1_pd(xs[3 * i + 2]);
+    double* ri = u + i * ldr;
+    for (std::size_t g = 0; g < ng; ++g) {
+      const std::size_t c0 = 4 * g;
+      const __m256i mask = lanes_avx2(nc, c0);
+      const __m256d kv = _mm256_loadu_pd(ki + c0);  // columns < ldk: in the block
+      const __m256d nk = _mm256_xor_pd(kv, sign);
+      const __m256d px = _mm256_load_pd(p.x + c0), py = _mm256_load_pd(p.y + c0), pz = _mm256_load_pd(p.z + c0);
+      _mm256_maskstore_pd(ri + c0, mask, _mm256_mul_pd(_mm256_mul_pd(nk, l0), _mm256_sub_pd(px, x0)));
+      _mm256_maskstore_pd(ri + nc + c0, mask, _mm256_mul_pd(_mm256_mul_pd(nk, l1), _mm256_sub_pd(py, x1)));
+      _mm256_maskstore_pd(ri + 2 * nc + c0, mask, _mm256_mul_pd(_mm256_mul_pd(nk, l2), _mm256_sub_pd(pz, x2)));
+      if (with_k) _mm256_maskstore_pd(ri + 3 * nc + c0, mask, kv);
+    }
+    for (std::size_t c = (with_k ? 4 : 3) * nc; c < width; ++c) ri[c] = 0.0;
+  }
+}
+
+FLOE_AVX2_PASSES void square_sums_avx2(const PointBlock& p, std::size_t m, const double* v, std::size_t ldv,
+                                       const double* u, std::size_t ldu, double* q, double (*uu)[kMaxPoints]) {
+  const std::size_t nc = p.count;
+  // One group of 4 points at a time: 1 + 6 accumulators.
+  for (std::size_t c0 = 0; c0 < nc; c0 += 4) {
+    const __m256i mask = lanes_avx2(nc, c0);
+    __m256d aq = _mm256_setzero_pd();
+    __m256d a[6];
+    for (auto& x : a) x = _mm256_setzero_pd();
+    for (std::size_t i = 0; i < m; ++i) {
+      const __m256d x = _mm256_maskload_pd(v + i * ldv + c0, mask);
+      aq = _mm256_add_pd(aq, _mm256_mul_pd(x, x));
+      if (!u) continue;
+      const double* ui = u + i * ldu;
+      const __m256d u0 = _mm256_maskload_pd(ui + c0, mask), u1 = _mm256_maskload_pd(ui + nc + c0, mask),
+                    u2 = _mm256_maskload_pd(ui + 2 * nc + c0, mask);
+      a[0] = _mm256_add_pd(a[0], _mm256_mul_pd(u0, u0));
+      a[1] = _mm256_add_pd(a[1], _mm256_mul_pd(u0, u1));
+      a[2] = _mm256_add_pd(a[2], _mm256_mul_pd(u0, u2));
+      a[3] = _mm256_add_pd(a[3], _mm256_mul_pd(u1, u1));
+      a[4] = _mm256_add_pd(a[4], _mm256_mul_pd(u1, u2));
+      a[5] = _mm256_add_pd(a[5], _mm256_mul_pd(u2, u2));
+    }
+    _mm256_maskstore_pd(q + c0, mask, aq);
+    if (u)
+      for (int c = 0; c < 6; ++c) _mm256_maskstore_pd(uu[c] + c0, mask, a[c]);
+  }
+}
+
 template <int Level, bool RowWeight>
 FLOE_AVX2_PASSES void point_sums_avx2(const PointBlock& p, const double* xs, std::size_t m, const double* k,
                                       const double* row_weight, const double* weights, std::size_t ldw, PointSums& S) {
@@ -408,8 +490,8 @@ bool use_avx512() {
 #endif
 }
 
-// The AVX2 point sums need ldk a multiple of 4 (PointBlock's contract).
-bool use_avx2_sums(const PointBlock& p) {
+// The AVX2 passes need ldk a multiple of 4 (PointBlock's contract).
+bool use_avx2_passes(const PointBlock& p) {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
   return p.ldk % 4 == 0 && std::strcmp(kernel_name(), "avx2-fma") == 0;
 #else
@@ -423,6 +505,7 @@ bool use_avx2_sums(const PointBlock& p) {
 void kernel_exponents(const PointBlock& p, const double* xs, std::size_t m, const double* inv_l2, double* out) {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
   if (use_avx512()) return kernel_exponents_avx512(p, xs, m, inv_l2, out);
+  if (use_avx2_passes(p)) return kernel_exponents_avx2(p, xs, m, inv_l2, out);
 #endif
   kernel_exponents_generic(p, xs, m, inv_l2, out);
 }
@@ -440,7 +523,7 @@ void point_sums(int level, const PointBlock& p, const double* xs, std::size_t m,
     if (level == 1) return point_sums_avx512<1, false>(p, xs, m, k, row_weight, weights, ldw, out);
     return point_sums_avx512<2, false>(p, xs, m, k, row_weight, weights, ldw, out);
   }
-  if (use_avx2_sums(p)) {
+  if (use_avx2_passes(p)) {
     // As the AVX-512 path, only the level's rows of `out` are written.
     if (row_weight) {
       if (level == 0) return point_sums_avx2<0, true>(p, xs, m, k, row_weight, weights, ldw, out);
@@ -461,6 +544,7 @@ void hessian_rhs(const PointBlock& p, const double* xs, std::size_t m, const dou
                  double* u, std::size_t ldr, std::size_t width, bool with_k) {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
   if (use_avx512()) return hessian_rhs_avx512(p, xs, m, k, inv_l2, u, ldr, width, with_k);
+  if (use_avx2_passes(p)) return hessian_rhs_avx2(p, xs, m, k, inv_l2, u, ldr, width, with_k);
 #endif
   hessian_rhs_generic(p, xs, m, k, inv_l2, u, ldr, width, with_k);
 }
@@ -469,6 +553,7 @@ void square_sums(const PointBlock& p, std::size_t m, const double* v, std::size_
                  std::size_t ldu, double* q, double (*uu)[kMaxPoints]) {
 #ifdef FLOE_GP_HAVE_AVX512_PASSES
   if (use_avx512()) return square_sums_avx512(p, m, v, ldv, u, ldu, q, uu);
+  if (use_avx2_passes(p)) return square_sums_avx2(p, m, v, ldv, u, ldu, q, uu);
 #endif
   square_sums_generic(p, m, v, ldv, u, ldu, q, uu);
 }

@@ -296,12 +296,19 @@ TEST(GpKernelSets, PredictionsAvx512EqualAvx2BitForBit) {
   detail::set_prediction_reuse(true);
 }
 
-// The AVX2 point sums against the generic loops, bit for bit, for every
-// level, both weight forms and widths that leave partial passes of groups.
-TEST(GpKernelSets, Avx2PointSumsEqualGenericBitForBit) {
+// The AVX2 passes of predict_kernels.cpp against the generic loops, bit for
+// bit: kernel exponents (padding columns -inf), point sums at every level and
+// both weight forms, the Hessian's right-hand sides and the sums of squares,
+// for widths that leave partial vectors and partial passes of groups.
+TEST(GpKernelSets, Avx2PassesEqualGenericBitForBit) {
   if (!detail::use_kernels("avx2-fma")) GTEST_SKIP() << "no AVX2 + FMA on this CPU";
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(-50.0, 50.0);
+  const auto both = [](const std::function<void()>& run) {
+    EXPECT_TRUE(detail::use_kernels("avx2-fma"));
+    run();
+    EXPECT_TRUE(detail::use_kernels("generic"));
+  };
   for (std::size_t count : {1u, 3u, 4u, 7u, 12u, 20u, 31u, 32u}) {
     detail::PointBlock p;
     p.count = count;
@@ -317,17 +324,40 @@ TEST(GpKernelSets, Avx2PointSumsEqualGenericBitForBit) {
     for (auto& v : k) v = std::exp(u(rng) / 10.0);
     for (auto& v : rw) v = u(rng);
     for (auto& v : w) v = u(rng);
+    const double inv_l2[3] = {1.0 / 900.0, 1.0 / 1600.0, 1.0 / 25.0};
+
+    std::vector<double> ea(m * p.ldk), eb(m * p.ldk);
+    both([&] { detail::kernel_exponents(p, xs.data(), m, inv_l2, ea.data()); });
+    detail::kernel_exponents(p, xs.data(), m, inv_l2, eb.data());
+    for (std::size_t e = 0; e < ea.size(); ++e) ASSERT_EQ(ea[e], eb[e]) << "exponent " << e << " count " << count;
+
     for (int level : {0, 1, 2}) {
       for (bool by_row : {true, false}) {
         detail::PointSums a, b;
-        ASSERT_TRUE(detail::use_kernels("avx2-fma"));
-        detail::point_sums(level, p, xs.data(), m, k.data(), by_row ? rw.data() : nullptr, w.data(), ldw, a);
-        ASSERT_TRUE(detail::use_kernels("generic"));
+        both([&] { detail::point_sums(level, p, xs.data(), m, k.data(), by_row ? rw.data() : nullptr, w.data(), ldw, a); });
         detail::point_sums(level, p, xs.data(), m, k.data(), by_row ? rw.data() : nullptr, w.data(), ldw, b);
         const int rows = level == 0 ? 1 : (level == 1 ? 4 : 10);
         for (int c = 0; c < rows; ++c)
           for (std::size_t j = 0; j < p.ldk; ++j)
             ASSERT_EQ(a.s[c][j], b.s[c][j]) << "count " << count << " level " << level << " row " << c << " col " << j;
+      }
+    }
+
+    for (bool with_k : {false, true}) {
+      const std::size_t width = 4 * count + 4, ldr = width + 2;
+      std::vector<double> ra(m * ldr, 7.0), rb(m * ldr, 7.0);
+      both([&] { detail::hessian_rhs(p, xs.data(), m, k.data(), inv_l2, ra.data(), ldr, width, with_k); });
+      detail::hessian_rhs(p, xs.data(), m, k.data(), inv_l2, rb.data(), ldr, width, with_k);
+      for (std::size_t e = 0; e < ra.size(); ++e) ASSERT_EQ(ra[e], rb[e]) << "rhs " << e << " count " << count;
+
+      double qa[detail::kMaxPoints] = {}, qb[detail::kMaxPoints] = {};
+      double uua[6][detail::kMaxPoints] = {}, uub[6][detail::kMaxPoints] = {};
+      const double* uptr = with_k ? ra.data() : nullptr;
+      both([&] { detail::square_sums(p, m, k.data(), p.ldk, uptr, ldr, qa, uptr ? uua : nullptr); });
+      detail::square_sums(p, m, k.data(), p.ldk, uptr, ldr, qb, uptr ? uub : nullptr);
+      for (std::size_t j = 0; j < detail::kMaxPoints; ++j) {
+        ASSERT_EQ(qa[j], qb[j]) << "q " << j << " count " << count;
+        for (int c = 0; c < 6; ++c) ASSERT_EQ(uua[c][j], uub[c][j]) << "uu " << c << " " << j << " count " << count;
       }
     }
   }
