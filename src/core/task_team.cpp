@@ -13,8 +13,9 @@
 namespace floe::core {
 
 namespace {
-// Pauses a helper spins before it sleeps: ~2^15 pauses is some 0.1-1 ms,
-// longer than the gap between the GP calls of one Ipopt iteration.
+// Pauses a helper spins before it sleeps: 2^15 pauses is 0.1-1.5 ms (a
+// pause is ~41 ns on the KVM machine floe is measured on), longer than the
+// gap between the GP calls of one Ipopt iteration.
 constexpr int kSpinsBeforeSleep = 1 << 15;
 }  // namespace
 
