@@ -9,14 +9,13 @@ namespace {
 using Mat5 = Eigen::Matrix<double, 5, 5>;
 using Vec5 = Eigen::Matrix<double, 5, 1>;
 
-// F at w = [theta, psi, u, q, r] with its Jacobian and Hessians in w.
+// F at w = [theta, psi, u, q, r] with its Jacobian in w.
 struct StageDerivatives {
   Vec5 value;
   Mat5 jacobian;
-  std::array<Mat5, 5> hessian;
 };
 
-void dynamics_in_w(const Vec5& w, bool second, StageDerivatives& d) {
+void dynamics_in_w(const Vec5& w, StageDerivatives& d) {
   const double th = w[kWTheta], ps = w[kWPsi], u = w[kWU], q = w[kWQ], r = w[kWR];
   const double ct = std::cos(th), st = std::sin(th), cp = std::cos(ps), sp = std::sin(ps);
   const double sec = 1.0 / ct;
@@ -34,36 +33,10 @@ void dynamics_in_w(const Vec5& w, bool second, StageDerivatives& d) {
   d.jacobian(3, kWQ) = 1.0;
   d.jacobian(4, kWTheta) = r * st * sec * sec;
   d.jacobian(4, kWR) = sec;
-  if (!second) return;
-
-  for (auto& h : d.hessian) h.setZero();
-  auto set = [](Mat5& h, int a, int b, double v) {
-    h(a, b) = v;
-    h(b, a) = v;
-  };
-  Mat5& hx = d.hessian[0];
-  set(hx, kWTheta, kWTheta, -u * cp * ct);
-  set(hx, kWTheta, kWPsi, u * sp * st);
-  set(hx, kWTheta, kWU, -cp * st);
-  set(hx, kWPsi, kWPsi, -u * cp * ct);
-  set(hx, kWPsi, kWU, -sp * ct);
-  Mat5& hy = d.hessian[1];
-  set(hy, kWTheta, kWTheta, -u * sp * ct);
-  set(hy, kWTheta, kWPsi, -u * cp * st);
-  set(hy, kWTheta, kWU, -sp * st);
-  set(hy, kWPsi, kWPsi, -u * sp * ct);
-  set(hy, kWPsi, kWU, cp * ct);
-  Mat5& hz = d.hessian[2];
-  set(hz, kWTheta, kWTheta, u * st);
-  set(hz, kWTheta, kWU, -ct);
-  // theta' = q is linear: hessian[3] stays zero.
-  Mat5& hpsi = d.hessian[4];
-  // d/dtheta (r sin/cos^2) = r (cos^2 + 2 sin^2) / cos^3
-  set(hpsi, kWTheta, kWTheta, r * (ct * ct + 2.0 * st * st) * sec * sec * sec);
-  set(hpsi, kWTheta, kWR, st * sec * sec);
 }
 
-// sum_m mu_m d2F_m/dw2 at w, from the closed forms of dynamics_in_w.
+// sum_m mu_m d2F_m/dw2 at w (theta' = q is linear; d/dtheta of r sin/cos^2
+// is r (cos^2 + 2 sin^2) / cos^3).
 Mat5 weighted_dynamics_hessian(const Vec5& w, const Vec5& mu) {
   const double th = w[kWTheta], ps = w[kWPsi], u = w[kWU], r = w[kWR];
   const double ct = std::cos(th), st = std::sin(th), cp = std::cos(ps), sp = std::sin(ps);
@@ -107,24 +80,19 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
   const double offset[4] = {0.0, 0.5 * dt, 0.5 * dt, dt};
 
   const Vec5 w0(eta[3], eta[4], nu[0], nu[1], nu[2]);
-  // Stage derivative k_{i-1} (value, d/dw, d2/dw2) carried into stage i.
+  // Stage derivative k_{i-1} (value, d/dw) carried into stage i.
   Vec5 k_prev = Vec5::Zero();
   Mat5 dk_prev = Mat5::Zero();
-  std::array<Mat5, 5> d2k_prev, d2sum;  // second order only
-  if (second)
-    for (int m = 0; m < 5; ++m) d2k_prev[m].setZero(), d2sum[m].setZero();
-
   State sum = State::Zero();
   Mat5 dsum = Mat5::Zero();
-
   StageDerivatives st;
+  Rk4Stages& stage = out.stages;
   for (int i = 0; i < 4; ++i) {
     const double a = offset[i];
     // w_i = w0 + a * [k_theta, k_psi, 0, 0, 0] of the previous stage.
     Vec5 wi = w0;
     wi[kWTheta] += a * k_prev[3];
     wi[kWPsi] += a * k_prev[4];
-    Rk4Stages& stage = out.stages;
     stage.point[i] = wi;
     stage.alpha[i] = a * dk_prev.row(3);
     stage.beta[i] = a * dk_prev.row(4);
@@ -132,42 +100,13 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
     dwi.row(kWTheta) += stage.alpha[i];
     dwi.row(kWPsi) += stage.beta[i];
 
-    dynamics_in_w(wi, second, st);
+    dynamics_in_w(wi, st);
     stage.dynamics_jacobian[i] = st.jacobian;
     const Mat5 dk = st.jacobian * dwi;
-    std::array<Mat5, 5> d2k{};
-    if (second) {
-      // dwi = I + e_theta alpha^T + e_psi beta^T, so dwi^T H dwi is H plus four
-      // outer products (cheaper than two dense 5x5 products).
-      const Eigen::Matrix<double, 1, 5> alpha = a * dk_prev.row(3), beta = a * dk_prev.row(4);
-      for (int m = 0; m < 5; ++m) {
-        if (m == 3) {  // theta' = q: linear, and so is its stage point theta_i
-          d2k[m].setZero();
-          continue;
-        }
-        const Mat5& H = st.hessian[m];
-        Mat5 M = H;
-        if (a != 0.0) {
-          M.noalias() += H.col(kWTheta) * alpha + H.col(kWPsi) * beta;
-          Mat5 R = M;
-          R.noalias() += alpha.transpose() * M.row(kWTheta) + beta.transpose() * M.row(kWPsi);
-          // Curvature of the stage point itself: theta_i is linear in w, psi_i is not.
-          R += (st.jacobian(m, kWPsi) * a) * d2k_prev[4];
-          d2k[m] = R;
-        } else {
-          d2k[m] = M;
-        }
-      }
-    }
-
     sum += kWeight[i] * st.value;
     dsum += kWeight[i] * dk;
-    if (second)
-      for (int m = 0; m < 5; ++m) d2sum[m] += kWeight[i] * d2k[m];
-
     k_prev = st.value;
     dk_prev = dk;
-    if (second) d2k_prev = d2k;
   }
 
   const double c = dt / 6.0;
@@ -175,8 +114,8 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
   out.jacobian_w = c * dsum;
   out.jacobian_w(3, kWTheta) += 1.0;
   out.jacobian_w(4, kWPsi) += 1.0;
-  if (second)
-    for (int m = 0; m < 5; ++m) out.hessian_w[m] = c * d2sum[m];
+  if (second)  // the Hessian of component m: the curvature with unit weight on f_m
+    for (int m = 0; m < 5; ++m) rk4_weighted_hessian(out, dt, State::Unit(m), out.hessian_w[static_cast<std::size_t>(m)]);
 }
 
 void rk4_weighted_hessian(const Rk4Derivatives& derivatives, double dt, const State& weights, Mat5& hessian) {

@@ -57,9 +57,11 @@ struct Rk4Derivatives {
   Rk4Stages stages;                                            // for rk4_weighted_hessian
 };
 
-// f and its derivatives with respect to w = [theta, psi, u, q, r] (forward-mode
-// chain rule through the four stages, exact to rounding).
-// `second` = false skips the Hessians (they are left untouched).
+// f and its first derivatives with respect to w = [theta, psi, u, q, r]
+// (forward-mode chain rule through the four stages, exact to rounding), and
+// the stages. `second`: also the five Hessians, each an rk4_weighted_hessian
+// with a unit weight (tests and tools; the NLP asks the weighted one);
+// `second` = false leaves them untouched.
 void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool second, Rk4Derivatives& out);
 
 // H = sum_i weights_i d2 f_i / dw2 (5x5, symmetric), the curvature a defect
@@ -68,7 +70,6 @@ void rk4_step_derivatives(const State& eta, const Input& nu, double dt, bool sec
 // reverse pass for the total adjoint kbar_i of each stage derivative k_i, then
 //   H = sum_i (dw_i/dw)^T [sum_m kbar_i,m  d2F_m(w_i)] (dw_i/dw),
 // the second-order chain rule (every other node of the step is affine).
-// Equal to contracting rk4_step_derivatives' hessian_w to rounding.
 void rk4_weighted_hessian(const State& eta, const Input& nu, double dt, const State& weights,
                           Eigen::Matrix<double, 5, 5>& hessian);
 // Same, from the stages a first-order rk4_step_derivatives(eta, nu, dt) stored

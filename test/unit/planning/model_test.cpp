@@ -34,6 +34,16 @@ fp::State f_of_w(const Point& p, const Eigen::Matrix<double, 5, 1>& w) {
   return fp::rk4_step(eta, fp::Input(w[2], w[3], w[4]), p.dt);
 }
 
+// d f / d w (analytic) at w with the positions of p.
+Eigen::Matrix<double, 5, 5> jacobian_at(const Point& p, const Eigen::Matrix<double, 5, 1>& w) {
+  fp::State eta = p.eta;
+  eta[3] = w[0];
+  eta[4] = w[1];
+  fp::Rk4Derivatives d;
+  fp::rk4_step_derivatives(eta, fp::Input(w[2], w[3], w[4]), p.dt, false, d);
+  return d.jacobian_w;
+}
+
 Eigen::Matrix<double, 5, 1> w_of(const Point& p) {
   Eigen::Matrix<double, 5, 1> w;
   w << p.eta[3], p.eta[4], p.nu[0], p.nu[1], p.nu[2];
@@ -89,13 +99,7 @@ TEST(PlannerModel, Rk4DerivativesMatchCentralDifferences) {
         EXPECT_NEAR(d.jacobian_w(i, j), fd[i], 1e-7 * std::max(1.0, std::abs(fd[i])))
             << "trial " << trial << " d f" << i << " / d w" << j;
       // Second derivatives: central differences of the analytic Jacobian.
-      fp::Rk4Derivatives dp, dm;
-      fp::State ep = p.eta, em = p.eta;
-      ep[3] = wp[0], ep[4] = wp[1];
-      em[3] = wm[0], em[4] = wm[1];
-      fp::rk4_step_derivatives(ep, fp::Input(wp[2], wp[3], wp[4]), p.dt, false, dp);
-      fp::rk4_step_derivatives(em, fp::Input(wm[2], wm[3], wm[4]), p.dt, false, dm);
-      const Eigen::Matrix<double, 5, 5> fd2 = (dp.jacobian_w - dm.jacobian_w) / (2 * h);
+      const Eigen::Matrix<double, 5, 5> fd2 = (jacobian_at(p, wp) - jacobian_at(p, wm)) / (2 * h);
       for (int i = 0; i < 5; ++i)
         for (int a = 0; a < 5; ++a)
           EXPECT_NEAR(d.hessian_w[static_cast<std::size_t>(i)](a, j), fd2(i, a), 1e-6 * std::max(1.0, std::abs(fd2(i, a))))
@@ -133,13 +137,7 @@ TEST(PlannerModel, WeightedHessianIsTheContractedTensorAndItsFiniteDifference) {
       auto wp = w, wm = w;
       wp[j] += step;
       wm[j] -= step;
-      fp::Rk4Derivatives dp, dm;
-      fp::State ep = p.eta, em = p.eta;
-      ep[3] = wp[0], ep[4] = wp[1];
-      em[3] = wm[0], em[4] = wm[1];
-      fp::rk4_step_derivatives(ep, fp::Input(wp[2], wp[3], wp[4]), p.dt, false, dp);
-      fp::rk4_step_derivatives(em, fp::Input(wm[2], wm[3], wm[4]), p.dt, false, dm);
-      const Eigen::Matrix<double, 1, 5> fd = weights.transpose() * (dp.jacobian_w - dm.jacobian_w) / (2 * step);
+      const Eigen::Matrix<double, 1, 5> fd = weights.transpose() * (jacobian_at(p, wp) - jacobian_at(p, wm)) / (2 * step);
       for (int a = 0; a < 5; ++a)
         EXPECT_NEAR(h(a, j), fd[a], 1e-6 * std::max(1.0, std::abs(fd[a]))) << "trial " << trial << " w" << a << " w" << j;
     }
