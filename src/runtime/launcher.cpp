@@ -159,6 +159,13 @@ struct Child {
   std::string reason;
 };
 
+// Channel the supervisor publishes once every child has exited; a recording is
+// complete when it holds this marker. On loopback multicast whatever the
+// children sent is queued at the recorder's socket ahead of it, so waiting for
+// the marker (rather than for a quiet socket) loses no tail of the run even
+// when LCM's receive thread lags on a loaded machine.
+constexpr const char* kLoggerEndChannel = "FLOE_LOGGER_END";
+
 // Records every message on the run's bus into an LCM log file (the format
 // lcm-logger writes). Its own LCM instance and thread; the subscription has
 // no queue limit, so nothing is dropped when the machine is busy (Debian's
@@ -172,20 +179,17 @@ class Recorder {
     lcm::Subscription* s = lcm_.subscribe(".*", &Recorder::on_message, this);
     s->setQueueCapacity(0);
     thread_ = std::thread([this] {
-      while (!stop_) lcm_.handleTimeout(50);
-      // Drain what is still queued.
-      while (lcm_.handleTimeout(0) > 0) {
-      }
+      while (!end_seen_ && !abandon_) lcm_.handleTimeout(20);
     });
   }
-  ~Recorder() { stop(); }
-  void stop() {
-    if (thread_.joinable()) {
-      stop_ = true;
-      thread_.join();
-    }
-  }
+  ~Recorder() { abandon(); }
   std::int64_t count() const { return count_; }
+  bool end_seen() const { return end_seen_; }
+  // Stops recording now, whether or not the end marker arrived; closes the file.
+  void abandon() {
+    abandon_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
 
  private:
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
@@ -197,12 +201,14 @@ class Recorder {
     e.data = rbuf->data;
     log_.writeEvent(&e);
     ++count_;
+    if (channel == kLoggerEndChannel) end_seen_ = true;
   }
 
   lcm::LCM lcm_;
   lcm::LogFile log_;
   std::thread thread_;
-  std::atomic<bool> stop_{false};
+  std::atomic<bool> end_seen_{false};
+  std::atomic<bool> abandon_{false};
   std::atomic<std::int64_t> count_{0};
 };
 
@@ -391,7 +397,35 @@ void Supervisor::start_logger() {
   }
 }
 
+// Called when no child runs any more: publishes the end marker until the
+// recording holds it (5 s at most), then closes the recording.
 void Supervisor::stop_logger() {
+  const std::string log_path = (dir_ / "run.lcmlog").string();
+  const auto log_holds_marker = [&log_path] {
+    // lcm-logger flushes every 50 ms; the marker is within the file's last event.
+    std::ifstream in(log_path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = in.tellg();
+    if (size <= 0) return false;
+    const std::streamoff tail = std::min<std::streamoff>(size, 256);
+    std::string bytes(static_cast<std::size_t>(tail), '\0');
+    in.seekg(size - tail);
+    in.read(bytes.data(), tail);
+    return bytes.find(kLoggerEndChannel) != std::string::npos;
+  };
+  const auto recorded = [&] { return recorder_ ? recorder_->end_seen() : log_holds_marker(); };
+  if (recorder_ || logger_pid_ > 0) {
+    const double deadline = steady_seconds() + 5.0;
+    bool complete = false;
+    while (!(complete = recorded()) && steady_seconds() < deadline) {
+      const char marker[] = "end";
+      lcm_.publish(kLoggerEndChannel, marker, sizeof marker - 1);
+      for (int i = 0; i < 10 && !(complete = recorded()); ++i) usleep(10000);
+      if (complete) break;
+    }
+    if (!complete)
+      std::cerr << "[launch] warning: the recording did not receive its end marker within 5 s; "
+                << log_path << " may lack the run's last messages" << std::endl;
+  }
   recorder_.reset();  // joins its thread and closes (flushes) the log file
   if (logger_pid_ <= 0) return;
   kill(logger_pid_, SIGINT);

@@ -52,7 +52,7 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
 }  // namespace
 
 LogDifference compare_logs(const std::string& a, const std::string& b, const std::vector<std::string>& ignore) {
-  std::set<std::string> skip{"FLOE_STATUS", "FLOE_LOGGER_PROBE"};
+  std::set<std::string> skip{"FLOE_STATUS", "FLOE_LOGGER_PROBE", "FLOE_LOGGER_END"};
   skip.insert(ignore.begin(), ignore.end());
   const Payloads pa = collect(a, skip);
   const Payloads pb = collect(b, skip);

@@ -31,6 +31,7 @@ bool decode_record(const LogRecord& r, Msg& out) {
 // measurements are masked:
 //   FLOE_STATUS         ignored (wall time, task durations)
 //   FLOE_LOGGER_PROBE   ignored (the launcher's probe)
+//   FLOE_LOGGER_END     ignored (the launcher's end-of-recording marker)
 //   FLOE_TICK, FLOE_TICK_DONE  compared as sets (re-requests duplicate them)
 //   LTP_PLAN, STP_PLAN  plan_t.solve_time_s zeroed
 struct LogDifference {
