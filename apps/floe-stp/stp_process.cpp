@@ -11,13 +11,16 @@
 // Every T_stp it
 //  1. advances the continuous planner state eta_check(t) with the STP input
 //     that was in force since the last step (Remark 1: eta_check' = f_c(eta_check, nu_stp));
-//  2. applies the lead rule: when the vehicle cannot keep up and
-//     |p_check - p_vehicle| exceeds max_lead, p_check is pulled back onto the
-//     sphere of radius max_lead around the vehicle (pitch and heading kept), so
-//     the reference never runs away;
+//  2. applies the lead rule (planning::apply_lead_rule): when the vehicle
+//     cannot keep up and |p_check - p_vehicle| exceeds max_lead, p_check is
+//     pulled back onto the sphere of radius max_lead around the vehicle (pitch
+//     and heading kept), so the reference never runs away - but no farther
+//     than keeps the rest of the plan in force within the constraints;
 //  3. solves the STP (eq. 6) from eta_check(t) tracking the LTP plan in force
 //     (the latest LTP_PLAN with valid_from <= t), under the same safety
-//     constraints; on failure the rest of its last feasible solution, when that
+//     constraints - under ice recovery (stp.ice_recovery, problem.hpp) when
+//     the state starts above the ice margin because a DVL reading raised it;
+//     on failure the rest of its last feasible solution, when that
 //     runs out the safe fallback (level off, descend away from the ice, keep
 //     clear of ridges) - never an unconstrained reference;
 //  4. publishes PLANNER_REFERENCE (p_check, v_check, the input in force) for
@@ -62,6 +65,7 @@ class StpProcess : public Process {
     floe::runtime::load_process_solver_options(r.optional_section("solver"), lockstep(), options);
     options.clock = floe::runtime::wall_clock_seconds;
     floe::planning::StpPlannerSettings stp_settings;
+    stp_settings.ice_recovery = true;  // the process default; stp.ice_recovery: false turns it off
     floe::planning::load_stp_planner_settings(r, stp_settings);  // certify_reference, ...; finishes the block
     dt_ = 1.0 / rate;
     planner_ = std::make_unique<floe::planning::StpPlanner>(options, stp_settings);
@@ -112,25 +116,30 @@ class StpProcess : public Process {
     } else if (ts > t_prev_) {
       *state_ = floe::planning::rk4_step(*state_, input_, ts - t_prev_);
     }
-    // Lead rule.
-    const Eigen::Vector3d lead_vector = state_->head<3>() - p_vehicle;
-    const double lead = lead_vector.norm();
-    if (lead > max_lead_) {
-      state_->head<3>() = p_vehicle + lead_vector * (max_lead_ / lead);
-      ++lead_limited_;
-      if (lead_limited_ == 1 || lead_limited_ % 100 == 0)
-        warn("planner state pulled back to " + std::to_string(max_lead_) + " m from the vehicle (" +
-             std::to_string(lead_limited_) + " times so far)");
-    }
-
     floe::planning::StpProblem problem;
-    problem.state = *state_;
     problem.constraints = floe::runtime::make_constraints(settings_, ice_, ridges_);
+    // Lead rule (planners.hpp), keeping the rest of the plan in force feasible.
+    const floe::planning::LeadRuleResult lead =
+        floe::planning::apply_lead_rule(*state_, p_vehicle, max_lead_, problem.constraints, continuation_, dt_);
+    *state_ = lead.state;
+    if (lead.pulled) {
+      ++lead_limited_;
+      if (lead.held_off) ++lead_held_off_;
+      if (lead_limited_ == 1 || lead_limited_ % 100 == 0)
+        warn("planner state pulled back toward the vehicle " + std::to_string(lead_limited_) + " times so far (" +
+             std::to_string(lead_held_off_) + " of them held farther than max_lead " + std::to_string(max_lead_) +
+             " m to keep the plan in force feasible)");
+    }
+    problem.state = *state_;
     problem.horizon = floe::planning::Horizon{steps_, dt_};
     problem.reference = reference(ts);
     problem.tracking = Eigen::Vector3d(tracking_[0], tracking_[1], tracking_[2]);
     const floe::planning::StpStepResult result = planner_->step(problem, ts);
+    if (result.ice_recovery_m > 0.0 && result.source == floe::planning::PlanSource::Solve &&
+        (++ice_recoveries_ == 1 || ice_recoveries_ % 50 == 0))
+      warn(result.message + " (" + std::to_string(ice_recoveries_) + " recovery solves so far)");
     input_ = result.plan.inputs.col(0);
+    continuation_ = result.plan.inputs.rightCols(result.plan.inputs.cols() - 1);
     t_prev_ = ts;
 
     floe_msgs::planner_reference_t ref{};
@@ -147,7 +156,7 @@ class StpProcess : public Process {
     ref.source = result.source == floe::planning::PlanSource::Solve      ? R::STP_SOLUTION
                  : result.source == floe::planning::PlanSource::Previous ? R::STP_PREVIOUS
                                                                          : R::SAFE_FALLBACK;
-    ref.lead_distance = std::min(lead, max_lead_);
+    ref.lead_distance = lead.lead;
     publish("PLANNER_REFERENCE", ref);
 
     floe_msgs::plan_t plan = floe::runtime::to_message(result.plan, "stp");
@@ -187,7 +196,10 @@ class StpProcess : public Process {
   std::optional<floe::planning::State> state_;
   floe::planning::Input input_ = floe::planning::Input(2.0, 0.0, 0.0);
   double t_prev_ = 0.0;
+  floe::planning::InputMatrix continuation_;  // the plan in force after its first input (3 x N-1)
   std::int64_t lead_limited_ = 0;
+  std::int64_t lead_held_off_ = 0;
+  std::int64_t ice_recoveries_ = 0;
   std::int64_t seq_ = 0;
 };
 

@@ -53,6 +53,7 @@ void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
 void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
   r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
   r.optional("certify_reference", s.certify_reference);
+  r.optional("ice_recovery", s.ice_recovery);
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
   r.finish();
 }

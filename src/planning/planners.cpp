@@ -1,6 +1,8 @@
 #include "floe/planning/planners.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace floe::planning {
 
@@ -125,7 +127,9 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
     result.plan = make_plan(t, problem.horizon.dt, problem.state, ms.best.inputs);
     return result;
   }
-  result.message = std::string("no feasible start (best status ") + to_string(ms.best.status) + ")";
+  result.message = std::string("no feasible start (best status ") + to_string(ms.best.status) +
+                   ", worst constraint: " + problem.constraints.worst_violation(ms.best.inputs, ms.best.states).describe() +
+                   ")";
   if (shifted) {
     result.source = PlanSource::Previous;
     result.plan = *shifted;
@@ -166,10 +170,14 @@ StpPlanner::StpPlanner(SolverOptions options, StpPlannerSettings settings)
     : solver_(std::move(options)), settings_(settings) {}
 
 StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
-  const ShootingProblem sp = make_shooting_problem(problem);
+  ShootingProblem sp = make_shooting_problem(problem);
+  if (settings_.ice_recovery)
+    sp.constraints.recovery_z_min = ice_recovery_bounds(problem.state, problem.constraints, problem.horizon);
   // Tracking: the reference itself is the natural first guess.
   const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
   StpStepResult result;
+  for (double z : sp.constraints.recovery_z_min)
+    result.ice_recovery_m = std::max(result.ice_recovery_m, sp.constraints.z_min() - z);
   std::optional<Solution> certified;
   if (settings_.certify_reference) certified = certified_reference(sp, settings_.feasibility_tol);
   result.solution = certified ? std::move(*certified) : solver_.solve(sp, guess);
@@ -177,9 +185,16 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
     result.source = PlanSource::Solve;
     result.plan = make_plan(t, problem.horizon.dt, problem.state, result.solution.inputs);
     last_ = result.plan;
+    if (result.ice_recovery_m > 0.0) {
+      std::ostringstream m;
+      m << "ice recovery: the state starts above the ice margin; the plan dives to it (bound relaxed by up to "
+        << std::setprecision(3) << result.ice_recovery_m << " m)";
+      result.message = m.str();
+    }
     return result;
   }
-  result.message = std::string("STP solve ") + to_string(result.solution.status);
+  result.message = std::string("STP solve ") + to_string(result.solution.status) + " (worst constraint: " +
+                   sp.constraints.worst_violation(result.solution.inputs, result.solution.states).describe() + ")";
   if (last_ && steps_elapsed(*last_, t) < last_->steps()) {
     result.source = PlanSource::Previous;
     result.plan = shift_plan(*last_, steps_elapsed(*last_, t), problem.constraints, settings_.fallback);
@@ -190,6 +205,43 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
     result.message += ": the safe fallback is in force";
   }
   return result;
+}
+
+// ---- Lead rule --------------------------------------------------------------
+
+LeadRuleResult apply_lead_rule(const State& planner_state, const Eigen::Vector3d& p_vehicle, double max_lead,
+                               const Constraints& constraints, const InputMatrix& continuation, double dt,
+                               double tolerance) {
+  LeadRuleResult out;
+  out.state = planner_state;
+  const Eigen::Vector3d lead_vector = planner_state.head<3>() - p_vehicle;
+  out.lead = lead_vector.norm();
+  if (!(out.lead > max_lead)) return out;
+  const Eigen::Vector3d on_sphere = p_vehicle + lead_vector * (max_lead / out.lead);
+  // s = 0: the sphere point; s = 1: eta_check.
+  const auto at = [&](double s) {
+    State st = planner_state;
+    st.head<3>() = on_sphere + s * (planner_state.head<3>() - on_sphere);
+    return st;
+  };
+  const auto admissible = [&](const State& st) {
+    if (continuation.cols() == 0) return constraints.max_state_violation(st) <= tolerance;
+    return constraints.max_violation(continuation, rollout(st, continuation, dt)) <= tolerance;
+  };
+  out.pulled = true;
+  out.state = at(0.0);
+  out.lead = max_lead;
+  if (admissible(out.state) || !admissible(planner_state)) return out;
+  const double segment = (planner_state.head<3>() - on_sphere).norm();  // m
+  double infeasible = 0.0, feasible = 1.0;  // invariant: at(feasible) is admissible
+  while ((feasible - infeasible) * segment > 1e-3) {  // to 1 mm
+    const double mid = 0.5 * (infeasible + feasible);
+    (admissible(at(mid)) ? feasible : infeasible) = mid;
+  }
+  out.state = at(feasible);
+  out.lead = (out.state.head<3>() - p_vehicle).norm();
+  out.held_off = true;
+  return out;
 }
 
 }  // namespace floe::planning

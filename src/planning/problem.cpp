@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "floe/planning/shooting_nlp.hpp"
 
@@ -13,34 +15,93 @@ double Ridge::level(const Eigen::Vector3d& p) const {
 
 double Constraints::z_min() const { return std::max(bounds.z.lo, ice_draft + min_clearance); }
 
+namespace {
+// The ice level (t_ice + a_ice,max, recovery applied) at eta_k.
+double ice_level_at(const Constraints& c, int k) {
+  const double level = c.ice_draft + c.min_clearance;
+  if (k < 1 || k > static_cast<int>(c.recovery_z_min.size())) return level;
+  return std::min(level, c.recovery_z_min[static_cast<std::size_t>(k - 1)]);
+}
+}  // namespace
+
+double Constraints::z_min_at(int k) const { return std::max(bounds.z.lo, ice_level_at(*this, k)); }
+
+std::vector<double> ice_recovery_bounds(const State& initial, const Constraints& c, const Horizon& horizon) {
+  const Bounds& b = c.bounds;
+  const double z_min = c.z_min();
+  std::vector<double> bounds(static_cast<std::size_t>(std::max(0, horizon.steps)));
+  State dive = initial;
+  bool needed = false;
+  for (int k = 1; k <= horizon.steps; ++k) {
+    const Input nu(b.u.hi, b.q.clamp((b.theta.lo - dive[3]) / horizon.dt), b.r.clamp(0.0));
+    dive = rk4_step(dive, nu, horizon.dt);
+    needed = needed || dive[2] < z_min;
+    const double room = 0.25 * std::max(0.0, dive[2] - initial[2]) + 1e-3;
+    bounds[static_cast<std::size_t>(k - 1)] = std::min(z_min, dive[2] - room);
+  }
+  if (!needed) bounds.clear();
+  return bounds;
+}
+
 bool Constraints::bounds_empty() const {
   const Bounds& b = bounds;
   return b.x.lo > b.x.hi || b.y.lo > b.y.hi || z_min() > b.z.hi || b.theta.lo > b.theta.hi || b.u.lo > b.u.hi ||
          b.q.lo > b.q.hi || b.r.lo > b.r.hi;
 }
 
-double Constraints::max_state_violation(const State& eta) const {
-  double v = 0.0;
-  v = std::max(v, bounds.x.violation(eta[0]));
-  v = std::max(v, bounds.y.violation(eta[1]));
-  v = std::max(v, bounds.z.violation(eta[2]));
-  v = std::max(v, ice_draft + min_clearance - eta[2]);
-  v = std::max(v, bounds.theta.violation(eta[3]));
-  for (const Ridge& ridge : ridges) v = std::max(v, 1.0 - ridge.level(eta.head<3>()));
-  return v;
+Constraints::Violation Constraints::worst_state_violation(const State& eta, int k) const {
+  Violation w;
+  const auto consider = [&w](double amount, const char* what, int ridge = -1) {
+    if (amount > w.amount) w = Violation{amount, what, ridge, -1};
+  };
+  consider(bounds.x.violation(eta[0]), "x");
+  consider(bounds.y.violation(eta[1]), "y");
+  consider(bounds.z.violation(eta[2]), "depth");
+  consider(ice_level_at(*this, k) - eta[2], "ice clearance");
+  consider(bounds.theta.violation(eta[3]), "pitch");
+  for (std::size_t i = 0; i < ridges.size(); ++i)
+    consider(1.0 - ridges[i].level(eta.head<3>()), "ridge", static_cast<int>(i));
+  return w;
+}
+
+double Constraints::max_state_violation(const State& eta) const { return worst_state_violation(eta).amount; }
+
+Constraints::Violation Constraints::worst_violation(const InputMatrix& inputs, const StateMatrix& states) const {
+  // NaN anywhere is the worst violation there is.
+  if (!inputs.allFinite() || !states.allFinite()) return Violation{INFINITY, "not finite", -1, -1};
+  Violation w;
+  const auto consider = [&w](double amount, const char* what, int step) {
+    if (amount > w.amount) w = Violation{amount, what, -1, step, true};
+  };
+  for (Eigen::Index k = 0; k < inputs.cols(); ++k) {
+    consider(bounds.u.violation(inputs(0, k)), "u", static_cast<int>(k));
+    consider(bounds.q.violation(inputs(1, k)), "q", static_cast<int>(k));
+    consider(bounds.r.violation(inputs(2, k)), "r", static_cast<int>(k));
+  }
+  for (Eigen::Index k = 0; k < states.cols(); ++k) {
+    Violation v = worst_state_violation(states.col(k), static_cast<int>(k) + 1);
+    if (v.amount > w.amount) {
+      v.step = static_cast<int>(k) + 1;
+      w = v;
+    }
+  }
+  return w;
 }
 
 double Constraints::max_violation(const InputMatrix& inputs, const StateMatrix& states) const {
-  double v = 0.0;
-  for (Eigen::Index k = 0; k < inputs.cols(); ++k) {
-    v = std::max(v, bounds.u.violation(inputs(0, k)));
-    v = std::max(v, bounds.q.violation(inputs(1, k)));
-    v = std::max(v, bounds.r.violation(inputs(2, k)));
+  return worst_violation(inputs, states).amount;
+}
+
+std::string Constraints::Violation::describe() const {
+  if (!(amount > 0.0)) return "none";
+  std::ostringstream s;
+  s << what;
+  if (ridge >= 0) s << ' ' << ridge + 1;
+  s << " by " << std::setprecision(3) << amount;
+  if (step >= 0) {
+    s << " at " << (input ? "nu_" : "eta_") << step;
   }
-  for (Eigen::Index k = 0; k < states.cols(); ++k) v = std::max(v, max_state_violation(states.col(k)));
-  // NaN anywhere is the worst violation there is.
-  if (!inputs.allFinite() || !states.allFinite()) return INFINITY;
-  return v;
+  return s.str();
 }
 
 Input Constraints::clamp_input(const Input& nu) const {

@@ -260,7 +260,7 @@ bool ShootingNlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Nu
     const Index is = state_index(k + 1);
     x_l[is] = b.x.lo, x_u[is] = b.x.hi;
     x_l[is + 1] = b.y.lo, x_u[is + 1] = b.y.hi;
-    x_l[is + 2] = c.z_min(), x_u[is + 2] = b.z.hi;
+    x_l[is + 2] = c.z_min_at(k + 1), x_u[is + 2] = b.z.hi;
     x_l[is + 3] = b.theta.lo, x_u[is + 3] = b.theta.hi;
     x_l[is + 4] = -kInf, x_u[is + 4] = kInf;
   }

@@ -271,6 +271,7 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
 
   // ---- trajectory.csv: truth joined with the command of the same tick ----
   std::vector<double> err3, errz, err3_settled, errz_settled;
+  double max_shallower = NAN;  // max of z_ref - z_true (m): what the planners' clearance margin must cover
   std::int64_t active_since = -1;
   int stern_changes = 0, rudder_changes = 0;
   double last_stern_sign = 0, last_rudder_sign = 0;
@@ -306,6 +307,7 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
       const double n3 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
       err3.push_back(n3);
       errz.push_back(std::fabs(e[2]));
+      if (!(max_shallower >= -e[2])) max_shallower = -e[2];
       if (seconds(s.utime - active_since) >= opt.settle_time_s) {
         err3_settled.push_back(n3);
         errz_settled.push_back(std::fabs(e[2]));
@@ -418,6 +420,7 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
     w.field("settle_time_s", opt.settle_time_s);
     w.field("rms_m", rms(err3)).field("max_m", mx(err3));
     w.field("rms_depth_m", rms(errz)).field("max_depth_m", mx(errz));
+    w.field("max_shallower_m", max_shallower);  // vehicle above the reference: toward the ice
     w.field("settled_rms_m", rms(err3_settled)).field("settled_max_m", mx(err3_settled));
     w.field("settled_rms_depth_m", rms(errz_settled)).field("settled_max_depth_m", mx(errz_settled));
     w.end_object();

@@ -102,6 +102,11 @@ struct StpPlannerSettings {
   // reference inputs (within their bounds) roll out feasibly, they ARE the
   // optimum, and Ipopt is not called (the solution has 0 iterations).
   bool certify_reference = true;
+  // Solve under ice recovery (problem.hpp, ice_recovery_bounds) when the
+  // state starts above the ice margin, instead of failing over to the rest of
+  // the last solution or the fallback. floe-stp turns it on (stp.ice_recovery);
+  // off here so the library solves the spec's problem as written.
+  bool ice_recovery = false;
   FallbackSettings fallback;
 };
 
@@ -110,6 +115,7 @@ struct StpStepResult {
   PlanSource source = PlanSource::Fallback;
   Solution solution;                // this call's solve
   std::string message;
+  double ice_recovery_m = 0.0;      // > 0: solved under ice recovery, by this much (m) at most below z_min()
 };
 
 class StpPlanner {
@@ -124,5 +130,29 @@ class StpPlanner {
   StpPlannerSettings settings_;
   std::optional<Plan> last_;
 };
+
+// The lead rule (floe-stp): when the vehicle cannot keep up, the planner
+// state eta_check is pulled back toward the vehicle so the reference never runs
+// away. Plain rule: onto the sphere of radius max_lead around the vehicle
+// position (pitch and heading kept). But the vehicle may lag on the wrong side
+// of a constraint (outside a turn that skirts a ridge, for instance), and a
+// pulled-back state inside the planners' margin makes the next STP infeasible
+// (a solve cannot leave a ridge margin within one step). So the pulled-back
+// state must keep `continuation` - the rest of the plan in force, applied from
+// it with step dt - within `constraints` (max_violation <= tolerance); when the
+// sphere point does not, the state stops on the segment from the sphere point
+// back to eta_check at the point nearest the vehicle that does (bisection,
+// eta_check itself qualifying). When eta_check does not qualify either (a
+// constraint moved onto it) the sphere point is used, as the plain rule.
+// An empty continuation checks the state itself (max_state_violation).
+struct LeadRuleResult {
+  State state = State::Zero();  // the planner state to plan from
+  double lead = 0.0;            // |p_check - p_vehicle| after the rule (m)
+  bool pulled = false;          // the state moved toward the vehicle
+  bool held_off = false;        // it stopped farther than max_lead from the vehicle, for feasibility
+};
+LeadRuleResult apply_lead_rule(const State& planner_state, const Eigen::Vector3d& p_vehicle, double max_lead,
+                               const Constraints& constraints, const InputMatrix& continuation, double dt,
+                               double tolerance = 1e-6);
 
 }  // namespace floe::planning

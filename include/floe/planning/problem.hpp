@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "floe/gp/gaussian_process.hpp"
@@ -59,8 +60,15 @@ struct Constraints {
   double min_clearance = 5.0;    // a_ice,max: required distance below the ice (m)
   std::vector<Ridge> ridges;
 
+  // Ice recovery (StpPlannerSettings::ice_recovery): the ice bound at eta_k is
+  // recovery_z_min[k-1] (m, <= z_min()) instead of z_min(); beyond its end,
+  // and when empty (always, unless ice_recovery_bounds set it), z_min().
+  std::vector<double> recovery_z_min;
+
   // Smallest admissible depth: max(z_lo, t_ice + a_ice,max) (m).
   double z_min() const;
+  // The same at eta_k (k >= 1), after ice recovery; k = 0: z_min().
+  double z_min_at(int k) const;
   // True when the box is empty (e.g. the ice margin lies below z_hi).
   bool bounds_empty() const;
 
@@ -68,6 +76,19 @@ struct Constraints {
   // 1 - level for a ridge), over inputs nu_0..nu_{N-1} and states eta_1..eta_N.
   double max_violation(const InputMatrix& inputs, const StateMatrix& states) const;
   double max_state_violation(const State& eta) const;
+  // The same maximum, with which constraint it is and where, for logs.
+  struct Violation {
+    double amount = 0.0;       // as max_violation (0: none)
+    const char* what = "";     // "x", "y", "depth", "ice clearance", "pitch", "ridge", "u", "q", "r", "not finite"
+    int ridge = -1;            // index into `ridges` for "ridge"
+    int step = -1;             // k of nu_k for an input, of eta_k (1-based, as the rows above) for a state
+    bool input = false;        // an input bound (u, q, r)
+    // e.g. "ridge 1 by 0.11 at eta_3"; "none" when amount is 0.
+    std::string describe() const;
+  };
+  Violation worst_violation(const InputMatrix& inputs, const StateMatrix& states) const;
+  // Of eta_k (the ice bound z_min_at(k); k = 0: no recovery).
+  Violation worst_state_violation(const State& eta, int k = 0) const;
   Input clamp_input(const Input& nu) const;
   InputMatrix clamp_inputs(const InputMatrix& inputs) const;  // every column by clamp_input
   State clamp_state(const State& eta) const;  // x, y, z, theta to the bounds (z to z_min() too)
@@ -77,6 +98,20 @@ struct Horizon {
   int steps = 20;    // N
   double dt = 2.0;   // s
 };
+
+// Ice recovery. When the planner state starts above the ice margin - a new
+// DVL reading raised it - no plan meets z >= z_min() in the first steps and
+// the STP is infeasible, however fast it could dive. Recovery bounds each
+// eta_k by the steepest dive from eta_0 instead (u at its upper bound, pitch
+// rate toward the lowest pitch, no yaw; depth d_k), less a quarter of that
+// dive's descent so a plan has room:
+//   z_k >= min(z_min(), d_k - 0.25 max(0, d_k - z_0) - 1 mm).
+// Such a plan descends at least 3/4 as far as the steepest dive, never rises
+// above min(z_0, d_k) - 1 mm, and tracks the LTP otherwise (d_k is the deepest
+// any plan can be at step k). Returns the bounds for eta_1..eta_N, or an
+// empty vector when the steepest dive meets z_min() at every step (then
+// nothing is relaxed and the problem is the unrecovered one, bit for bit).
+std::vector<double> ice_recovery_bounds(const State& initial, const Constraints& constraints, const Horizon& horizon);
 
 struct LtpWeights {
   double variance = 1000.0;           // w_var

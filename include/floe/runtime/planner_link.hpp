@@ -9,12 +9,14 @@
 //     clearance_margin: 1.0       # m added in the planners, so tracking error and
 //                                 # the canopy changing between DVL readings do not
 //                                 # take the true vehicle below min_clearance
-//     ridge_margin: 8.0           # m added to every ridge semi-axis in the planners. The
-//                                 # vehicle follows the planner state within stp.max_lead (4 m)
-//                                 # plus one STP step of travel; an ellipsoid inflated by m
-//                                 # keeps its surface >= 0.64 m from the paper's ridge
-//                                 # (75 x 7.5 x 15 m; 8 m -> 5.3 m), so the true vehicle
-//                                 # stays outside the ridge
+//     ridge_margin: 12.0          # m added to every ridge semi-axis in the planners. An
+//                                 # ellipsoid inflated by m keeps its surface >= 0.64 m from
+//                                 # the paper's ridge (75 x 7.5 x 15 m; 12 m -> 7.7 m). It must
+//                                 # cover how far the vehicle runs wide of the planner state:
+//                                 # the REMUS-100 turns at most 5.8 deg/s at 2 m/s (radius
+//                                 # 19 m), the planners' bound allows 8.6 deg/s (13 m), so in a
+//                                 # turn along a ridge it lags up to 9.4 m toward it (8 m
+//                                 # margin, seeds 7 and 8: ridge collisions)
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
 //     lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 40, depths: [10],
 //                 along: north, capture_radius: 8}   # kind: lawnmower (planning/lawnmower.hpp)
@@ -46,7 +48,7 @@ struct PlannerSettings {
   floe::planning::Bounds bounds;
   double min_clearance = 5.0;
   double clearance_margin = 1.0;
-  double ridge_margin = 8.0;
+  double ridge_margin = 12.0;
   double default_draft = 0.0;
   floe::planning::LawnmowerSpec lawnmower;  // kind: lawnmower
 };

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The under-ice mission (config/under_ice.yaml), shortened to 300 s, in lockstep:
 #   adaptive   zero collisions and zero clearance warnings (the simulator's monitor),
+#              no STP failure, the vehicle never above its reference by the clearance margin,
 #              a sample >= 1.0 mg/m^3 within the run, identical summaries (all but
 #              wall-clock fields) across two runs, and every figure from the recorded run;
-#   lawnmower  the baseline through the same STP completes with zero collisions.
+#   lawnmower  the baseline through the same STP completes with zero collisions;
+#   ridge_seeds  two canopies that route the mission along a ridge: zero collisions.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
-case=${1:?adaptive|lawnmower}
+case=${1:?adaptive|lawnmower|ridge_seeds}
 launch() {
   local name=$1; shift
   "$FLOE" launch "$cfg" --out "$WORK/$name" --no-progress --set clock.end_time=300 "$@" 2>"$WORK/$name.err" \
@@ -15,6 +17,18 @@ launch() {
 check() {  # check RUN EXPR MESSAGE
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)" "$WORK/$1/summary.json" || fail "$3"
 }
+if [ "$case" = ridge_seeds ]; then
+  # Seeds 7 and 8 draw canopies under which the planners route along ridge 2
+  # at t = 130-150 s and the vehicle, turning wider than the planner, ran into
+  # it with an 8 m ridge margin (min ridge values 0.95, 0.95).
+  for seed in 7 8; do
+    launch seed$seed --set seed=$seed --no-report
+    check seed$seed 'd["safety"]["ridge_collisions"] == 0' "seed $seed: ridge collision (min value $(json "$WORK/seed$seed/summary.json" 'd["safety"]["min_ridge_value"]'))"
+    check seed$seed 'd["safety"]["collisions"] == 0 and d["safety"]["clearance_warnings"] == 0' "seed $seed: collisions or clearance warnings"
+    note "seed $seed: $(json "$WORK/seed$seed/summary.json" '"min ridge value %.3f, min clearance %.2f m, STP failures %d" % (d["safety"]["min_ridge_value"], d["safety"]["min_ice_clearance_m"], d["planners"]["stp"]["failures"])')"
+  done
+  exit 0
+fi
 if [ "$case" = lawnmower ]; then
   launch lawnmower --set planner.kind=lawnmower --no-report
   check lawnmower 'd["safety"]["collisions"] == 0' "lawnmower: collisions"
@@ -27,6 +41,9 @@ launch b --no-report
 for r in a b; do
   check $r 'd["safety"]["collisions"] == 0' "run $r: collisions"
   check $r 'd["safety"]["clearance_warnings"] == 0' "run $r: clearance warnings"
+  # The lead rule keeps the STP feasible where the vehicle lags into ridge 2's margin (t = 134-142 s).
+  check $r 'd["planners"]["stp"]["failures"] == 0' "run $r: STP failures $(json "$WORK/$r/summary.json" 'd["planners"]["stp"]["statuses"]')"
+  check $r 'd["tracking"]["max_shallower_m"] < 1.0' "run $r: the vehicle ran 1 m (planner.clearance_margin) above its reference"
   check $r 'd["samples"]["time_to_first_hotspot_sample_s"] is not None and d["samples"]["time_to_first_hotspot_sample_s"] <= 300' \
     "run $r: no sample >= 1.0 mg/m^3 in 300 s"
 done

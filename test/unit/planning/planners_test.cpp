@@ -1,6 +1,7 @@
 // Fallback semantics of the planners and the safe fallback sequence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "floe/core/angles.hpp"
@@ -165,4 +166,220 @@ TEST(StpPlanner, UsesTheRestOfItsLastSolutionThenTheFallback) {
   EXPECT_EQ(r2.plan.steps(), 10);
   EXPECT_EQ((r2.plan.initial_state - later.state).norm(), 0.0);
   EXPECT_TRUE(r2.plan.inputs.allFinite());
+}
+
+// ---- Lead rule -----------------------------------------------------------------
+
+namespace {
+
+// The second paper ridge with the planners' 8 m margin on every semi-axis, as
+// floe-stp sees it. At depth 8 m its boundary on the line x = 150 is at
+// y = 200 - 15.5 sqrt(1 - (8/23)^2) = 185.47 m.
+fp::Constraints ridge_margin_constraints() {
+  fp::Constraints c;
+  c.ice_draft = 1.0;
+  c.min_clearance = 5.0;
+  c.ridges = {fp::Ridge{{150, 200, 0}, {83, 15.5, 23}}};
+  return c;
+}
+
+fp::InputMatrix straight(int steps) {
+  fp::InputMatrix u(3, steps);
+  u.row(0).setConstant(2.0);
+  u.row(1).setZero();
+  u.row(2).setZero();
+  return u;
+}
+
+}  // namespace
+
+TEST(LeadRule, WithinMaxLeadNothingMoves) {
+  const fp::State s(150, 180, 8, 0.05, 0.3);
+  const fp::LeadRuleResult r =
+      fp::apply_lead_rule(s, Eigen::Vector3d(150, 183, 8), 4.0, ridge_margin_constraints(), straight(9), 0.2);
+  EXPECT_FALSE(r.pulled);
+  EXPECT_FALSE(r.held_off);
+  EXPECT_EQ((r.state - s).norm(), 0.0);
+  EXPECT_DOUBLE_EQ(r.lead, 3.0);
+}
+
+TEST(LeadRule, InOpenWaterPullsOntoTheSphereKeepingPitchAndHeading) {
+  const fp::State s(50, 40, 12, 0.1, -1.2);
+  const Eigen::Vector3d vehicle(44, 32, 12);  // 10 m behind
+  const fp::LeadRuleResult r = fp::apply_lead_rule(s, vehicle, 4.0, ridge_margin_constraints(), straight(9), 0.2);
+  EXPECT_TRUE(r.pulled);
+  EXPECT_FALSE(r.held_off);
+  EXPECT_NEAR(r.lead, 4.0, 1e-12);
+  EXPECT_NEAR((r.state.head<3>() - vehicle).norm(), 4.0, 1e-12);
+  EXPECT_NEAR((r.state.head<3>() - (vehicle + 0.4 * (s.head<3>() - vehicle))).norm(), 0.0, 1e-12);
+  EXPECT_EQ(r.state[3], s[3]);
+  EXPECT_EQ(r.state[4], s[4]);
+}
+
+TEST(LeadRule, StopsAtTheRidgeMarginTheLaggingVehicleIsIn) {
+  const fp::Constraints c = ridge_margin_constraints();
+  const fp::State s(150, 184, 8, 0.0, 0.0);  // heading north along the ridge, 1.47 m outside its margin
+  const Eigen::Vector3d vehicle(150, 190, 8);  // 6 m away, inside the margin (the true ridge is 2.7 m farther)
+  ASSERT_LT(c.ridges[0].level(vehicle), 1.0);
+  const fp::InputMatrix continuation = straight(9);
+  const fp::LeadRuleResult r = fp::apply_lead_rule(s, vehicle, 4.0, c, continuation, 0.2);
+  EXPECT_TRUE(r.pulled);
+  EXPECT_TRUE(r.held_off);
+  // The plain rule's sphere point (y = 186) lies inside the margin; the held
+  // state is on the margin's boundary (to 1 mm), on the segment toward eta_check.
+  EXPECT_GT(r.lead, 4.0);
+  EXPECT_NEAR(r.state[1], 200 - 15.5 * std::sqrt(1 - std::pow(8.0 / 23, 2)), 2e-3);
+  EXPECT_EQ(r.state[0], 150.0);
+  EXPECT_EQ(r.state[2], 8.0);
+  EXPECT_LE(c.max_violation(continuation, fp::rollout(r.state, continuation, 0.2)), 1e-6);
+  EXPECT_NEAR(r.lead, (r.state.head<3>() - vehicle).norm(), 1e-12);
+
+  // What it is for: the STP from the held state solves; from the sphere point it cannot.
+  fp::StpProblem problem;
+  problem.constraints = c;
+  problem.reference.inputs = straight(1);
+  problem.reference.dt = 2.0;
+  fp::StpPlanner held(fp::SolverOptions{});
+  problem.state = r.state;
+  const fp::StpStepResult from_held = held.step(problem, 10.0);
+  EXPECT_EQ(from_held.source, fp::PlanSource::Solve) << from_held.message;
+  fp::StpPlanner plain(fp::SolverOptions{});
+  problem.state = s;
+  problem.state[1] = 186.0;
+  const fp::StpStepResult from_sphere = plain.step(problem, 10.0);
+  EXPECT_NE(from_sphere.source, fp::PlanSource::Solve);
+  EXPECT_NE(from_sphere.message.find("worst constraint: ridge 1"), std::string::npos) << from_sphere.message;
+}
+
+TEST(LeadRule, AnInadmissibleStateGetsThePlainRule) {
+  fp::Constraints c = ridge_margin_constraints();
+  c.ice_draft = 4.0;  // the ice margin (9 m) moved below the planner state at 8 m
+  const fp::State s(150, 170, 8, 0.0, 0.0);
+  const Eigen::Vector3d vehicle(150, 180, 8);
+  const fp::LeadRuleResult r = fp::apply_lead_rule(s, vehicle, 4.0, c, straight(9), 0.2);
+  EXPECT_TRUE(r.pulled);
+  EXPECT_FALSE(r.held_off);
+  EXPECT_NEAR(r.lead, 4.0, 1e-12);
+  EXPECT_NEAR(r.state[1], 176.0, 1e-12);
+}
+
+TEST(LeadRule, WithoutAContinuationTheStateItselfIsChecked) {
+  const fp::Constraints c = ridge_margin_constraints();
+  const fp::State s(150, 184, 8, 0.0, 0.0);
+  const fp::LeadRuleResult r = fp::apply_lead_rule(s, Eigen::Vector3d(150, 190, 8), 4.0, c, fp::InputMatrix(3, 0), 0.2);
+  EXPECT_TRUE(r.held_off);
+  EXPECT_LE(c.max_state_violation(r.state), 1e-6);
+  EXPECT_NEAR(r.state[1], 200 - 15.5 * std::sqrt(1 - std::pow(8.0 / 23, 2)), 2e-3);
+}
+
+TEST(Constraints, WorstViolationNamesTheConstraintAndWhere) {
+  fp::Constraints c = ridge_margin_constraints();
+  fp::InputMatrix u = straight(3);
+  fp::StateMatrix x(5, 3);
+  x.col(0) << 150, 150, 12, 0, 0;
+  x.col(1) << 150, 186, 8, 0, 0;   // inside the ridge margin
+  x.col(2) << 150, 150, 5.5, 0, 0;  // 0.5 m too shallow (ice margin at 6 m)
+  fp::Constraints::Violation w = c.worst_violation(u, x);
+  EXPECT_STREQ(w.what, "ice clearance");
+  EXPECT_EQ(w.step, 3);
+  EXPECT_NEAR(w.amount, 0.5, 1e-12);
+  EXPECT_EQ(w.describe(), "ice clearance by 0.5 at eta_3");
+  EXPECT_DOUBLE_EQ(w.amount, c.max_violation(u, x));
+  x(2, 2) = 12;
+  w = c.worst_violation(u, x);
+  EXPECT_STREQ(w.what, "ridge");
+  EXPECT_EQ(w.ridge, 0);
+  EXPECT_EQ(w.step, 2);
+  EXPECT_EQ(w.describe().rfind("ridge 1 by ", 0), 0u);
+  u(2, 1) = 1.0;  // yaw rate far beyond 8.6 deg/s
+  w = c.worst_violation(u, x);
+  EXPECT_TRUE(w.input);
+  EXPECT_EQ(w.describe().rfind("r by ", 0), 0u);
+  EXPECT_NE(w.describe().find("at nu_1"), std::string::npos);
+  x(2, 2) = NAN;
+  EXPECT_STREQ(c.worst_violation(u, x).what, "not finite");
+  fp::StateMatrix open_water(5, 1);
+  open_water << 10, 10, 10, 0, 0;
+  EXPECT_EQ(fp::Constraints{}.worst_violation(straight(1), open_water).describe(), "none");
+}
+
+// ---- Ice recovery --------------------------------------------------------------
+
+namespace {
+
+// Open water under a 3 m ice draft: the margin (t_ice + 6 m) is at 9 m.
+fp::Constraints ice_constraints() {
+  fp::Constraints c;
+  c.ice_draft = 3.0;
+  c.min_clearance = 6.0;
+  return c;
+}
+
+fp::StpProblem ice_problem(double z0) {
+  fp::StpProblem p;
+  p.constraints = ice_constraints();
+  p.state = fp::State(150, 150, z0, 0.0, 0.3);
+  p.reference.inputs = straight(1);  // level, straight ahead: the dive is all the constraint's doing
+  p.reference.dt = 2.0;
+  return p;
+}
+
+}  // namespace
+
+TEST(IceRecovery, NothingIsRelaxedWhenTheMarginIsReachable) {
+  const fp::Constraints c = ice_constraints();
+  EXPECT_TRUE(fp::ice_recovery_bounds(fp::State(150, 150, 9.0, 0.0, 0.0), c, fp::Horizon{10, 0.2}).empty());
+  EXPECT_TRUE(fp::ice_recovery_bounds(fp::State(150, 150, 12.0, 0.2, 0.0), c, fp::Horizon{10, 0.2}).empty());
+  // Nose up at the margin: even the steepest dive first rises above it.
+  EXPECT_FALSE(fp::ice_recovery_bounds(fp::State(150, 150, 9.0, 0.2, 0.0), c, fp::Horizon{10, 0.2}).empty());
+}
+
+TEST(IceRecovery, BoundsAreTheSteepestDiveLessAQuarterOfItsDescent) {
+  const fp::Constraints c = ice_constraints();
+  const fp::State start(150, 150, 8.0, 0.05, 0.3);  // 1 m above the margin, slightly nose up
+  const fp::Horizon h{10, 0.2};
+  const std::vector<double> bounds = fp::ice_recovery_bounds(start, c, h);
+  ASSERT_EQ(bounds.size(), 10u);
+  fp::State dive = start;
+  for (int k = 1; k <= h.steps; ++k) {
+    const double q = std::clamp((c.bounds.theta.lo - dive[3]) / h.dt, c.bounds.q.lo, c.bounds.q.hi);
+    dive = fp::rk4_step(dive, fp::Input(c.bounds.u.hi, q, 0.0), h.dt);
+    const double b = bounds[static_cast<std::size_t>(k - 1)];
+    EXPECT_DOUBLE_EQ(b, std::min(c.z_min(), dive[2] - 0.25 * std::max(0.0, dive[2] - start[2]) - 1e-3)) << k;
+    EXPECT_LE(b, dive[2]) << "the steepest dive itself must be admissible";
+    EXPECT_LT(b, c.z_min());
+  }
+  EXPECT_GT(bounds.back(), start[2] + 0.1) << "the bound must demand a real descent";
+}
+
+TEST(StpPlanner, IceRecoverySolvesWhereThePlainStpCannot) {
+  const fp::StpProblem problem = ice_problem(8.7);  // 0.3 m above the margin, level
+  fp::StpPlanner plain(fp::SolverOptions{});
+  const fp::StpStepResult r0 = plain.step(problem, 5.0);
+  EXPECT_NE(r0.source, fp::PlanSource::Solve);
+  EXPECT_NE(r0.message.find("worst constraint: ice clearance"), std::string::npos) << r0.message;
+  EXPECT_EQ(r0.ice_recovery_m, 0.0);
+
+  fp::StpPlannerSettings settings;
+  settings.ice_recovery = true;
+  fp::StpPlanner recovering(fp::SolverOptions{}, settings);
+  const fp::StpStepResult r = recovering.step(problem, 5.0);
+  ASSERT_EQ(r.source, fp::PlanSource::Solve) << r.message;
+  EXPECT_GT(r.ice_recovery_m, 0.0);
+  EXPECT_NE(r.message.find("ice recovery"), std::string::npos) << r.message;
+  const std::vector<double> bounds = fp::ice_recovery_bounds(problem.state, problem.constraints, problem.horizon);
+  for (int k = 0; k < r.plan.steps(); ++k) {
+    EXPECT_GE(r.plan.states(2, k), bounds[static_cast<std::size_t>(k)] - 1e-6) << k;
+    EXPECT_GE(r.plan.states(2, k), problem.state[2] - 1e-3 - 1e-6) << "never above the start";
+  }
+  EXPECT_GT(r.plan.states(2, r.plan.steps() - 1), problem.state[2] + 0.1) << "it dives";
+
+  // Below the margin recovery changes nothing, bit for bit.
+  const fp::StpProblem below = ice_problem(10.0);
+  fp::StpPlanner a(fp::SolverOptions{}), b(fp::SolverOptions{}, settings);
+  const fp::StpStepResult ra = a.step(below, 5.0), rb = b.step(below, 5.0);
+  ASSERT_EQ(ra.source, fp::PlanSource::Solve);
+  EXPECT_EQ(rb.ice_recovery_m, 0.0);
+  EXPECT_EQ((ra.plan.inputs - rb.plan.inputs).norm(), 0.0);
+  EXPECT_TRUE(rb.message.empty()) << rb.message;
 }
