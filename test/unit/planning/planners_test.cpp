@@ -75,6 +75,34 @@ TEST(Fallback, KeepsClearOfRidgesAndTheBox) {
   }
 }
 
+TEST(Fallback, LeavesARidgeMarginItFindsItselfIn) {
+  // floe-stp's view of the paper's ridges (12 m margin), the planner state
+  // already in ridge 2's margin near its east end (as in the seed-8 mission,
+  // t = 281 s), headed along or into the ridge.
+  fp::Constraints c = paper_constraints();
+  for (auto& r : c.ridges) r.semi_axes += Eigen::Vector3d::Constant(12.0);
+  const double dt = 0.2;
+  for (const double psi : {floe::core::kPi, 0.75 * floe::core::kPi, -0.75 * floe::core::kPi, 0.5 * floe::core::kPi}) {
+    const fp::State s(215, 203, 10.7, 0.0, psi);
+    ASSERT_LT(c.ridges[1].level(s.head<3>()), 0.75);
+    const fp::StateMatrix st = fp::rollout(s, fp::safe_fallback_inputs(s, c, 150, dt), dt);  // 30 s
+    int out = -1;
+    double deepest = 1.0;
+    for (int k = 0; k < st.cols() && out < 0; ++k) {
+      const double level = c.ridges[1].level(st.col(k).head<3>());
+      deepest = std::min(deepest, level);
+      if (level >= 1.0) out = k;
+    }
+    EXPECT_GE(out, 0) << "still in the margin after 30 s, heading " << psi;
+    EXPECT_LT((out + 1) * dt, 20.0) << "heading " << psi;
+    // A turn of up to 135 deg at 8.6 deg/s first: the true ridge (level 1 of
+    // the 75 x 7.5 x 15 m ellipsoid) is never reached.
+    EXPECT_GT(deepest, 0.35) << "heading " << psi;
+    for (int k = 0; k < st.cols(); ++k)
+      EXPECT_GT(paper_constraints().ridges[1].level(st.col(k).head<3>()), 1.0) << "true ridge hit, heading " << psi;
+  }
+}
+
 TEST(Plans, ShiftKeepsTheTrajectoryAndPadsWithTheFallback) {
   const fp::Constraints c = paper_constraints();
   fp::Plan p;
