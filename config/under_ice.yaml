@@ -53,7 +53,7 @@ planner:
   kind: adaptive
   bounds: {x: [0, 300], y: [0, 300], z: [0, 30], theta_deg: [-15, 15], u: [2, 2], q_deg: [-8.6, 8.6], r_deg: [-8.6, 8.6]}
   min_clearance: 5.0
-  clearance_margin: 1.0  # m: the vehicle stays within 0.65 m above the reference (summary tracking.max_shallower_m)
+  clearance_margin: 1.0  # m: the vehicle stays within 0.60 m above the reference (summary tracking.max_shallower_m)
   ridge_margin: 12.0     # m on every semi-axis: >= 7.7 m from the paper's ridges; covers the vehicle running wide in turns
   lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 50, depths: [10], along: north}
 
