@@ -182,14 +182,13 @@ class Recorder {
       while (!end_seen_ && !abandon_) lcm_.handleTimeout(20);
     });
   }
-  ~Recorder() { abandon(); }
-  std::int64_t count() const { return count_; }
-  bool end_seen() const { return end_seen_; }
   // Stops recording now, whether or not the end marker arrived; closes the file.
-  void abandon() {
+  ~Recorder() {
     abandon_ = true;
     if (thread_.joinable()) thread_.join();
   }
+  std::int64_t count() const { return count_; }
+  bool end_seen() const { return end_seen_; }
 
  private:
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {

@@ -50,6 +50,14 @@ Eigen::Matrix<double, 5, 1> w_of(const Point& p) {
   return w;
 }
 
+// Central difference along w_j (step h) of the analytic d f / d w at p.
+Eigen::Matrix<double, 5, 5> jacobian_difference(const Point& p, int j, double h) {
+  Eigen::Matrix<double, 5, 1> wp = w_of(p), wm = wp;
+  wp[j] += h;
+  wm[j] -= h;
+  return (jacobian_at(p, wp) - jacobian_at(p, wm)) / (2 * h);
+}
+
 }  // namespace
 
 TEST(PlannerModel, DynamicsMatchTheSpecEquations) {
@@ -99,7 +107,7 @@ TEST(PlannerModel, Rk4DerivativesMatchCentralDifferences) {
         EXPECT_NEAR(d.jacobian_w(i, j), fd[i], 1e-7 * std::max(1.0, std::abs(fd[i])))
             << "trial " << trial << " d f" << i << " / d w" << j;
       // Second derivatives: central differences of the analytic Jacobian.
-      const Eigen::Matrix<double, 5, 5> fd2 = (jacobian_at(p, wp) - jacobian_at(p, wm)) / (2 * h);
+      const Eigen::Matrix<double, 5, 5> fd2 = jacobian_difference(p, j, h);
       for (int i = 0; i < 5; ++i)
         for (int a = 0; a < 5; ++a)
           EXPECT_NEAR(d.hessian_w[static_cast<std::size_t>(i)](a, j), fd2(i, a), 1e-6 * std::max(1.0, std::abs(fd2(i, a))))
@@ -131,13 +139,8 @@ TEST(PlannerModel, WeightedHessianIsTheContractedTensorAndItsFiniteDifference) {
         << "trial " << trial;
 
     // Independently of the tensor: central differences of weights^T (d f / d w).
-    const auto w = w_of(p);
-    const double step = 1e-5;
     for (int j = 0; j < 5; ++j) {
-      auto wp = w, wm = w;
-      wp[j] += step;
-      wm[j] -= step;
-      const Eigen::Matrix<double, 1, 5> fd = weights.transpose() * (jacobian_at(p, wp) - jacobian_at(p, wm)) / (2 * step);
+      const Eigen::Matrix<double, 1, 5> fd = weights.transpose() * jacobian_difference(p, j, 1e-5);
       for (int a = 0; a < 5; ++a)
         EXPECT_NEAR(h(a, j), fd[a], 1e-6 * std::max(1.0, std::abs(fd[a]))) << "trial " << trial << " w" << a << " w" << j;
     }
