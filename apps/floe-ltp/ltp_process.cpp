@@ -15,15 +15,13 @@
 //   gp: {...}                  # the replica's options must be the master's (runtime/gp_link.hpp)
 //   ltp.faults: {drop_gp_messages: [3, 4]}   # fault injection (tests): ignore those GP_MODEL messages
 //
-// Every T_ltp it poses the LTP from the latest planner state eta_check
-// (PLANNER_REFERENCE, advanced to now with its input; the vehicle's own state
-// before the STP has spoken), the GP replica (GP_MODEL; the prior alone until
-// the first snapshot), the ice draft t_ice = z - a_ice of the latest DVL
-// reading and the known ridges, with the exploitation weight
-// mean_gain n^mean_exponent, n the samples in the model. A failed,
-// infeasible or late solve never blanks the plan: the previous plan stays in
-// force, shifted, and the failure is published (plan status, mission event).
-// With planner.kind = lawnmower the plan follows the survey instead.
+// Every T_ltp it runs one cycle of planning::LtpSession (ltp_session.hpp: the
+// LTP with the exploitation weight schedule, multistart, the previous plan or
+// the fallback kept in force on failure; or the lawnmower survey) from the
+// planner state (ltp_start_state: floe-stp's latest, advanced to now; the
+// vehicle's own pose before the STP has spoken), on the GP replica (GP_MODEL;
+// the prior alone until the first snapshot), the ice draft t_ice = z - a_ice
+// of the latest DVL reading and the known ridges, and publishes LTP_PLAN.
 #include <floe_msgs/gp_model_t.hpp>
 #include <floe_msgs/ice_altitude_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
@@ -39,7 +37,7 @@
 
 #include "floe/gp/config.hpp"
 #include "floe/planning/config.hpp"
-#include "floe/planning/lawnmower.hpp"
+#include "floe/planning/ltp_session.hpp"
 #include "floe/planning/model.hpp"
 #include "floe/planning/planners.hpp"
 #include "floe/runtime/gp_link.hpp"
@@ -62,12 +60,16 @@ class LtpProcess : public Process {
     auto r = section();
     double rate = 0.5;
     const std::int64_t period = floe::runtime::read_rate(r, "rate", rate, run_config().clock);
-    r.optional("steps", steps_, floe::core::int_in_range(1, 1000));
+    floe::planning::Horizon horizon{20, 1.0 / rate};
+    r.optional("steps", horizon.steps, floe::core::int_in_range(1, 1000));
+    floe::planning::LtpWeightSchedule weights;
     auto w = r.optional_section("weights");
-    w.optional("variance", w_var_, floe::core::nonnegative());
-    w.optional("mean_gain", mean_gain_, floe::core::nonnegative());
-    w.optional("mean_exponent", mean_exponent_, floe::core::in_range(0.0, 5.0));
-    w.optional("input", w_input_);
+    w.optional("variance", weights.variance, floe::core::nonnegative());
+    w.optional("mean_gain", weights.mean_gain, floe::core::nonnegative());
+    w.optional("mean_exponent", weights.mean_exponent, floe::core::in_range(0.0, 5.0));
+    std::array<double, 3> input{1.0, 1.0, 1.0};
+    w.optional("input", input);
+    weights.input = Eigen::Vector3d(input[0], input[1], input[2]);
     w.finish();
     r.optional("latency", latency_s_, floe::core::in_range(0.0, 100.0));
     auto faults = r.optional_section("faults");  // fault injection for tests
@@ -80,20 +82,26 @@ class LtpProcess : public Process {
     options.clock = floe::runtime::wall_clock_seconds;
     floe::planning::LtpPlannerSettings ltp_settings;
     floe::planning::load_ltp_planner_settings(r, ltp_settings);  // guesses, warm_start, ...; finishes the block
-    dt_ = 1.0 / rate;
+    std::optional<floe::planning::LawnmowerSpec> lawnmower;
+    if (settings_.kind == floe::runtime::PlannerKind::Lawnmower) lawnmower = settings_.lawnmower;
     try {
-      if (settings_.kind == floe::runtime::PlannerKind::Lawnmower)
-        lawnmower_ = std::make_unique<floe::planning::LawnmowerPlanner>(settings_.lawnmower);
+      session_ = std::make_unique<floe::planning::LtpSession>(options, ltp_settings, horizon, weights, lawnmower);
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": planner.lawnmower: expected a valid survey, got: " + e.what());
     }
-    planner_ = std::make_unique<floe::planning::LtpPlanner>(options, ltp_settings);
     replica_ = std::make_unique<floe::runtime::GpReplica>(gp_config_.options);
     prior_only_ = floe::gp::make_gp(gp_config_);
 
-    subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
-    subscribe<floe_msgs::planner_reference_t>("PLANNER_REFERENCE",
-                                              [this](const floe_msgs::planner_reference_t& m) { reference_ = m; });
+    subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) {
+      vehicle_ = floe::planning::State(m.eta[0], m.eta[1], m.eta[2], m.eta[4], m.eta[5]);
+    });
+    subscribe<floe_msgs::planner_reference_t>("PLANNER_REFERENCE", [this](const floe_msgs::planner_reference_t& m) {
+      floe::planning::PlannerStateSample s;
+      s.t = utime_to_seconds(m.utime);
+      for (int i = 0; i < 5; ++i) s.state[i] = m.state[i];
+      s.input = floe::planning::Input(m.input[0], m.input[1], m.input[2]);
+      planner_state_ = s;
+    });
     subscribe<floe_msgs::ice_altitude_t>("ICE_ALTITUDE", [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
     subscribe<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS",
                                              [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
@@ -109,69 +117,31 @@ class LtpProcess : public Process {
   }
 
  private:
-  // The planner state at mission time t.
-  std::optional<floe::planning::State> planner_state(double t) const {
-    if (reference_) {
-      floe::planning::State eta;
-      for (int i = 0; i < 5; ++i) eta[i] = reference_->state[i];
-      const floe::planning::Input nu(reference_->input[0], reference_->input[1], reference_->input[2]);
-      const double age = t - utime_to_seconds(reference_->utime);
-      return age > 0 ? floe::planning::rk4_step(eta, nu, age) : eta;
-    }
-    if (vehicle_)
-      return floe::planning::State(vehicle_->eta[0], vehicle_->eta[1], vehicle_->eta[2], vehicle_->eta[4], vehicle_->eta[5]);
-    return std::nullopt;
-  }
-
   void plan(std::int64_t t) {
     const double ts = utime_to_seconds(t);
-    const auto eta = planner_state(ts);
+    const auto eta = floe::planning::ltp_start_state(ts, planner_state_, vehicle_);
     if (!eta) return;
-    const floe::planning::Constraints constraints = floe::runtime::make_constraints(settings_, ice_, ridges_);
-    const floe::planning::Horizon horizon{steps_, dt_};
     const floe::gp::GaussianProcess& gp = replica_->ready() ? replica_->model() : prior_only_;
+    const floe::planning::LtpCycleResult result =
+        session_->plan(ts, *eta, gp, floe::runtime::make_constraints(settings_, ice_, ridges_));
 
-    floe_msgs::plan_t m{};
-    if (lawnmower_) {
-      const floe::planning::Plan p = lawnmower_->plan(*eta, ts, constraints, horizon);
-      m = floe::runtime::to_message(p, "ltp");
-      m.status = floe_msgs::plan_t::SOLVED;
-      m.in_force_is_new = true;
-      m.objective = 0.0;
-      m.max_constraint_violation = constraints.max_violation(p.inputs, p.states);
-      m.num_starts = 0;
-      m.message = "lawnmower waypoint " + std::to_string(lawnmower_->current_waypoint());
-      previous_ = p;
-    } else {
-      floe::planning::LtpProblem problem;
-      problem.gp = gp;
-      problem.state = *eta;
-      problem.constraints = constraints;
-      problem.horizon = horizon;
-      problem.weights.variance = w_var_;
-      problem.weights.mean = mean_gain_ * std::pow(static_cast<double>(gp.size()), mean_exponent_);
-      problem.weights.input = Eigen::Vector3d(w_input_[0], w_input_[1], w_input_[2]);
-      const floe::planning::LtpPlanResult result = planner_->plan(problem, ts, previous_);
-      m = floe::runtime::to_message(result.plan, "ltp");
-      const bool fresh = result.source == floe::planning::PlanSource::Solve;
-      m.status = result.source == floe::planning::PlanSource::Fallback
-                     ? static_cast<std::int8_t>(floe_msgs::plan_t::FALLBACK)
-                     : floe::runtime::status_code(result.status);
-      m.in_force_is_new = fresh;
-      m.iterations = result.total_iterations;
-      m.solve_time_s = result.total_time_s;
-      m.winning_start = result.winner;
-      m.num_starts = static_cast<std::int32_t>(result.starts.size());
-      m.objective = floe::planning::ltp_objective(problem, result.plan.inputs, result.plan.states);
-      m.max_constraint_violation = constraints.max_violation(result.plan.inputs, result.plan.states);
-      m.message = fresh ? result.winner_name : result.message;
-      previous_ = result.plan;
-      if (!fresh) {
-        const double pos[3] = {(*eta)[0], (*eta)[1], (*eta)[2]};
-        publish_event(floe_msgs::mission_event_t::PLANNER_FAILURE, floe_msgs::mission_event_t::SEV_WARNING,
-                      "ltp: " + std::string(floe::planning::to_string(result.source)) + " in force: " + result.message,
-                      0.0, pos);
-      }
+    floe_msgs::plan_t m = floe::runtime::to_message(result.plan, "ltp");
+    m.status = result.source == floe::planning::PlanSource::Fallback
+                   ? static_cast<std::int8_t>(floe_msgs::plan_t::FALLBACK)
+                   : floe::runtime::status_code(result.status);
+    m.in_force_is_new = result.source == floe::planning::PlanSource::Solve;
+    m.iterations = result.iterations;
+    m.solve_time_s = result.solve_time_s;
+    m.winning_start = result.winner;
+    m.num_starts = result.num_starts;
+    m.objective = result.objective;
+    m.max_constraint_violation = result.max_violation;
+    m.message = result.message;
+    if (result.source != floe::planning::PlanSource::Solve) {
+      const double pos[3] = {(*eta)[0], (*eta)[1], (*eta)[2]};
+      publish_event(floe_msgs::mission_event_t::PLANNER_FAILURE, floe_msgs::mission_event_t::SEV_WARNING,
+                    "ltp: " + std::string(floe::planning::to_string(result.source)) + " in force: " + result.message,
+                    0.0, pos);
     }
     m.seq = seq_++;
     m.gp_samples = static_cast<std::int32_t>(gp.size());
@@ -184,20 +154,14 @@ class LtpProcess : public Process {
 
   floe::runtime::PlannerSettings settings_;
   floe::gp::GpConfig gp_config_;
-  int steps_ = 20;
-  double w_var_ = 1000.0, mean_gain_ = 5.0, mean_exponent_ = 0.7;
-  std::array<double, 3> w_input_{1.0, 1.0, 1.0};
   double latency_s_ = 0.0;
-  double dt_ = 2.0;
-  std::unique_ptr<floe::planning::LtpPlanner> planner_;
-  std::unique_ptr<floe::planning::LawnmowerPlanner> lawnmower_;
+  std::unique_ptr<floe::planning::LtpSession> session_;
   std::unique_ptr<floe::runtime::GpReplica> replica_;
   floe::gp::GaussianProcess prior_only_;
-  std::optional<floe_msgs::vehicle_state_t> vehicle_;
-  std::optional<floe_msgs::planner_reference_t> reference_;
+  std::optional<floe::planning::State> vehicle_;
+  std::optional<floe::planning::PlannerStateSample> planner_state_;
   std::optional<floe_msgs::ice_altitude_t> ice_;
   std::optional<floe_msgs::ridge_detections_t> ridges_;
-  std::optional<floe::planning::Plan> previous_;
   std::set<std::int64_t> drop_gp_;
   std::int64_t gp_messages_ = 0;
   std::int64_t seq_ = 0;

@@ -8,12 +8,14 @@ add_library(floe_planning
   frontal_ldlt.cpp
   generator.cpp
   lawnmower.cpp
+  ltp_session.cpp
   model.cpp
   multistart.cpp
   planners.cpp
   problem.cpp
   problem_file.cpp
   shooting_nlp.cpp
-  solver.cpp)
+  solver.cpp
+  stp_tracker.cpp)
 target_include_directories(floe_planning PUBLIC ${FLOE_SOURCE_DIR}/include)
 target_link_libraries(floe_planning PUBLIC floe_core floe_gp PkgConfig::IPOPT PRIVATE floe_warnings)

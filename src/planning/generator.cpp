@@ -6,6 +6,7 @@
 #include "floe/core/angles.hpp"
 #include "floe/core/random.hpp"
 #include "floe/planning/fallback.hpp"
+#include "floe/planning/ltp_session.hpp"
 #include "floe/planning/multistart.hpp"
 
 namespace floe::planning {
@@ -118,9 +119,7 @@ GeneratedLtp generate_ltp(int samples, std::uint64_t seed) {
   g.problem.state = w.state;
   g.problem.constraints = w.constraints;
   g.problem.horizon = Horizon{20, 2.0};
-  g.problem.weights.variance = 1000.0;
-  g.problem.weights.mean = 5.0 * std::pow(static_cast<double>(samples), 0.7);
-  g.problem.weights.input = Eigen::Vector3d(1.0, 1.0, 1.0);
+  g.problem.weights = LtpWeightSchedule{}.at(static_cast<std::size_t>(samples));  // the mission's Q and R
   return g;
 }
 

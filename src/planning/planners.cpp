@@ -24,6 +24,20 @@ Plan fallback_plan(double t, const State& state, const Constraints& constraints,
   return make_plan(t, horizon.dt, state, safe_fallback_inputs(state, constraints, horizon.steps, horizon.dt, settings));
 }
 
+// The plan that stays in force at t when a call has no fresh solve: the
+// previous plan shifted to t (padded at its end with the fallback), or none -
+// then the caller puts the safe fallback in force. With `within_plan` the
+// previous plan counts only while t is still inside it (the STP continues its
+// own last solution, never its padding); without, any non-empty plan counts
+// (the LTP's, whose padding is the fallback from its last state).
+std::optional<Plan> previous_in_force(const std::optional<Plan>& previous, double t, bool within_plan,
+                                      const Constraints& constraints, const FallbackSettings& fallback) {
+  if (!previous || previous->steps() == 0) return std::nullopt;
+  const int elapsed = steps_elapsed(*previous, t);
+  if (within_plan && elapsed >= previous->steps()) return std::nullopt;
+  return shift_plan(*previous, elapsed, constraints, fallback);
+}
+
 // `inputs` resized to n columns: cut, or padded with its last column.
 InputMatrix fit_columns(const InputMatrix& inputs, int n) {
   InputMatrix out(3, n);
@@ -76,8 +90,7 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   const ShootingProblem sp = make_shooting_problem(problem);
   const int n = problem.horizon.steps;
   std::vector<InitialGuess> guesses;
-  std::optional<Plan> shifted;
-  if (previous && previous->steps() > 0) shifted = shift_plan(*previous, steps_elapsed(*previous, t), problem.constraints, settings_.fallback);
+  const std::optional<Plan> shifted = previous_in_force(previous, t, false, problem.constraints, settings_.fallback);
   const bool warm = settings_.warm_start && shifted;
   if (warm) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
   const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
@@ -148,9 +161,9 @@ LtpPlanResult LtpPlanner::reject_late(const LtpPlanResult& late, double t, const
   result.winner = -1;
   result.winner_name.clear();
   result.message = "the solve was late";
-  if (previous && previous->steps() > 0) {
+  if (auto kept = previous_in_force(previous, t, false, constraints, settings.fallback)) {
     result.source = PlanSource::Previous;
-    result.plan = shift_plan(*previous, steps_elapsed(*previous, t), constraints, settings.fallback);
+    result.plan = std::move(*kept);
     result.message += ": the previous plan stays in force";
   } else {
     // The late plan's own start state is the best knowledge of where the vehicle was.
@@ -195,9 +208,9 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   }
   result.message = std::string("STP solve ") + to_string(result.solution.status) + " (worst constraint: " +
                    sp.constraints.worst_violation(result.solution.inputs, result.solution.states).describe() + ")";
-  if (last_ && steps_elapsed(*last_, t) < last_->steps()) {
+  if (auto kept = previous_in_force(last_, t, true, problem.constraints, settings_.fallback)) {
     result.source = PlanSource::Previous;
-    result.plan = shift_plan(*last_, steps_elapsed(*last_, t), problem.constraints, settings_.fallback);
+    result.plan = std::move(*kept);
     result.message += ": the rest of the last feasible solution is in force";
   } else {
     result.source = PlanSource::Fallback;

@@ -164,7 +164,7 @@ struct Child {
 // children sent is queued at the recorder's socket ahead of it, so waiting for
 // the marker (rather than for a quiet socket) loses no tail of the run even
 // when LCM's receive thread lags on a loaded machine.
-constexpr const char* kLoggerEndChannel = "FLOE_LOGGER_END";
+
 
 // Records every message on the run's bus into an LCM log file (the format
 // lcm-logger writes). Its own LCM instance and thread; the subscription has
@@ -391,7 +391,7 @@ void Supervisor::start_logger() {
   while (!recording()) {
     if (steady_seconds() > deadline) throw std::runtime_error(what + " recorded nothing within 10 s");
     const std::string probe = "probe";
-    lcm_.publish("FLOE_LOGGER_PROBE", probe.data(), static_cast<unsigned>(probe.size()));
+    lcm_.publish(kLoggerProbeChannel, probe.data(), static_cast<unsigned>(probe.size()));
     pump(0.02);
   }
 }

@@ -18,48 +18,6 @@
 
 namespace floe::runtime {
 
-namespace {
-
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a blocking select() returns EINTR at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
-bool stop_signalled() { return g_stop_signal != 0; }
-
-std::int64_t system_now_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
-
-// ---- lockstep bookkeeping --------------------------------------------------
-
-struct Process::Lockstep {
-  // participant side
-  bool have_tick = false;
-  floe_msgs::tick_t tick{};
-  std::int64_t last_done_seq = -1;
-  std::int64_t last_done_next_due = kNever;
-  bool resend_done = false;
-  std::int64_t realtime_epoch_us = 0;
-  // master side
-  std::map<std::string, std::int64_t> done_seq;      // participant -> highest seq answered
-  std::map<std::string, std::int64_t> next_due;      // participant -> its next due time
-  std::set<std::string> ready;                       // participants seen READY/RUNNING
-  std::set<std::string> failed;                      // participants that reported FAILED
-};
-
 // ---- ProcessContext --------------------------------------------------------
 
 ProcessContext::ProcessContext(floe::core::ConfigDocument document, std::string name, std::shared_ptr<lcm::LCM> lcm)
@@ -72,8 +30,7 @@ Process::Process(const ProcessContext& context)
       document_(context.document()),
       run_(context.run()),
       lcm_(context.lcm_ptr()),
-      wall_start_(std::chrono::steady_clock::now()),
-      lockstep_(std::make_unique<Lockstep>()) {
+      wall_start_(std::chrono::steady_clock::now()) {
   publishes<floe_msgs::process_status_t>(kStatusChannel);
   publishes<floe_msgs::mission_event_t>(kEventChannel);
 }
@@ -218,11 +175,11 @@ void Process::publish_status(std::int8_t state, const std::string& error) {
   last_status_wall_ = wall_seconds();
 }
 
-void Process::maybe_publish_status() {
+void Process::heartbeat() {
   if (wall_seconds() - last_status_wall_ >= 1.0) publish_status(state_);
 }
 
-bool Process::handle_mail(double timeout_s) {
+bool Process::wait_for_mail(double timeout_s) {
   const int fd = lcm_->getFileno();
   fd_set fds;
   FD_ZERO(&fds);
@@ -254,270 +211,33 @@ int Process::finish(int code, bool normal_end, const std::string& error) {
   return code;
 }
 
-int Process::run() {
-  install_signal_handlers();
-  // Raw (undelayed) handlers for the clock protocol.
-  struct ClockHandlers {
-    Process* self;
-    void on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t) {
-      auto& ls = *self->lockstep_;
-      if (!ls.have_tick || t->seq >= ls.tick.seq) {
-        ls.tick = *t;
-        ls.have_tick = true;
-      }
-      if (t->seq == ls.last_done_seq) ls.resend_done = true;
-      if (t->realtime_epoch_us != 0) ls.realtime_epoch_us = t->realtime_epoch_us;
-    }
-    void on_done(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_done_t* d) {
-      auto& ls = *self->lockstep_;
-      auto it = ls.done_seq.find(d->name);
-      if (it == ls.done_seq.end() || d->seq > it->second) {
-        ls.done_seq[d->name] = d->seq;
-        ls.next_due[d->name] = d->next_due_utime;
-      }
-    }
-    void on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s) {
-      auto& ls = *self->lockstep_;
-      if (s->state == floe_msgs::process_status_t::READY || s->state == floe_msgs::process_status_t::RUNNING)
-        ls.ready.insert(s->name);
-      if (s->state == floe_msgs::process_status_t::FAILED) ls.failed.insert(s->name);
-    }
-  } handlers{this};
-  std::vector<lcm::Subscription*> clock_subs;
-  if (is_master()) {
-    clock_subs.push_back(lcm_->subscribe(kTickDoneChannel, &ClockHandlers::on_done, &handlers));
-    clock_subs.push_back(lcm_->subscribe(kStatusChannel, &ClockHandlers::on_status, &handlers));
-  } else {
-    clock_subs.push_back(lcm_->subscribe(kTickChannel, &ClockHandlers::on_tick, &handlers));
-  }
-  for (auto* s : clock_subs) s->setQueueCapacity(0);
+void Process::on_time_started() { publish_status(floe_msgs::process_status_t::RUNNING); }
 
-  int code = 0;
+void Process::publish_end_of_mission(std::int64_t utime, const std::string& text) {
+  now_ = utime;
+  publish_event(floe_msgs::mission_event_t::END_OF_MISSION, floe_msgs::mission_event_t::SEV_INFO, text);
+}
+
+// The driver subscribes to the clock protocol before READY goes out, so no
+// answer to it is missed.
+template <class Driver>
+ClockOutcome Process::run_clock() {
+  Driver driver(*this, run_);
+  publish_status(floe_msgs::process_status_t::READY);
+  on_ready();
+  return driver.run();
+}
+
+int Process::run() {
+  install_stop_signal_handlers();
   try {
-    publish_status(floe_msgs::process_status_t::READY);
-    on_ready();
-    if (!lockstep())
-      code = run_realtime();
-    else if (is_master())
-      code = run_lockstep_master();
-    else
-      code = run_lockstep_participant();
+    const ClockOutcome outcome = !lockstep()   ? run_clock<RealtimeLoop>()
+                                 : is_master() ? run_clock<LockstepMaster>()
+                                               : run_clock<LockstepParticipant>();
+    return finish(0, outcome.normal_end, "");
   } catch (const std::exception& e) {
-    for (auto* s : clock_subs) lcm_->unsubscribe(s);
     return finish(1, false, e.what());
   }
-  for (auto* s : clock_subs) lcm_->unsubscribe(s);
-  return code;
-}
-
-bool Process::wait_for_participants_ready() {
-  const auto participants = run_.participants();
-  const double deadline = wall_seconds() + run_.clock.startup_timeout_s;
-  while (true) {
-    bool all = true;
-    for (const auto& p : participants) all = all && lockstep_->ready.count(p);
-    if (all) return true;
-    if (stop_signalled()) return false;
-    if (wall_seconds() > deadline) {
-      std::string missing;
-      for (const auto& p : participants)
-        if (!lockstep_->ready.count(p)) missing += (missing.empty() ? "" : ", ") + p;
-      throw std::runtime_error("participants not ready after " + std::to_string(run_.clock.startup_timeout_s) +
-                               " s: " + missing);
-    }
-    handle_mail(0.05);
-    maybe_publish_status();
-  }
-}
-
-int Process::run_lockstep_master() {
-  const auto participants = run_.participants();
-  if (!wait_for_participants_ready()) return finish(0, false, "");
-  publish_status(floe_msgs::process_status_t::RUNNING);
-  const ClockConfig& clock = run_.clock;
-  const std::int64_t tick = clock.tick_us();
-  const std::int64_t end = clock.end_utime();
-  std::int64_t t = 0;
-  for (std::int64_t seq = 0;; ++seq) {
-    deliver_before(t, false);
-    run_due_tasks(t);
-    const bool final_tick = t >= end || stop_requested_ || stop_signalled();
-    floe_msgs::tick_t msg{};
-    msg.utime = t;
-    msg.seq = seq;
-    msg.final_tick = final_tick;
-    msg.realtime_epoch_us = 0;
-    publish(kTickChannel, msg);
-    double sent_at = wall_seconds();
-    const double first_sent = sent_at;
-    while (true) {
-      bool all = true;
-      for (const auto& p : participants) {
-        auto it = lockstep_->done_seq.find(p);
-        all = all && it != lockstep_->done_seq.end() && it->second >= seq;
-      }
-      if (all) break;
-      for (const auto& p : participants)
-        if (lockstep_->failed.count(p)) throw std::runtime_error("lockstep participant '" + p + "' failed");
-      const double now_wall = wall_seconds();
-      if (now_wall - first_sent > clock.barrier_timeout_s) {
-        std::string missing;
-        for (const auto& p : participants) {
-          auto it = lockstep_->done_seq.find(p);
-          if (it == lockstep_->done_seq.end() || it->second < seq) missing += (missing.empty() ? "" : ", ") + p;
-        }
-        throw std::runtime_error("lockstep participant(s) silent for " + std::to_string(clock.barrier_timeout_s) +
-                                 " s at tick " + std::to_string(seq) + ": " + missing);
-      }
-      if (now_wall - sent_at > clock.retry_interval_s) {
-        publish(kTickChannel, msg);  // re-request: a lost tick or tick_done
-        sent_at = now_wall;
-      }
-      handle_mail(clock.retry_interval_s);
-      maybe_publish_status();
-    }
-    ++ticks_;
-    maybe_publish_status();
-    if (final_tick) break;
-    std::int64_t next = t + tick;
-    if (clock.event_driven) {
-      next = next_due();
-      for (const auto& p : participants) next = std::min(next, lockstep_->next_due[p]);
-      next = std::max(next, t + tick);
-      next = ((next + tick - 1) / tick) * tick;  // stay on the tick grid
-    }
-    t = std::min(next, end);
-  }
-  now_ = t;
-  // Deliver what the last tick produced, so on_finish sees everything.
-  deliver_before(0, true);
-  const bool signalled = stop_signalled();
-  if (!signalled)
-    publish_event(floe_msgs::mission_event_t::END_OF_MISSION, floe_msgs::mission_event_t::SEV_INFO,
-                  (stop_requested_ ? "mission ended early: " + stop_reason_ : std::string("end of mission")) + " at " +
-                      std::to_string(utime_to_seconds(t)) + " s");
-  return finish(0, !signalled, "");
-}
-
-int Process::run_lockstep_participant() {
-  const ClockConfig& clock = run_.clock;
-  auto& ls = *lockstep_;
-  double last_tick_wall = wall_seconds();
-  double startup_deadline = wall_seconds() + clock.startup_timeout_s + clock.barrier_timeout_s;
-  bool running = false;
-  while (true) {
-    if (stop_signalled()) return finish(0, false, "");
-    handle_mail(clock.retry_interval_s);
-    if (ls.have_tick && ls.tick.seq > ls.last_done_seq) {
-      if (!running) {
-        publish_status(floe_msgs::process_status_t::RUNNING);
-        running = true;
-      }
-      const floe_msgs::tick_t tick = ls.tick;
-      deliver_before(tick.utime, false);
-      run_due_tasks(tick.utime);
-      ++ticks_;
-      floe_msgs::tick_done_t done{};
-      done.utime = tick.utime;
-      done.seq = tick.seq;
-      done.name = name_;
-      done.next_due_utime = next_due();
-      publish(kTickDoneChannel, done);
-      ls.last_done_seq = tick.seq;
-      ls.last_done_next_due = done.next_due_utime;
-      last_tick_wall = wall_seconds();
-      if (tick.final_tick) {
-        deliver_before(0, true);
-        return finish(0, true, "");
-      }
-    }
-    if (ls.resend_done) {
-      // The master re-requested a tick we already answered: answer again.
-      ls.resend_done = false;
-      floe_msgs::tick_done_t done{};
-      done.utime = ls.tick.utime;
-      done.seq = ls.last_done_seq;
-      done.name = name_;
-      done.next_due_utime = ls.last_done_next_due;
-      publish(kTickDoneChannel, done);
-      last_tick_wall = wall_seconds();
-    }
-    const double now_wall = wall_seconds();
-    if (!running && now_wall > startup_deadline)
-      throw std::runtime_error("no tick from the time master '" + clock.master + "' within " +
-                               std::to_string(clock.startup_timeout_s + clock.barrier_timeout_s) + " s");
-    if (running && now_wall - last_tick_wall > clock.barrier_timeout_s)
-      throw std::runtime_error("no tick from the time master '" + clock.master + "' for " +
-                               std::to_string(clock.barrier_timeout_s) + " s");
-    maybe_publish_status();
-  }
-}
-
-int Process::run_realtime() {
-  const ClockConfig& clock = run_.clock;
-  auto& ls = *lockstep_;
-  const bool has_master = run_.find(clock.master) != nullptr;
-  std::int64_t epoch = 0;
-  std::int64_t beacon_seq = 0;
-  if (is_master() || !has_master) {
-    if (is_master() && !wait_for_participants_ready()) return finish(0, false, "");
-    epoch = system_now_us();
-  } else {
-    const double deadline = wall_seconds() + clock.startup_timeout_s + clock.barrier_timeout_s;
-    while (ls.realtime_epoch_us == 0) {
-      if (stop_signalled()) return finish(0, false, "");
-      if (wall_seconds() > deadline)
-        throw std::runtime_error("no clock epoch from the time master '" + clock.master + "'");
-      handle_mail(0.05);
-      maybe_publish_status();
-    }
-    epoch = ls.realtime_epoch_us;
-  }
-  publish_status(floe_msgs::process_status_t::RUNNING);
-  const std::int64_t end = clock.end_utime();
-  double last_beacon_wall = -1e9;
-  auto mission_now = [&]() {
-    const double elapsed_us = static_cast<double>(system_now_us() - epoch) * clock.time_warp;
-    return std::max<std::int64_t>(0, static_cast<std::int64_t>(elapsed_us));
-  };
-  while (true) {
-    if (stop_signalled() || stop_requested_) return finish(0, false, "");
-    std::int64_t t = std::min(mission_now(), end);
-    if (is_master() && wall_seconds() - last_beacon_wall >= 0.5) {
-      floe_msgs::tick_t beacon{};
-      beacon.utime = t;
-      beacon.seq = beacon_seq++;
-      beacon.final_tick = t >= end;
-      beacon.realtime_epoch_us = epoch;
-      publish(kTickChannel, beacon);
-      last_beacon_wall = wall_seconds();
-    }
-    deliver_before(0, true);
-    run_due_tasks(t);
-    ++ticks_;
-    if (t >= end && is_master()) {
-      floe_msgs::tick_t last{};
-      last.utime = t;
-      last.seq = beacon_seq++;
-      last.final_tick = true;
-      last.realtime_epoch_us = epoch;
-      publish(kTickChannel, last);
-    }
-    if (t >= end || (ls.have_tick && ls.tick.final_tick)) break;
-    // Sleep on the bus until the next deadline (in wall time).
-    const std::int64_t next = std::min(next_due(), end);
-    const double wait_s = static_cast<double>(next - mission_now()) * 1e-6 / clock.time_warp;
-    const double capped = std::min(wait_s, 0.2);
-    if (capped > 0) handle_mail(capped);
-    while (handle_mail(0.0)) {
-    }
-    maybe_publish_status();
-  }
-  deliver_before(0, true);
-  if (is_master())
-    publish_event(floe_msgs::mission_event_t::END_OF_MISSION, floe_msgs::mission_event_t::SEV_INFO,
-                  "end of mission at " + std::to_string(utime_to_seconds(now_)) + " s");
-  return finish(0, true, "");
 }
 
 double wall_clock_seconds() {

@@ -9,25 +9,15 @@
 //     stamp `utime` (mission time, us). Deadlines are absolute.
 //   - publications:     publishes<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND");  (for --interface)
 //
-// Clocks (clock.mode in the run config):
-//   lockstep  The time master (clock.master) publishes FLOE_TICK {seq, utime};
-//             each participant delivers its mail, runs the tasks due at or
-//             before utime, publishes its outputs and answers FLOE_TICK_DONE
-//             {seq, name, next_due_utime}. The master advances only when every
-//             participant has answered, to the earliest time anyone has work
-//             due (event_driven) or by one tick. A missing answer is
-//             re-requested every retry_interval; a participant silent for
-//             barrier_timeout fails the run, named.
-//             Visibility rule (what makes runs deterministic): a message
-//             stamped utime = t is delivered to tasks running at mission time
-//             > t, never at t itself. So every output of tick k is seen in
-//             tick k+1 by everyone, whatever order the network delivered it
-//             in. Within one delivery batch messages are ordered by (utime,
-//             channel, arrival).
-//   realtime  Mission time = (wall clock - epoch) * time_warp, with the epoch
-//             sent by the master in FLOE_TICK. Mail is delivered as it comes.
-//             A task that ends after its next deadline counts an overrun; late
-//             runs are not queued (the next run is at the next grid point).
+// Clocks (clock.mode in the run config): lockstep (a master and
+// participants) or realtime, driven by the classes of clock_driver.hpp, which
+// see the process only as a ClockHost. In lockstep the visibility rule makes
+// runs deterministic: a message stamped utime = t is delivered to tasks
+// running at mission time > t, never at t itself, so every output of tick k
+// is seen in tick k+1 by everyone, whatever order the network delivered it
+// in; within one delivery batch messages are ordered by (utime, channel,
+// arrival). In realtime mail is delivered as it comes; a task that ends after
+// its next deadline counts an overrun, and late runs are not queued.
 //
 // Status: FLOE_STATUS (process_status_t) on every state change and once per
 // wall second. SIGINT/SIGTERM: the current task finishes, a final STOPPED
@@ -46,16 +36,12 @@
 
 #include "floe/core/config.hpp"
 #include "floe/core/random.hpp"
+#include "floe/runtime/channels.hpp"
+#include "floe/runtime/clock_driver.hpp"
 #include "floe/runtime/run_config.hpp"
 #include "floe/runtime/schedule.hpp"
 
 namespace floe::runtime {
-
-// Channel names shared by the runtime and the launcher.
-inline constexpr const char* kTickChannel = "FLOE_TICK";
-inline constexpr const char* kTickDoneChannel = "FLOE_TICK_DONE";
-inline constexpr const char* kStatusChannel = "FLOE_STATUS";
-inline constexpr const char* kEventChannel = "MISSION_EVENT";
 
 // What a process is given: the parsed run file, its own name, the bus.
 class ProcessContext {
@@ -84,7 +70,7 @@ struct TaskStats {
   std::int64_t overruns = 0;
 };
 
-class Process {
+class Process : private ClockHost {
  public:
   explicit Process(const ProcessContext& context);
   virtual ~Process();
@@ -142,7 +128,7 @@ class Process {
   // Delivers mail stamped before `utime` and runs every task due at or before
   // it. Returns the next time this process has work due.
   std::int64_t step_to(std::int64_t utime);
-  std::int64_t next_due() const;
+  std::int64_t next_due() const override;
 
  private:
   struct Task {
@@ -170,18 +156,24 @@ class Process {
   };
 
   void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver);
-  void deliver_before(std::int64_t utime, bool everything);
-  void run_due_tasks(std::int64_t utime);
   void publish_status(std::int8_t state, const std::string& error = "");
-  void maybe_publish_status();
-  int run_lockstep_master();
-  int run_lockstep_participant();
-  int run_realtime();
-  bool wait_for_participants_ready();
-  // Waits on the LCM file descriptor up to `timeout_s` and handles one message.
-  bool handle_mail(double timeout_s);
   double wall_seconds() const;
   int finish(int code, bool normal_end, const std::string& error);
+  template <class Driver>
+  ClockOutcome run_clock();
+
+  // ClockHost: what the clock drivers see of this process.
+  const std::string& node_name() const override { return name_; }
+  lcm::LCM& bus() override { return *lcm_; }
+  void deliver_before(std::int64_t utime, bool everything) override;
+  void run_due_tasks(std::int64_t utime) override;
+  bool wait_for_mail(double timeout_s) override;
+  void on_time_started() override;
+  void heartbeat() override;
+  bool stop_requested() const override { return stop_requested_; }
+  const std::string& stop_reason() const override { return stop_reason_; }
+  void count_tick() override { ++ticks_; }
+  void publish_end_of_mission(std::int64_t utime, const std::string& text) override;
 
   std::string name_;
   floe::core::ConfigDocument document_;
@@ -205,9 +197,6 @@ class Process {
   double last_status_wall_ = -1e9;
   bool stop_requested_ = false;
   std::string stop_reason_;
-
-  struct Lockstep;
-  std::unique_ptr<Lockstep> lockstep_;
 };
 
 template <class Msg>

@@ -1,0 +1,63 @@
+#include "floe/planning/stp_tracker.hpp"
+
+#include <algorithm>
+#include <utility>
+
+namespace floe::planning {
+
+StpTracker::StpTracker(SolverOptions options, StpTrackerSettings settings, StpPlannerSettings planner)
+    : settings_(settings), planner_(std::move(options), planner) {}
+
+void StpTracker::add_ltp_plan(Plan plan, double valid_from) { pending_.emplace_back(valid_from, std::move(plan)); }
+
+StpReference StpTracker::reference(double t, const Constraints& constraints) const {
+  StpReference ref;
+  if (ltp_) {
+    ref.inputs = ltp_->inputs;
+    ref.dt = ltp_->dt;
+    ref.offset = std::max(0.0, t - ltp_->t0);
+  } else {
+    Constraints bounds_only;
+    bounds_only.bounds = constraints.bounds;
+    ref.inputs = default_initial_inputs(bounds_only, 1);
+    ref.dt = settings_.dt;
+    ref.offset = 0.0;
+  }
+  return ref;
+}
+
+StpCycle StpTracker::step(double t, const State& vehicle, const Constraints& constraints) {
+  while (!pending_.empty() && pending_.front().first <= t) {
+    ltp_ = std::move(pending_.front().second);
+    pending_.pop_front();
+  }
+  if (!state_)
+    state_ = vehicle;
+  else if (t > t_prev_)
+    *state_ = rk4_step(*state_, input_, t - t_prev_);
+
+  StpCycle cycle;
+  StpProblem problem;
+  problem.constraints = constraints;
+  cycle.lead = apply_lead_rule(*state_, vehicle.head<3>(), settings_.max_lead, problem.constraints, continuation_,
+                               settings_.dt);
+  *state_ = cycle.lead.state;
+  if (cycle.lead.pulled) {
+    ++lead_pulls_;
+    if (cycle.lead.held_off) ++lead_held_off_;
+  }
+  problem.state = *state_;
+  problem.horizon = Horizon{settings_.steps, settings_.dt};
+  problem.reference = reference(t, constraints);
+  problem.tracking = settings_.tracking;
+  cycle.result = planner_.step(problem, t);
+  if (cycle.result.ice_recovery_m > 0.0 && cycle.result.source == PlanSource::Solve) ++ice_recoveries_;
+  input_ = cycle.result.plan.inputs.col(0);
+  continuation_ = cycle.result.plan.inputs.rightCols(cycle.result.plan.inputs.cols() - 1);
+  t_prev_ = t;
+  cycle.state = *state_;
+  cycle.input = input_;
+  return cycle;
+}
+
+}  // namespace floe::planning
