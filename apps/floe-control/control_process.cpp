@@ -23,6 +23,7 @@
 
 namespace {
 
+namespace channels = floe::runtime::channels;
 using floe::runtime::Process;
 using floe::runtime::ProcessContext;
 using floe::runtime::utime_to_seconds;
@@ -42,11 +43,10 @@ class ControlProcess : public Process {
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": " + name() + ": expected a consistent control block, got: " + e.what());
     }
-    subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) { state_ = m; });
+    subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { state_ = m; });
     if (!scripted_)
-      subscribe<floe_msgs::planner_reference_t>("PLANNER_REFERENCE",
-                                                [this](const floe_msgs::planner_reference_t& m) { reference_ = m; });
-    publishes<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND");
+      subscribe(channels::kPlannerReference, [this](const floe_msgs::planner_reference_t& m) { reference_ = m; });
+    actuator_command_out_ = publishes(channels::kActuatorCommand);
     add_task("control", rate, period, [this, period](std::int64_t t) { control(t, utime_to_seconds(period)); });
   }
 
@@ -89,7 +89,7 @@ class ControlProcess : public Process {
         m.reference_velocity[i] = ref->velocity[i];
       }
     }
-    publish("ACTUATOR_COMMAND", m);
+    actuator_command_out_.publish(m);
   }
 
   floe::control::ControlConfig config_;
@@ -99,6 +99,7 @@ class ControlProcess : public Process {
   std::optional<floe_msgs::vehicle_state_t> state_;
   std::optional<floe_msgs::planner_reference_t> reference_;
   bool started_ = false;
+  floe::runtime::Publisher<floe_msgs::actuator_command_t> actuator_command_out_;
 };
 
 }  // namespace

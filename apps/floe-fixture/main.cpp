@@ -42,8 +42,8 @@ class FixtureProcess : public Process {
       const std::string channel = "DEMO." + name() + "." + task;
       auto rng = std::make_shared<floe::core::Rng>(seed(task));
       auto count = std::make_shared<std::int64_t>(0);
-      publishes<floe_msgs::demo_payload_t>(channel);
-      add_task_from_config(t, "rate", 1.0, task, [this, channel, task, rng, count](std::int64_t utime) {
+      const auto out = publishes(floe::runtime::Channel<floe_msgs::demo_payload_t>{channel.c_str()});
+      add_task_from_config(t, "rate", 1.0, task, [this, out, task, rng, count](std::int64_t utime) {
         maybe_fail(utime);
         burn();
         floe_msgs::demo_payload_t m{};
@@ -53,11 +53,12 @@ class FixtureProcess : public Process {
         m.count = ++*count;
         m.value = rng->uniform();
         for (const auto& [c, v] : heard_) m.value += 1e-3 * v;
-        publish(channel, m);
+        out.publish(m);
       });
     });
     for (const auto& c : listen)
-      subscribe<floe_msgs::demo_payload_t>(c, [this, c](const floe_msgs::demo_payload_t& m) { heard_[c] = m.value; });
+      subscribe(floe::runtime::Channel<floe_msgs::demo_payload_t>{c.c_str()},
+                [this, c](const floe_msgs::demo_payload_t& m) { heard_[c] = m.value; });
     r.finish();
   }
 

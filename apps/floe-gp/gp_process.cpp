@@ -31,6 +31,7 @@
 
 namespace {
 
+namespace channels = floe::runtime::channels;
 using floe::runtime::Process;
 using floe::runtime::ProcessContext;
 using floe::runtime::seconds_to_utime;
@@ -43,13 +44,13 @@ class GpProcess : public Process {
     floe::runtime::load_gp_block(r, config_, settings_);
     const auto& clock = run_config().clock;
     publisher_ = std::make_unique<floe::runtime::GpPublisher>(floe::gp::make_gp(config_));
-    subscribe<floe_msgs::chla_sample_t>("CHLA_SAMPLE", [this](const floe_msgs::chla_sample_t& m) { inbox_[m.seq] = m; });
-    publishes<floe_msgs::gp_model_t>("GP_MODEL");
-    publishes<floe_msgs::gp_map_t>("GP_MAP");
+    subscribe(channels::kChlaSample, [this](const floe_msgs::chla_sample_t& m) { inbox_[m.seq] = m; });
+    gp_model_out_ = publishes(channels::kGpModel);
+    gp_map_out_ = publishes(channels::kGpMap);
     // Snapshot first: at t = 0 it is the replicas' starting point.
     add_task("snapshot", 1.0 / settings_.snapshot_period_s,
              floe::runtime::period_for_rate(r, "snapshot_period", 1.0 / settings_.snapshot_period_s, clock),
-             [this](std::int64_t t) { publish("GP_MODEL", publisher_->make_snapshot(t)); });
+             [this](std::int64_t t) { gp_model_out_.publish(publisher_->make_snapshot(t)); });
     add_task("update", settings_.rate_hz, floe::runtime::period_for_rate(r, "rate", settings_.rate_hz, clock),
              [this](std::int64_t t) { update(t); });
     if (settings_.map_period_s > 0)
@@ -77,9 +78,9 @@ class GpProcess : public Process {
     }
     inbox_.clear();
     if (publisher_->snapshot_due())
-      publish("GP_MODEL", publisher_->make_snapshot(t));
+      gp_model_out_.publish(publisher_->make_snapshot(t));
     else if (publisher_->has_pending_delta())
-      publish("GP_MODEL", publisher_->make_delta(t));
+      gp_model_out_.publish(publisher_->make_delta(t));
   }
 
   void publish_map(std::int64_t t) {
@@ -106,7 +107,7 @@ class GpProcess : public Process {
     m.num_points = static_cast<std::int32_t>(grid.mean.size());
     m.mean.assign(grid.mean.begin(), grid.mean.end());
     m.variance.assign(grid.variance.begin(), grid.variance.end());
-    publish("GP_MAP", m);
+    gp_map_out_.publish(m);
   }
 
   void start_fit(std::int64_t t) {
@@ -140,6 +141,8 @@ class GpProcess : public Process {
   std::map<std::int64_t, floe_msgs::chla_sample_t> inbox_;  // by seq: added in sample order
   std::future<floe::gp::FitResult> fit_;
   std::int64_t fit_apply_at_ = 0;
+  floe::runtime::Publisher<floe_msgs::gp_model_t> gp_model_out_;
+  floe::runtime::Publisher<floe_msgs::gp_map_t> gp_map_out_;
 };
 
 }  // namespace

@@ -46,6 +46,7 @@
 
 namespace {
 
+namespace channels = floe::runtime::channels;
 using floe::runtime::Process;
 using floe::runtime::ProcessContext;
 using floe::runtime::seconds_to_utime;
@@ -92,27 +93,26 @@ class LtpProcess : public Process {
     replica_ = std::make_unique<floe::runtime::GpReplica>(gp_config_.options);
     prior_only_ = floe::gp::make_gp(gp_config_);
 
-    subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) {
+    subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) {
       vehicle_ = floe::planning::State(m.eta[0], m.eta[1], m.eta[2], m.eta[4], m.eta[5]);
     });
-    subscribe<floe_msgs::planner_reference_t>("PLANNER_REFERENCE", [this](const floe_msgs::planner_reference_t& m) {
+    subscribe(channels::kPlannerReference, [this](const floe_msgs::planner_reference_t& m) {
       floe::planning::PlannerStateSample s;
       s.t = utime_to_seconds(m.utime);
       for (int i = 0; i < 5; ++i) s.state[i] = m.state[i];
       s.input = floe::planning::Input(m.input[0], m.input[1], m.input[2]);
       planner_state_ = s;
     });
-    subscribe<floe_msgs::ice_altitude_t>("ICE_ALTITUDE", [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
-    subscribe<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS",
-                                             [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
-    subscribe<floe_msgs::gp_model_t>("GP_MODEL", [this](const floe_msgs::gp_model_t& m) {
+    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
+    subscribe(channels::kRidgeDetections, [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
+    subscribe(channels::kGpModel, [this](const floe_msgs::gp_model_t& m) {
       if (drop_gp_.count(gp_messages_++)) {
         warn("fault injection: GP_MODEL message " + std::to_string(gp_messages_ - 1) + " dropped");
         return;
       }
       if (!replica_->apply(m)) warn("gp replica: " + replica_->last_problem());
     });
-    publishes<floe_msgs::plan_t>("LTP_PLAN");
+    ltp_plan_out_ = publishes(channels::kLtpPlan);
     add_task("ltp", rate, period, [this](std::int64_t t) { plan(t); });
   }
 
@@ -149,7 +149,7 @@ class LtpProcess : public Process {
     m.gp_checksum = replica_->ready() ? floe::runtime::model_checksum(gp) : 0;
     // In realtime the plan is usable once it exists; in lockstep after the configured latency.
     m.valid_from_utime = t + seconds_to_utime(lockstep() ? latency_s_ : m.solve_time_s * run_config().clock.time_warp);
-    publish("LTP_PLAN", m);
+    ltp_plan_out_.publish(m);
   }
 
   floe::runtime::PlannerSettings settings_;
@@ -165,6 +165,7 @@ class LtpProcess : public Process {
   std::set<std::int64_t> drop_gp_;
   std::int64_t gp_messages_ = 0;
   std::int64_t seq_ = 0;
+  floe::runtime::Publisher<floe_msgs::plan_t> ltp_plan_out_;
 };
 
 }  // namespace

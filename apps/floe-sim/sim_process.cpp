@@ -34,6 +34,7 @@
 
 namespace {
 
+namespace channels = floe::runtime::channels;
 using floe::runtime::Process;
 using floe::runtime::ProcessContext;
 using floe::runtime::utime_to_seconds;
@@ -72,17 +73,17 @@ class SimProcess : public Process {
     ridges_ = std::make_unique<floe::world::RidgeDetector>(sensors_.ridges);
     nav_ = std::make_unique<floe::world::NavigationSensor>(sensors_.navigation, seed("navigation"));
 
-    subscribe<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND", [this](const floe_msgs::actuator_command_t& m) {
+    subscribe(channels::kActuatorCommand, [this](const floe_msgs::actuator_command_t& m) {
       command_.rudder_rad = m.rudder_rad;
       command_.stern_rad = m.stern_rad;
       command_.rpm = m.rpm;
     });
-    publishes<floe_msgs::vehicle_state_t>("VEHICLE_STATE");
-    publishes<floe_msgs::vehicle_state_t>("VEHICLE_TRUTH");
-    publishes<floe_msgs::chla_sample_t>("CHLA_SAMPLE");
-    publishes<floe_msgs::ice_altitude_t>("ICE_ALTITUDE");
-    publishes<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS");
-    publishes<floe_msgs::safety_status_t>("SAFETY_STATUS");
+    vehicle_state_out_ = publishes(channels::kVehicleState);
+    vehicle_truth_out_ = publishes(channels::kVehicleTruth);
+    chla_sample_out_ = publishes(channels::kChlaSample);
+    ice_altitude_out_ = publishes(channels::kIceAltitude);
+    ridge_detections_out_ = publishes(channels::kRidgeDetections);
+    safety_status_out_ = publishes(channels::kSafetyStatus);
 
     // The step task first: sensors due at the same tick then see the state at t.
     add_task_from_config(r, "rate", 20.0, "step", [this](std::int64_t t) { step(t); });
@@ -123,9 +124,9 @@ class SimProcess : public Process {
     m.stern_rad = x[floe::vehicle::kDeltaS];
     m.rpm = x[floe::vehicle::kRpm];
     floe::runtime::fill_vehicle_state(m, true_state);
-    publish("VEHICLE_TRUTH", m);
+    vehicle_truth_out_.publish(m);
     floe::runtime::fill_vehicle_state(m, nav_->measure(true_state, utime_to_seconds(t)));
-    publish("VEHICLE_STATE", m);
+    vehicle_state_out_.publish(m);
 
     const Eigen::Vector3d p = true_state.eta.head<3>();
     for (const auto& e : monitor_->check(utime_to_seconds(t), p)) {
@@ -148,7 +149,7 @@ class SimProcess : public Process {
     m.seq = chla_seq_++;
     for (int i = 0; i < 3; ++i) m.position[i] = s.position[i];
     m.value = s.value;
-    publish("CHLA_SAMPLE", m);
+    chla_sample_out_.publish(m);
   }
 
   void sample_dvl(std::int64_t t) {
@@ -160,7 +161,7 @@ class SimProcess : public Process {
     m.altitude = d.altitude_m;
     m.vehicle_depth = d.vehicle_depth_m;
     m.max_range = sensors_.dvl.max_range_m;
-    publish("ICE_ALTITUDE", m);
+    ice_altitude_out_.publish(m);
   }
 
   void detect_ridges(std::int64_t t) {
@@ -175,7 +176,7 @@ class SimProcess : public Process {
       m.semi_axes.push_back({d.ridge.semi_axes.x(), d.ridge.semi_axes.y(), d.ridge.semi_axes.z()});
       m.yaw.push_back(d.ridge.yaw);
     }
-    publish("RIDGE_DETECTIONS", m);
+    ridge_detections_out_.publish(m);
   }
 
   void publish_safety(std::int64_t t) {
@@ -201,7 +202,7 @@ class SimProcess : public Process {
     m.time_in_collision_s = s.time_in_collision_s;
     m.time_outside_box_s = s.time_outside_box_s;
     m.min_clearance_required = safety_cfg_.min_clearance_m;
-    publish("SAFETY_STATUS", m);
+    safety_status_out_.publish(m);
   }
 
   floe::vehicle::VehicleConfig vehicle_cfg_;
@@ -218,6 +219,12 @@ class SimProcess : public Process {
   std::unique_ptr<floe::world::NavigationSensor> nav_;
   floe::core::ActuatorCommand command_;
   std::int64_t chla_seq_ = 0;
+  floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_state_out_;
+  floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_truth_out_;
+  floe::runtime::Publisher<floe_msgs::chla_sample_t> chla_sample_out_;
+  floe::runtime::Publisher<floe_msgs::ice_altitude_t> ice_altitude_out_;
+  floe::runtime::Publisher<floe_msgs::ridge_detections_t> ridge_detections_out_;
+  floe::runtime::Publisher<floe_msgs::safety_status_t> safety_status_out_;
 };
 
 }  // namespace

@@ -34,6 +34,7 @@
 
 namespace {
 
+namespace channels = floe::runtime::channels;
 using floe::runtime::Process;
 using floe::runtime::ProcessContext;
 using floe::runtime::seconds_to_utime;
@@ -61,15 +62,14 @@ class StpProcess : public Process {
     floe::planning::load_stp_planner_settings(r, stp_settings);  // certify_reference, ...; finishes the block
     tracker_ = std::make_unique<floe::planning::StpTracker>(options, tracker, stp_settings);
 
-    subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
-    subscribe<floe_msgs::ice_altitude_t>("ICE_ALTITUDE", [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
-    subscribe<floe_msgs::ridge_detections_t>("RIDGE_DETECTIONS",
-                                             [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
-    subscribe<floe_msgs::plan_t>("LTP_PLAN", [this](const floe_msgs::plan_t& m) {
+    subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
+    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
+    subscribe(channels::kRidgeDetections, [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
+    subscribe(channels::kLtpPlan, [this](const floe_msgs::plan_t& m) {
       tracker_->add_ltp_plan(floe::runtime::from_message(m), utime_to_seconds(m.valid_from_utime));
     });
-    publishes<floe_msgs::planner_reference_t>("PLANNER_REFERENCE");
-    publishes<floe_msgs::plan_t>("STP_PLAN");
+    planner_reference_out_ = publishes(channels::kPlannerReference);
+    stp_plan_out_ = publishes(channels::kStpPlan);
     add_task("stp", rate, period, [this](std::int64_t t) { step(t); });
   }
 
@@ -105,7 +105,7 @@ class StpProcess : public Process {
                  : result.source == floe::planning::PlanSource::Previous ? R::STP_PREVIOUS
                                                                          : R::SAFE_FALLBACK;
     ref.lead_distance = cycle.lead.lead;
-    publish("PLANNER_REFERENCE", ref);
+    planner_reference_out_.publish(ref);
 
     floe_msgs::plan_t plan = floe::runtime::to_message(result.plan, "stp");
     plan.utime = t;
@@ -121,7 +121,7 @@ class StpProcess : public Process {
     plan.max_constraint_violation = result.solution.max_constraint_violation;
     plan.num_starts = 1;
     plan.message = result.message;
-    publish("STP_PLAN", plan);
+    stp_plan_out_.publish(plan);
     if (result.source != floe::planning::PlanSource::Solve) {
       const double pos[3] = {cycle.state[0], cycle.state[1], cycle.state[2]};
       publish_event(floe_msgs::mission_event_t::PLANNER_FAILURE, floe_msgs::mission_event_t::SEV_WARNING,
@@ -136,6 +136,8 @@ class StpProcess : public Process {
   std::optional<floe_msgs::ice_altitude_t> ice_;
   std::optional<floe_msgs::ridge_detections_t> ridges_;
   std::int64_t seq_ = 0;
+  floe::runtime::Publisher<floe_msgs::planner_reference_t> planner_reference_out_;
+  floe::runtime::Publisher<floe_msgs::plan_t> stp_plan_out_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "floe/core/args.hpp"
 #include "floe/runtime/launcher.hpp"
+#include "mission_progress.hpp"
 #include "run_report.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ int run_launch(const std::vector<std::string>& argv) {
   o.sets = args.options("--set");
   o.out_dir = args.option("--out").value_or("");
   o.progress = !args.flag("--no-progress");
+  o.observer = std::make_shared<floe::app::MissionProgress>();
   const bool report = !args.flag("--no-report");
   const auto recorder = args.option("--recorder").value_or("builtin");
   if (recorder != "builtin" && recorder != "lcm-logger")

@@ -6,8 +6,11 @@
 #include <map>
 
 #include "command.hpp"
+#include "floe/runtime/channels.hpp"
 #include "floe/core/args.hpp"
 #include "floe/runtime/log.hpp"
+
+namespace ch = floe::runtime::channels;
 
 namespace {
 
@@ -48,7 +51,7 @@ int run_log(const std::vector<std::string>& argv) {
     };
     std::vector<Plan> plans;
     floe::runtime::for_each_log_record(pos[1], [&](const floe::runtime::LogRecord& r) {
-      if (r.channel == "GP_MODEL") {
+      if (r.channel == ch::kGpModel.name) {
         floe_msgs::gp_model_t m;
         if (!floe::runtime::decode_record(r, m)) return;
         master[m.version] = m.checksum;
@@ -56,7 +59,7 @@ int run_log(const std::vector<std::string>& argv) {
           if (first_snapshot < 0) first_snapshot = m.utime;
           last_snapshot = m.utime;
         }
-      } else if (r.channel == "LTP_PLAN") {
+      } else if (r.channel == ch::kLtpPlan.name) {
         floe_msgs::plan_t p;
         if (floe::runtime::decode_record(r, p)) plans.push_back({p.utime * 1e-6, p.gp_version, p.gp_checksum});
       }

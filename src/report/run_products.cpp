@@ -1,3 +1,4 @@
+#include "floe/runtime/channels.hpp"
 #include "floe/report/run_products.hpp"
 
 #include <floe_msgs/actuator_command_t.hpp>
@@ -26,6 +27,8 @@
 #include "floe/runtime/gp_link.hpp"
 #include "floe/runtime/log.hpp"
 #include "floe/world/world.hpp"
+
+namespace ch = floe::runtime::channels;
 
 namespace fs = std::filesystem;
 
@@ -142,29 +145,29 @@ RunLog read_run_log(const std::string& path) {
   RunLog L;
   floe::runtime::for_each_log_record(path, [&](const LogRecord& r) {
     const std::string& c = r.channel;
-    if (c == "FLOE_TICK") {
+    if (c == ch::kTick.name) {
       floe_msgs::tick_t t;
       if (!decode_record(r, t)) return;
       if (L.first_tick_wall < 0) L.first_tick_wall = r.timestamp_us;
       L.last_wall = r.timestamp_us;
       L.ticks = std::max(L.ticks, t.seq + 1);
       L.last_utime = std::max(L.last_utime, t.utime);
-    } else if (c == "VEHICLE_TRUTH") {
+    } else if (c == ch::kVehicleTruth.name) {
       floe_msgs::vehicle_state_t m;
       if (decode_record(r, m)) L.truth.push_back(m);
-    } else if (c == "ACTUATOR_COMMAND") {
+    } else if (c == ch::kActuatorCommand.name) {
       floe_msgs::actuator_command_t m;
       if (decode_record(r, m)) L.commands[m.utime] = m;
-    } else if (c == "PLANNER_REFERENCE") {
+    } else if (c == ch::kPlannerReference.name) {
       floe_msgs::planner_reference_t m;
       if (decode_record(r, m)) {
         L.references.push_back(m);
         ++L.reference_sources[m.source];
       }
-    } else if (c == "CHLA_SAMPLE") {
+    } else if (c == ch::kChlaSample.name) {
       floe_msgs::chla_sample_t m;
       if (decode_record(r, m)) L.samples.push_back(m);
-    } else if (c == "MISSION_EVENT") {
+    } else if (c == ch::kMissionEvent.name) {
       floe_msgs::mission_event_t m;
       if (!decode_record(r, m)) return;
       L.events.push_back(m);
@@ -172,16 +175,16 @@ RunLog read_run_log(const std::string& path) {
         L.last_utime = std::max(L.last_utime, m.utime);
         L.last_wall = r.timestamp_us;
       }
-    } else if (c == "SAFETY_STATUS") {
+    } else if (c == ch::kSafetyStatus.name) {
       floe_msgs::safety_status_t m;
       if (decode_record(r, m) && (!L.safety || m.utime >= L.safety->utime)) L.safety = m;
-    } else if (c == "FLOE_STATUS") {
+    } else if (c == ch::kStatus.name) {
       floe_msgs::process_status_t m;
       if (decode_record(r, m)) L.last_status[m.name] = m;
-    } else if (c == "LTP_PLAN" || c == "STP_PLAN") {
+    } else if (c == ch::kLtpPlan.name || c == ch::kStpPlan.name) {
       floe_msgs::plan_t m;
       if (!decode_record(r, m)) return;
-      PlannerLog& p = L.planners[c == "LTP_PLAN" ? "ltp" : "stp"];
+      PlannerLog& p = L.planners[c == ch::kLtpPlan.name ? "ltp" : "stp"];
       ++p.plans;
       ++p.statuses[m.status];
       if (m.in_force_is_new) {
@@ -193,9 +196,9 @@ RunLog read_run_log(const std::string& path) {
         ++p.failures;
       }
       if (m.status == floe_msgs::plan_t::FALLBACK) ++p.fallbacks;
-      L.plan_rows.push_back(PlanRow{seconds(m.utime), c == "LTP_PLAN" ? "ltp" : "stp", m.gp_samples, m.iterations,
+      L.plan_rows.push_back(PlanRow{seconds(m.utime), c == ch::kLtpPlan.name ? "ltp" : "stp", m.gp_samples, m.iterations,
                                     m.status, m.winning_start, m.num_starts, m.solve_time_s, m.in_force_is_new != 0});
-    } else if (c == "GP_MODEL") {
+    } else if (c == ch::kGpModel.name) {
       floe_msgs::gp_model_t m;
       if (decode_record(r, m)) L.gp_models.push_back(std::move(m));
     }

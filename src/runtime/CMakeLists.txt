@@ -5,7 +5,8 @@ add_library(floe_runtime
   lockstep_participant.cpp
   process.cpp
   realtime_loop.cpp
-  run_config.cpp)
+  run_config.cpp
+  supervision.cpp)
 target_link_libraries(floe_runtime PUBLIC floe_core floe_msgs ${FLOE_LCM_TARGET} PRIVATE floe_warnings)
 target_sources(floe_runtime PRIVATE launcher.cpp)
 target_sources(floe_runtime PRIVATE log.cpp)

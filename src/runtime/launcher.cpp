@@ -1,9 +1,7 @@
 #include "floe/runtime/launcher.hpp"
 
 #include <fcntl.h>
-#include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
-#include <floe_msgs/plan_t.hpp>
 #include <floe_msgs/process_status_t.hpp>
 #include <floe_msgs/tick_t.hpp>
 #include <poll.h>
@@ -35,6 +33,7 @@
 #include "floe/core/json.hpp"
 #include "floe/runtime/process.hpp"
 #include "floe/runtime/run_config.hpp"
+#include "floe/runtime/supervision.hpp"
 
 namespace fs = std::filesystem;
 
@@ -100,21 +99,62 @@ ExitInfo decode_status(int status) {
   _exit(127);
 }
 
+// A file descriptor with one owner: closed when the owner is done with it.
+class UniqueFd {
+ public:
+  UniqueFd() = default;
+  explicit UniqueFd(int fd) : fd_(fd) {}
+  UniqueFd(UniqueFd&& o) noexcept : fd_(o.release()) {}
+  UniqueFd& operator=(UniqueFd&& o) noexcept {
+    if (this != &o) reset(o.release());
+    return *this;
+  }
+  UniqueFd(const UniqueFd&) = delete;
+  UniqueFd& operator=(const UniqueFd&) = delete;
+  ~UniqueFd() { reset(); }
+  int get() const { return fd_; }
+  bool valid() const { return fd_ >= 0; }
+  int release() {
+    const int fd = fd_;
+    fd_ = -1;
+    return fd;
+  }
+  void reset(int fd = -1) {
+    if (fd_ >= 0) close(fd_);
+    fd_ = fd;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+struct Pipe {
+  UniqueFd read, write;
+};
+
+// A new pipe; throws (nothing leaks: a pipe made before a failure closes itself).
+Pipe make_pipe() {
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error(std::string("pipe failed: ") + std::strerror(errno));
+  return Pipe{UniqueFd(fds[0]), UniqueFd(fds[1])};
+}
+
 // Runs a command to completion, capturing stdout and stderr.
 int run_capture(const std::vector<std::string>& argv, std::string& out, std::string& err) {
-  int out_pipe[2], err_pipe[2];
-  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) throw std::runtime_error("pipe failed");
+  Pipe out_pipe = make_pipe();
+  Pipe err_pipe = make_pipe();
   const pid_t pid = fork();
   if (pid == 0) {
-    dup2(out_pipe[1], 1);
-    dup2(err_pipe[1], 2);
-    close(out_pipe[0]);
-    close(err_pipe[0]);
+    dup2(out_pipe.write.get(), 1);
+    dup2(err_pipe.write.get(), 2);
+    out_pipe.read.reset();
+    err_pipe.read.reset();
     exec_or_die(argv);
   }
-  close(out_pipe[1]);
-  close(err_pipe[1]);
-  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
+  out_pipe.write.reset();
+  err_pipe.write.reset();
+  UniqueFd* readers[2] = {&out_pipe.read, &err_pipe.read};
+  pollfd fds[2] = {{out_pipe.read.get(), POLLIN, 0}, {err_pipe.read.get(), POLLIN, 0}};
   int open_fds = 2;
   char buf[4096];
   while (open_fds > 0) {
@@ -123,7 +163,7 @@ int run_capture(const std::vector<std::string>& argv, std::string& out, std::str
       if (fds[i].fd < 0 || !(fds[i].revents & (POLLIN | POLLHUP))) continue;
       const ssize_t n = read(fds[i].fd, buf, sizeof buf);
       if (n <= 0) {
-        close(fds[i].fd);
+        readers[i]->reset();
         fds[i].fd = -1;
         --open_fds;
       } else {
@@ -146,7 +186,7 @@ struct Child {
   ProcessEntry entry;
   std::string path;
   pid_t pid = -1;
-  int out_fd = -1, err_fd = -1;
+  UniqueFd out_fd, err_fd;        // the read ends of its stdout and stderr
   std::string out_partial, err_partial;
   std::ofstream log;
   bool ready = false;
@@ -234,8 +274,6 @@ class Supervisor {
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s);
   void on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t);
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e);
-  void on_sample(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::chla_sample_t* s);
-  void on_plan(const lcm::ReceiveBuffer*, const std::string& channel, const floe_msgs::plan_t* p);
 
   const LaunchOptions& options_;
   const floe::core::ConfigDocument& doc_;
@@ -251,10 +289,6 @@ class Supervisor {
   double mission_time_s_ = 0;
   bool mission_ended_ = false;
   std::int64_t ticks_seen_ = 0;
-  std::int64_t samples_ = 0;
-  double last_chla_ = NAN;
-  double last_ltp_s_ = NAN, last_stp_s_ = NAN;
-  std::int64_t collisions_ = 0, warnings_ = 0;
   double last_progress_ = -1e9;
   bool tty_ = false;
 };
@@ -278,22 +312,10 @@ void Supervisor::on_tick(const lcm::ReceiveBuffer*, const std::string&, const fl
 void Supervisor::on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e) {
   mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(e->utime));
   if (e->kind == floe_msgs::mission_event_t::END_OF_MISSION) mission_ended_ = true;
-  if (e->kind == floe_msgs::mission_event_t::COLLISION_ICE || e->kind == floe_msgs::mission_event_t::COLLISION_RIDGE)
-    ++collisions_;
-  if (e->kind == floe_msgs::mission_event_t::CLEARANCE_WARNING) ++warnings_;
   if (e->severity >= floe_msgs::mission_event_t::SEV_WARNING) {
     if (tty_ && options_.progress) std::cerr << "\r\033[K";
     std::cerr << "[" << e->source << "] t=" << utime_to_seconds(e->utime) << " s: " << e->text << std::endl;
   }
-}
-
-void Supervisor::on_sample(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::chla_sample_t* s) {
-  ++samples_;
-  last_chla_ = s->value;
-}
-
-void Supervisor::on_plan(const lcm::ReceiveBuffer*, const std::string& channel, const floe_msgs::plan_t* p) {
-  (channel == "LTP_PLAN" ? last_ltp_s_ : last_stp_s_) = p->solve_time_s;
 }
 
 void Supervisor::emit_line(Child& c, const std::string& line, bool is_err) {
@@ -307,10 +329,10 @@ void Supervisor::emit_line(Child& c, const std::string& line, bool is_err) {
 void Supervisor::drain_output(Child& c, bool final_read) {
   char buf[8192];
   for (int which = 0; which < 2; ++which) {
-    int& fd = which == 0 ? c.out_fd : c.err_fd;
+    UniqueFd& fd = which == 0 ? c.out_fd : c.err_fd;
     std::string& partial = which == 0 ? c.out_partial : c.err_partial;
-    while (fd >= 0) {
-      const ssize_t n = read(fd, buf, sizeof buf);
+    while (fd.valid()) {
+      const ssize_t n = read(fd.get(), buf, sizeof buf);
       if (n > 0) {
         partial.append(buf, static_cast<std::size_t>(n));
         std::size_t pos;
@@ -320,10 +342,7 @@ void Supervisor::drain_output(Child& c, bool final_read) {
         }
         continue;
       }
-      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
-        close(fd);
-        fd = -1;
-      }
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) fd.reset();
       break;
     }
     if (final_read && !partial.empty()) {
@@ -338,8 +357,8 @@ void Supervisor::pump(double timeout_s) {
   std::vector<pollfd> fds;
   fds.push_back({lcm_.getFileno(), POLLIN, 0});
   for (auto& c : children_) {
-    if (c.out_fd >= 0) fds.push_back({c.out_fd, POLLIN, 0});
-    if (c.err_fd >= 0) fds.push_back({c.err_fd, POLLIN, 0});
+    if (c.out_fd.valid()) fds.push_back({c.out_fd.get(), POLLIN, 0});
+    if (c.err_fd.valid()) fds.push_back({c.err_fd.get(), POLLIN, 0});
   }
   const int r = poll(fds.data(), fds.size(), static_cast<int>(timeout_s * 1000));
   if (r > 0) {
@@ -443,8 +462,8 @@ void Supervisor::stop_logger() {
 }
 
 void Supervisor::start_child(Child& c) {
-  int out_pipe[2], err_pipe[2];
-  if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) throw std::runtime_error("pipe failed");
+  Pipe out_pipe = make_pipe();
+  Pipe err_pipe = make_pipe();
   std::vector<std::string> argv{c.path, "--config", rc_.file, "--name", c.entry.name};
   for (const auto& s : options_.sets) {
     argv.push_back("--set");
@@ -454,23 +473,21 @@ void Supervisor::start_child(Child& c) {
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);  // Ctrl-C reaches the launcher only; it stops the children in order
-    dup2(out_pipe[1], 1);
-    dup2(err_pipe[1], 2);
-    close(out_pipe[0]);
-    close(err_pipe[0]);
+    dup2(out_pipe.write.get(), 1);
+    dup2(err_pipe.write.get(), 2);
+    out_pipe.read.reset();
+    err_pipe.read.reset();
     const int devnull = open("/dev/null", O_RDONLY);
     dup2(devnull, 0);
     setenv("FLOE_RESTARTS", std::to_string(c.restarts).c_str(), 1);
     exec_or_die(argv);
   }
   setpgid(pid, pid);
-  close(out_pipe[1]);
-  close(err_pipe[1]);
-  fcntl(out_pipe[0], F_SETFL, O_NONBLOCK);
-  fcntl(err_pipe[0], F_SETFL, O_NONBLOCK);
+  fcntl(out_pipe.read.get(), F_SETFL, O_NONBLOCK);
+  fcntl(err_pipe.read.get(), F_SETFL, O_NONBLOCK);
   c.pid = pid;
-  c.out_fd = out_pipe[0];
-  c.err_fd = err_pipe[0];
+  c.out_fd = std::move(out_pipe.read);
+  c.err_fd = std::move(err_pipe.read);
   c.ready = false;
   c.running = true;
   c.finished = false;
@@ -552,22 +569,14 @@ void Supervisor::progress(bool force) {
   last_progress_ = now;
   const double wall = mission_start_wall_ < 0 ? 0.0 : now - mission_start_wall_;
   char line[256];
-  int n = std::snprintf(line, sizeof line, "t %.1f/%.0f s  wall %.1f s  RTF %.1fx", mission_time_s_,
-                        rc_.clock.end_time_s, wall, wall > 0 ? mission_time_s_ / wall : 0.0);
-  if (samples_ > 0)
-    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  samples %lld  chla %.3f",
-                       static_cast<long long>(samples_), last_chla_);
-  if (!std::isnan(last_ltp_s_))
-    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  ltp %.1f ms", last_ltp_s_ * 1e3);
-  if (!std::isnan(last_stp_s_))
-    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  stp %.2f ms", last_stp_s_ * 1e3);
-  if (collisions_ || warnings_)
-    std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "  warnings %lld  collisions %lld",
-                  static_cast<long long>(warnings_), static_cast<long long>(collisions_));
+  std::snprintf(line, sizeof line, "t %.1f/%.0f s  wall %.1f s  RTF %.1fx", mission_time_s_, rc_.clock.end_time_s,
+                wall, wall > 0 ? mission_time_s_ / wall : 0.0);
+  std::string text = line;
+  if (options_.observer) text += options_.observer->progress_text();
   if (tty_)
-    std::cerr << "\r\033[K" << line << std::flush;
+    std::cerr << "\r\033[K" << text << std::flush;
   else
-    std::cerr << line << std::endl;
+    std::cerr << text << std::endl;
 }
 
 void Supervisor::write_run_json(const std::string& verdict, int exit_code) {
@@ -624,9 +633,7 @@ int Supervisor::run() {
   lcm_.subscribe(kStatusChannel, &Supervisor::on_status, this)->setQueueCapacity(0);
   lcm_.subscribe(kTickChannel, &Supervisor::on_tick, this);  // progress only: dropping some is harmless
   lcm_.subscribe(kEventChannel, &Supervisor::on_event, this)->setQueueCapacity(0);
-  lcm_.subscribe("CHLA_SAMPLE", &Supervisor::on_sample, this)->setQueueCapacity(0);
-  lcm_.subscribe("LTP_PLAN", &Supervisor::on_plan, this);
-  lcm_.subscribe("STP_PLAN", &Supervisor::on_plan, this);
+  if (options_.observer) options_.observer->attach(lcm_);
 
   for (const auto& e : rc_.processes) {
     Child c;
@@ -665,36 +672,34 @@ int Supervisor::run() {
       }
       bool all_done = true;
       for (auto& c : children_) {
-        if (c.running) {
-          all_done = false;
-          continue;
+        ChildExitState state;
+        state.running = c.running;
+        state.restart_pending = c.restart_at > 0;
+        state.exited_normally = c.last_exit.code == 0 && c.last_exit.signal == 0;
+        state.finished = c.finished;
+        state.seconds_since_exit = steady_seconds() - c.exit_seen_at;
+        state.on_exit = c.entry.on_exit;
+        state.restarts = c.restarts;
+        state.max_restarts = c.entry.max_restarts;
+        const ChildDecision decision = decide_child(state, mission_ended_);
+        if (decision == ChildDecision::Ended) continue;
+        all_done = false;
+        if (decision == ChildDecision::Restarting && steady_seconds() >= c.restart_at) {
+          c.restart_at = -1;
+          ++c.restarts;
+          std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] restarting '" << c.entry.name << "' (restart "
+                    << c.restarts << ")" << std::endl;
+          start_child(c);
         }
-        if (c.restart_at > 0) {
-          all_done = false;
-          if (steady_seconds() >= c.restart_at) {
-            c.restart_at = -1;
-            ++c.restarts;
-            std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] restarting '" << c.entry.name << "' (restart "
-                      << c.restarts << ")" << std::endl;
-            start_child(c);
-          }
-          continue;
-        }
-        const bool normal_exit = c.last_exit.code == 0 && c.last_exit.signal == 0;
-        if (normal_exit && (c.finished || mission_ended_)) continue;  // it ended with the mission
-        if (normal_exit && steady_seconds() - c.exit_seen_at < 1.0) {
-          all_done = false;  // its last status may still be on the way
-          continue;
-        }
+        if (decision != ChildDecision::Restart && decision != ChildDecision::Abort) continue;
         // It died before the mission ended.
         const std::string what = c.last_exit.describe() + (c.reason.empty() ? "" : " (" + c.reason + ")");
-        if (c.entry.on_exit == OnExit::Restart && c.restarts < c.entry.max_restarts && !mission_ended_) {
-          const double backoff = std::min(5.0, 0.25 * std::pow(2.0, c.restarts));
+        if (decision == ChildDecision::Restart) {
+          const double backoff = restart_backoff_s(c.restarts);
           std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] process '" << c.entry.name << "' " << what
                     << "; restart in " << backoff << " s" << std::endl;
           c.restart_at = steady_seconds() + backoff;
           c.reason.clear();
-          all_done = false;
           continue;
         }
         verdict = "aborted: process '" + c.entry.name + "' " + what;

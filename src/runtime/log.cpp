@@ -1,3 +1,4 @@
+#include "floe/runtime/channels.hpp"
 #include "floe/runtime/log.hpp"
 
 #include <floe_msgs/plan_t.hpp>
@@ -32,7 +33,7 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
   for_each_log_record(path, [&](const LogRecord& r) {
     if (ignore.count(r.channel)) return;
     std::vector<std::uint8_t> data = r.data;
-    if (r.channel == "LTP_PLAN" || r.channel == "STP_PLAN") {
+    if (r.channel == channels::kLtpPlan.name || r.channel == channels::kStpPlan.name) {
       floe_msgs::plan_t plan;
       if (plan.decode(data.data(), 0, static_cast<int>(data.size())) >= 0) {
         plan.solve_time_s = 0.0;
@@ -44,7 +45,8 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
   });
   for (auto& [channel, list] : out) {
     std::sort(list.begin(), list.end());
-    if (channel == "FLOE_TICK" || channel == "FLOE_TICK_DONE") list.erase(std::unique(list.begin(), list.end()), list.end());
+    if (channel == channels::kTick.name || channel == channels::kTickDone.name)
+      list.erase(std::unique(list.begin(), list.end()), list.end());
   }
   return out;
 }
@@ -52,7 +54,7 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
 }  // namespace
 
 LogDifference compare_logs(const std::string& a, const std::string& b, const std::vector<std::string>& ignore) {
-  std::set<std::string> skip{"FLOE_STATUS", "FLOE_LOGGER_PROBE", "FLOE_LOGGER_END"};
+  std::set<std::string> skip{channels::kStatus.name, kLoggerProbeChannel, kLoggerEndChannel};
   skip.insert(ignore.begin(), ignore.end());
   const Payloads pa = collect(a, skip);
   const Payloads pb = collect(b, skip);

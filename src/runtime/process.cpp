@@ -31,8 +31,8 @@ Process::Process(const ProcessContext& context)
       run_(context.run()),
       lcm_(context.lcm_ptr()),
       wall_start_(std::chrono::steady_clock::now()) {
-  publishes<floe_msgs::process_status_t>(kStatusChannel);
-  publishes<floe_msgs::mission_event_t>(kEventChannel);
+  status_out_ = publishes(channels::kStatus);
+  event_out_ = publishes(channels::kMissionEvent);
 }
 
 Process::~Process() {
@@ -77,7 +77,7 @@ void Process::publish_event(std::int8_t kind, std::int8_t severity, const std::s
   for (int i = 0; i < 3; ++i) e.position[i] = position ? position[i] : 0.0;
   e.value = value;
   e.text = text;
-  publish(kEventChannel, e);
+  event_out_.publish(e);
 }
 
 void Process::request_stop(const std::string& reason) {
@@ -171,7 +171,7 @@ void Process::publish_status(std::int8_t state, const std::string& error) {
   s.num_warnings = static_cast<std::int32_t>(warnings_);
   s.last_warning = last_warning_;
   s.error = error;
-  publish(kStatusChannel, s);
+  status_out_.publish(s);
   last_status_wall_ = wall_seconds();
 }
 

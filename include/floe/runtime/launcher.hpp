@@ -21,11 +21,25 @@
 //  Exit code 0 only when the run ended normally.
 #pragma once
 
+#include <lcm/lcm-cpp.hpp>
+
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace floe::runtime {
+
+// What the live progress line shows besides mission time, wall time and the
+// real-time factor: an observer the caller attaches to the run's bus (the
+// launcher itself knows only the runtime's channels). Its handlers run in the
+// launcher's thread.
+class ProgressObserver {
+ public:
+  virtual ~ProgressObserver() = default;
+  virtual void attach(lcm::LCM& bus) = 0;
+  virtual std::string progress_text() const = 0;  // appended to the line, e.g. "  samples 12  chla 0.31"
+};
 
 struct LaunchOptions {
   std::string config_file;
@@ -35,6 +49,7 @@ struct LaunchOptions {
   double stop_timeout_s = 5.0;     // SIGTERM -> SIGKILL grace
   bool progress = true;            // live progress line on stderr
   bool use_lcm_logger = false;     // record with Debian's lcm-logger instead of the built-in recorder
+  std::shared_ptr<ProgressObserver> observer;  // optional: more on the progress line
 };
 
 // Called after the run (also after an abort) with the run folder, to write

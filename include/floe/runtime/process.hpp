@@ -1,13 +1,16 @@
 // One pattern for every floe daemon.
 //
-// A process declares, in its constructor,
-//   - typed handlers:   subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const auto& m) { state_ = m; });
+// A process declares, in its constructor, with the channels of channels.hpp:
+//   - typed handlers:   subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { state_ = m; });
 //     Handlers only store. They run in the process's own thread, just before
 //     the tasks of a tick, never while a task runs.
-//   - periodic tasks:   add_task("control", rate_hz, period_us, [this](std::int64_t utime) { ... publish(...); });
+//   - periodic tasks:   add_task("control", rate_hz, period_us, [this](std::int64_t utime) { ... });
 //     Each task has its own rate; all tasks due at a tick see the same time
 //     stamp `utime` (mission time, us). Deadlines are absolute.
-//   - publications:     publishes<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND");  (for --interface)
+//   - publications:     command_out_ = publishes(channels::kActuatorCommand);  ...  command_out_.publish(m);
+//     A Publisher<Msg> publishes only its channel's type; the declaration
+//     also lists the channel for --interface.
+// A misspelt channel or a wrong message type does not compile.
 //
 // Clocks (clock.mode in the run config): lockstep (a master and
 // participants) or realtime, driven by the classes of clock_driver.hpp, which
@@ -70,6 +73,20 @@ struct TaskStats {
   std::int64_t overruns = 0;
 };
 
+// Publishes messages of one type on one channel (Process::publishes).
+template <class Msg>
+class Publisher {
+ public:
+  Publisher() = default;
+  Publisher(std::shared_ptr<lcm::LCM> bus, std::string channel) : bus_(std::move(bus)), channel_(std::move(channel)) {}
+  void publish(const Msg& msg) const { bus_->publish(channel_, &msg); }
+  const std::string& channel() const { return channel_; }
+
+ private:
+  std::shared_ptr<lcm::LCM> bus_;
+  std::string channel_;
+};
+
 class Process : private ClockHost {
  public:
   explicit Process(const ProcessContext& context);
@@ -91,10 +108,11 @@ class Process : private ClockHost {
 
   // ---- declarations (constructor of the derived class) ----
   template <class Msg>
-  void subscribe(const std::string& channel, std::function<void(const Msg&)> handler);
+  void subscribe(const Channel<Msg>& channel, std::function<void(const typename Channel<Msg>::Message&)> handler);
   template <class Msg>
-  void publishes(const std::string& channel) {
-    publications_.push_back({channel, Msg::getTypeName()});
+  Publisher<Msg> publishes(const Channel<Msg>& channel) {
+    publications_.push_back({channel.name, Msg::getTypeName()});
+    return Publisher<Msg>(lcm_, channel.name);
   }
   // rate_hz for the status message; period_us from read_rate()/period_for_rate().
   void add_task(const std::string& name, double rate_hz, std::int64_t period_us, std::function<void(std::int64_t)> fn);
@@ -103,10 +121,6 @@ class Process : private ClockHost {
                             const std::string& name, std::function<void(std::int64_t)> fn);
 
   // ---- while running ----
-  template <class Msg>
-  void publish(const std::string& channel, const Msg& msg) {
-    lcm_->publish(channel, &msg);
-  }
   void warn(const std::string& text);
   // A mission event on MISSION_EVENT (kind: floe_msgs::mission_event_t constants).
   void publish_event(std::int8_t kind, std::int8_t severity, const std::string& text, double value = 0.0,
@@ -184,6 +198,8 @@ class Process : private ClockHost {
   std::vector<Pending> pending_;
   std::uint64_t arrivals_ = 0;
   std::vector<Endpoint> publications_;
+  Publisher<floe_msgs::process_status_t> status_out_;
+  Publisher<floe_msgs::mission_event_t> event_out_;
   std::vector<Endpoint> subscriptions_;
   std::vector<std::shared_ptr<void>> subscription_objects_;
   std::vector<lcm::Subscription*> lcm_subscriptions_;
@@ -211,13 +227,13 @@ void Process::Subscription<Msg>::on_raw(const lcm::ReceiveBuffer* rbuf, const st
 }
 
 template <class Msg>
-void Process::subscribe(const std::string& channel, std::function<void(const Msg&)> handler) {
-  auto sub = std::make_shared<Subscription<Msg>>(Subscription<Msg>{this, channel, std::move(handler)});
-  lcm::Subscription* raw = lcm_->subscribe(channel, &Subscription<Msg>::on_raw, sub.get());
+void Process::subscribe(const Channel<Msg>& channel, std::function<void(const typename Channel<Msg>::Message&)> handler) {
+  auto sub = std::make_shared<Subscription<Msg>>(Subscription<Msg>{this, channel.name, std::move(handler)});
+  lcm::Subscription* raw = lcm_->subscribe(channel.name, &Subscription<Msg>::on_raw, sub.get());
   raw->setQueueCapacity(0);  // LCM's default (30 messages) silently drops bursts; a lockstep run must lose nothing
   lcm_subscriptions_.push_back(raw);
   subscription_objects_.push_back(sub);
-  subscriptions_.push_back({channel, Msg::getTypeName()});
+  subscriptions_.push_back({channel.name, Msg::getTypeName()});
 }
 
 // Monotonic wall clock in seconds (arbitrary origin): for measuring and

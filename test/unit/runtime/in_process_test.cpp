@@ -12,6 +12,7 @@
 namespace {
 
 using floe::runtime::Process;
+constexpr floe::runtime::Channel<floe_msgs::demo_payload_t> kDemo{"DEMO.producer"};
 using floe::runtime::ProcessContext;
 
 const char* kConfig = R"(
@@ -25,21 +26,25 @@ class Producer : public Process {
  public:
   explicit Producer(const ProcessContext& ctx) : Process(ctx) {
     auto r = section();
+    out_ = publishes(kDemo);
     add_task_from_config(r, "rate", 1.0, "produce", [this](std::int64_t t) {
       floe_msgs::demo_payload_t m{};
       m.utime = t;
       m.source = name();
       m.value = static_cast<double>(t);
-      publish("DEMO.producer", m);
+      out_.publish(m);
     });
     r.finish();
   }
+
+ private:
+  floe::runtime::Publisher<floe_msgs::demo_payload_t> out_;
 };
 
 class Consumer : public Process {
  public:
   explicit Consumer(const ProcessContext& ctx) : Process(ctx) {
-    subscribe<floe_msgs::demo_payload_t>("DEMO.producer", [this](const floe_msgs::demo_payload_t& m) {
+    subscribe(kDemo, [this](const floe_msgs::demo_payload_t& m) {
       latest = m.value;
       ++received;
     });
