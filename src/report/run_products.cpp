@@ -216,7 +216,12 @@ struct FolderConfig {
   std::uint64_t seed = 1;
 };
 
-FolderConfig read_folder_config(const fs::path& dir) {
+// What could not be read or written while making the products: each line
+// goes into summary.json ("product_errors"), so a product made from defaults
+// says so.
+using Problems = std::vector<std::string>;
+
+FolderConfig read_folder_config(const fs::path& dir, Problems& problems) {
   FolderConfig f;
   const fs::path cfg = dir / "config.yaml";
   if (!fs::exists(cfg)) return f;
@@ -236,49 +241,46 @@ FolderConfig read_folder_config(const fs::path& dir) {
       floe::runtime::GpProcessSettings unused;
       floe::runtime::load_gp_block(doc.section("gp"), f.gp, unused);
     }
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.rfind(cfg.string(), 0) != 0) what = cfg.string() + ": " + what;
+    problems.push_back(what + " (the products use the defaults for what it did not give)");
   }
   return f;
 }
 
-void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder);
-
-}  // namespace
-
-void write_run_products(const std::string& run_dir) {
-  const FolderConfig folder = read_folder_config(run_dir);
-  write_products(run_dir, folder.options, folder);
-}
-
-void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
-  write_products(run_dir, opt, read_folder_config(run_dir));
-}
-
-namespace {
-
-void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder) {
-  const fs::path log = dir / "run.lcmlog";
-  if (!fs::exists(log)) throw std::runtime_error(log.string() + ": no log in the run folder");
-  const floe::world::WorldConfig& world_cfg = folder.world;
-  const bool have_world = folder.have_world;
-  const floe::gp::GpConfig& gp_cfg = folder.gp;
-  // The canopy the simulator flew under (same config and seed), for the figures.
-  if (have_world) {
-    try {
-      floe::world::build_world(world_cfg, floe::world::world_seed(folder.seed)).ice.save_csv((dir / "ice.csv").string());
-    } catch (const std::exception&) {
-    }
+// The canopy the simulator flew under (same config and seed), for the figures.
+void write_ice_csv(const fs::path& dir, const FolderConfig& folder, Problems& problems) {
+  if (!folder.have_world) return;
+  try {
+    floe::world::build_world(folder.world, floe::world::world_seed(folder.seed)).ice.save_csv((dir / "ice.csv").string());
+  } catch (const std::exception& e) {
+    problems.push_back((dir / "ice.csv").string() + ": not written: " + e.what());
   }
-  const floe::world::ChlaField chla(world_cfg.chla_blobs);
-  const RunLog L = read_run_log(log.string());
+}
 
-  // ---- trajectory.csv: truth joined with the command of the same tick ----
-  std::vector<double> err3, errz, err3_settled, errz_settled;
+// What trajectory.csv's rows give the summary's tracking and actuators blocks.
+struct TrackingFigures {
+  std::vector<double> err3, errz, err3_settled, errz_settled;  // |e| and |e_z| (m), all and after settling
   double max_shallower = NAN;  // max of z_ref - z_true (m): what the planners' clearance margin must cover
   std::int64_t active_since = -1;
   int stern_changes = 0, rudder_changes = 0;
-  double last_stern_sign = 0, last_rudder_sign = 0;
   double active_time_s = 0;
+};
+
+// trajectory.csv: truth joined with the command of the same tick.
+TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const ProductOptions& opt) {
+  TrackingFigures f;
+  std::vector<double>& err3 = f.err3;
+  std::vector<double>& errz = f.errz;
+  std::vector<double>& err3_settled = f.err3_settled;
+  std::vector<double>& errz_settled = f.errz_settled;
+  double& max_shallower = f.max_shallower;
+  std::int64_t& active_since = f.active_since;
+  int& stern_changes = f.stern_changes;
+  int& rudder_changes = f.rudder_changes;
+  double last_stern_sign = 0, last_rudder_sign = 0;
+  double& active_time_s = f.active_time_s;
   {
     std::ofstream out(dir / "trajectory.csv");
     out << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,rpm,cmd_rudder,cmd_stern,cmd_rpm,"
@@ -325,10 +327,22 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
       active_time_s = seconds(s.utime - active_since);
     }
   }
-  // ---- samples.csv ----
-  std::vector<double> values;
-  double first_hot = NAN;
-  std::size_t hot = 0;
+  return f;
+}
+
+struct SampleFigures {
+  std::vector<double> values;  // mg/m^3, in log order
+  double first_hot = NAN;      // s, the first sample at or above the hotspot level
+  std::size_t hot = 0;         // samples at or above it
+};
+
+// samples.csv: each sample with the true field value there.
+SampleFigures write_samples_csv(const fs::path& dir, const RunLog& L, const floe::world::ChlaField& chla,
+                                const ProductOptions& opt) {
+  SampleFigures f;
+  std::vector<double>& values = f.values;
+  double& first_hot = f.first_hot;
+  std::size_t& hot = f.hot;
   {
     std::ofstream out(dir / "samples.csv");
     out << "t,seq,x,y,z,value,true_value\n";
@@ -345,7 +359,10 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
       }
     }
   }
-  // ---- events.csv ----
+  return f;
+}
+
+void write_events_csv(const fs::path& dir, const RunLog& L) {
   {
     std::ofstream out(dir / "events.csv");
     out << "t,source,kind,severity,ridge,x,y,z,value,text\n";
@@ -356,8 +373,9 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
       out << line << csv_text(e.text) << "\n";
     }
   }
+}
 
-  // ---- planner_timing.csv ----
+void write_planner_timing_csv(const fs::path& dir, const RunLog& L) {
   if (!L.plan_rows.empty()) {
     std::ofstream out(dir / "planner_timing.csv");
     out << "t,planner,gp_samples,solve_time_s,iterations,status,winning_start,starts,fresh\n";
@@ -368,20 +386,36 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
       out << line;
     }
   }
+}
 
-  // ---- summary.json ----
+// run.json's verdict ("" when the launcher wrote none).
+std::string read_verdict(const fs::path& dir, Problems& problems) {
+  const fs::path path = dir / "run.json";
+  if (!fs::exists(path)) return "";
+  try {
+    const auto run = floe::core::ConfigDocument::load_file(path.string());
+    if (run.root()["verdict"]) return run.root()["verdict"].as<std::string>();
+  } catch (const std::exception& e) {
+    problems.push_back(path.string() + ": no verdict read: " + e.what());
+  }
+  return "";
+}
+
+void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptions& opt, const FolderConfig& folder,
+                        const floe::world::ChlaField& chla, const TrackingFigures& tracking,
+                        const SampleFigures& sampled, const std::string& verdict, const Problems& problems) {
+  const floe::world::WorldConfig& world_cfg = folder.world;
+  const bool have_world = folder.have_world;
+  const floe::gp::GpConfig& gp_cfg = folder.gp;
+  const auto& [err3, errz, err3_settled, errz_settled, max_shallower, active_since, stern_changes, rudder_changes,
+               active_time_s] = tracking;
+  const auto& [values, first_hot, hot] = sampled;
   floe::core::JsonWriter w(true);
   w.begin_object();
   {
     const double mission_s = seconds(L.last_utime);
     const double wall_s = L.first_tick_wall < 0 ? 0.0 : static_cast<double>(L.last_wall - L.first_tick_wall) * 1e-6;
     w.key("run").begin_object();
-    std::string verdict;
-    try {
-      const auto run = floe::core::ConfigDocument::load_file((dir / "run.json").string());
-      if (run.root()["verdict"]) verdict = run.root()["verdict"].as<std::string>();
-    } catch (const std::exception&) {
-    }
     w.field("verdict", verdict);
     w.field("mission_time_s", mission_s);
     w.field("wall_time_s", wall_s);
@@ -521,10 +555,41 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
     w.end_object();
   }
   w.end_array();
+  if (!problems.empty()) {
+    w.key("product_errors").begin_array();
+    for (const auto& p : problems) w.value(p);
+    w.end_array();
+  }
   w.end_object();
   std::ofstream(dir / "summary.json") << w.str() << "\n";
 }
 
+void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder, Problems problems) {
+  const fs::path log = dir / "run.lcmlog";
+  if (!fs::exists(log)) throw std::runtime_error(log.string() + ": no log in the run folder");
+  write_ice_csv(dir, folder, problems);
+  const floe::world::ChlaField chla(folder.world.chla_blobs);
+  const RunLog L = read_run_log(log.string());
+  const TrackingFigures tracking = write_trajectory_csv(dir, L, opt);
+  const SampleFigures sampled = write_samples_csv(dir, L, chla, opt);
+  write_events_csv(dir, L);
+  write_planner_timing_csv(dir, L);
+  const std::string verdict = read_verdict(dir, problems);
+  write_summary_json(dir, L, opt, folder, chla, tracking, sampled, verdict, problems);
+}
+
 }  // namespace
+
+void write_run_products(const std::string& run_dir) {
+  Problems problems;
+  const FolderConfig folder = read_folder_config(run_dir, problems);
+  write_products(run_dir, folder.options, folder, std::move(problems));
+}
+
+void write_run_products(const std::string& run_dir, const ProductOptions& opt) {
+  Problems problems;
+  const FolderConfig folder = read_folder_config(run_dir, problems);
+  write_products(run_dir, opt, folder, std::move(problems));
+}
 
 }  // namespace floe::report

@@ -34,6 +34,13 @@ if [ "$case" = lawnmower ]; then
   check lawnmower 'd["safety"]["collisions"] == 0' "lawnmower: collisions"
   check lawnmower 'd["run"]["verdict"] == "completed"' "lawnmower: verdict"
   note "lawnmower: $(json "$WORK/lawnmower/summary.json" '"mean Chla %.3f, min clearance %.2f m, collisions %d" % (d["samples"]["mean_chla"], d["safety"]["min_ice_clearance_m"], d["safety"]["collisions"])')"
+  check lawnmower '"product_errors" not in d' "lawnmower: product errors $(json "$WORK/lawnmower/summary.json" 'd.get("product_errors")')"
+  # A broken config.yaml in the folder: the summary is still written, and says what it could not read.
+  cp -r "$WORK/lawnmower" "$WORK/broken"
+  echo "report: [unclosed" >> "$WORK/broken/config.yaml"
+  "$FLOE" report --summary-only "$WORK/broken" >/dev/null 2>&1 || fail "report on a folder with a broken config.yaml failed"
+  check broken 'any("config.yaml" in p for p in d.get("product_errors", []))' "a broken config.yaml is not named in summary.json"
+  check broken 'd["safety"]["collisions"] == 0' "the summary of the broken folder lacks its safety block"
   exit 0
 fi
 launch a          # with the figures (floe launch runs floe report at the end)
