@@ -16,13 +16,18 @@
 #include "floe/vehicle/config.hpp"
 #include "floe/vehicle/replay.hpp"
 
+namespace floe::app {
+int run_vehicle_envelope(const std::vector<std::string>& args);  // cmd_vehicle_envelope.cpp
+}
+
 namespace {
 
 using floe::core::InputError;
 using floe::core::UsageError;
 using namespace floe::vehicle;
 
-const char* const kVehicleUsage = "floe vehicle replay INPUTS.csv [options]   (floe vehicle replay --help for details)";
+const char* const kVehicleUsage =
+    "floe vehicle replay INPUTS.csv [options] | floe vehicle envelope [options]   (floe vehicle SUB --help for details)";
 const char* const kReplayUsage =
     "floe vehicle replay INPUTS.csv [--config F.yaml] [--initial \"x,y,z,phi,theta,psi,u,v,w,p,q,r\"] "
     "[--out STATES.csv] [--rtol X] [--atol X]";
@@ -140,16 +145,18 @@ int run_replay(const std::vector<std::string>& argv) {
 }
 
 int run_vehicle(const std::vector<std::string>& args) {
-  if (args.empty()) throw UsageError("expected a subcommand (replay)\nusage: " + std::string(kVehicleUsage));
+  if (args.empty()) throw UsageError("expected a subcommand (replay, envelope)\nusage: " + std::string(kVehicleUsage));
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << "usage: " << kVehicleUsage << "\n\nsubcommands:\n"
-              << "  replay   open-loop replay of a command CSV through the REMUS-100 model (CVODE)\n";
+              << "  replay   open-loop replay of a command CSV through the REMUS-100 model (CVODE)\n"
+              << "  envelope maneuvering envelope (open and closed loop) and the planner bounds it supports\n";
     return 0;
   }
   if (args[0] == "replay") return run_replay(std::vector<std::string>(args.begin() + 1, args.end()));
+  if (args[0] == "envelope") return floe::app::run_vehicle_envelope(std::vector<std::string>(args.begin() + 1, args.end()));
   throw UsageError("unknown subcommand '" + args[0] + "'\nusage: " + std::string(kVehicleUsage));
 }
 
 }  // namespace
 
-FLOE_COMMAND("vehicle", "REMUS-100 model tools: open-loop replay of a command CSV", run_vehicle);
+FLOE_COMMAND("vehicle", "REMUS-100 model tools: open-loop replay of a command CSV, maneuvering envelope", run_vehicle);

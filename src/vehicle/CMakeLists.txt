@@ -1,5 +1,6 @@
 add_library(floe_vehicle
   config.cpp
+  envelope.cpp
   integrator.cpp
   remus100.cpp
   replay.cpp)

@@ -9,3 +9,10 @@ if(TARGET floe_vehicle)
     SOURCES closed_loop_test.cpp
     LIBS floe_control floe_vehicle)
 endif()
+
+# The closed-loop envelope and the planner bounds derived from it.
+if(TARGET floe_control_envelope)
+  floe_add_unit_test(control_envelope_tests
+    SOURCES envelope_test.cpp
+    LIBS floe_control_envelope)
+endif()

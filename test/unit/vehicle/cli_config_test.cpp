@@ -92,46 +92,8 @@ TEST(VehicleConfig, RejectsBadValuesWithOneLineNamingTheKey) {
 
 // ---- the CLI binary --------------------------------------------------------
 
-struct RunResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-class VehicleCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/floe-vehicle-cli-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-    floe_ = std::string(FLOE_BIN_DIR) + "/floe";
-    if (!test::file_exists(floe_)) GTEST_SKIP() << "floe binary absent: " << floe_;
-  }
-  void TearDown() override {
-    if (!dir_.empty()) std::system(("rm -rf '" + dir_ + "'").c_str());
-  }
-  RunResult run(const std::string& args) const {
-    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
-    const int status = std::system(("'" + floe_ + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
-    RunResult r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  std::string dir_, floe_;
-};
+using test::RunResult;
+class VehicleCli : public test::FloeCli {};
 
 TEST_F(VehicleCli, ReplaysScenarioAAndMatchesTheReference) {
   const std::string missing = test::missing_reference({"scenario_a_inputs.csv", "scenario_a_outputs.csv"});

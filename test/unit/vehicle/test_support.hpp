@@ -2,6 +2,11 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <sstream>
 
 #include <fstream>
 #include <string>
@@ -40,5 +45,49 @@ inline VehicleState reference_initial_state() {
   x[kZ] = 10.0;
   return x;
 }
+
+
+struct RunResult {
+  int code = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs the real `floe` binary in a fresh temporary directory (removed after
+// the test); skips when the binary is not built.
+class FloeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/floe-vehicle-cli-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    floe_ = std::string(FLOE_BIN_DIR) + "/floe";
+    if (!file_exists(floe_)) GTEST_SKIP() << "floe binary absent: " << floe_;
+  }
+  void TearDown() override {
+    if (!dir_.empty()) std::system(("rm -rf '" + dir_ + "'").c_str());
+  }
+  RunResult run(const std::string& args) const {
+    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
+    const int status = std::system(("'" + floe_ + "' " + args + " > '" + out + "' 2> '" + err + "'").c_str());
+    RunResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string dir_, floe_;
+};
 
 }  // namespace floe::vehicle::test
