@@ -2,6 +2,7 @@
 // (floe::vehicle::open_loop_envelope) and closed loop through floe-control's
 // guidance and autopilot (floe::control::closed_loop_envelope), and the
 // planner bounds that follow from it. Dispatched from cmd_vehicle.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -45,7 +46,7 @@ const char* const kHelp =
     "  theta = +-min(control.guidance.pitch_limit_deg, M * steady pitch the stern planes hold)\n"
     "  u     = [lowest speed at which M * that pitch still reaches the theta bound,\n"
     "           straight speed at M * rpm_max]\n"
-    "Prints a table on stdout; --out writes every number as JSON. Takes ~10-20 s of one core.\n"
+    "Prints a table on stdout; --out writes every number as JSON. Takes a few seconds of one core.\n"
     "\n"
     "--config F       a floe run config: its vehicle block (integrator; the envelope is flown in\n"
     "                 still water from straight, level flight, so initial and current are not\n"
@@ -211,14 +212,16 @@ void print_table(const fv::OpenLoopEnvelope& open, const fc::ClosedLoopEnvelope&
               y.speed, rad_to_deg(y.pitch), y.depth_rate, y.fit.time_constant, y.rms_error, y.max_error,
               y.stern_sign_changes_per_min, rad_to_deg(y.max_stern));
   const auto& b = closed.bounds;
+  double lowest = closed.planned.speed;
+  for (const auto& p : closed.speeds) lowest = std::min(lowest, p.speed);
   std::printf("\nrecommended planner bounds (margin %.2f):\n", b.margin);
   std::printf("  --set planner.bounds.q_deg=[%.2f,%.2f] --set planner.bounds.r_deg=[%.2f,%.2f] "
               "--set planner.bounds.theta_deg=[%.1f,%.1f]\n",
               -rad_to_deg(b.q), rad_to_deg(b.q), -rad_to_deg(b.r), rad_to_deg(b.r), -rad_to_deg(b.theta),
               rad_to_deg(b.theta));
-  std::printf("  theta bound from %s; u within [%.2f, %.2f] m/s keeps the theta bound and %.0f %% rpm headroom\n",
-              b.theta_from_guidance ? "the guidance pitch limit" : "the stern-plane authority", b.u_min, b.u_max,
-              100 * (1 - b.margin));
+  std::printf("  theta bound from %s; u within [%.2f%s, %.2f] m/s keeps the theta bound and %.0f %% rpm headroom\n",
+              b.theta_from_guidance ? "the guidance pitch limit" : "the stern-plane authority", b.u_min,
+              b.u_min <= lowest ? " (the lowest speed flown)" : "", b.u_max, 100 * (1 - b.margin));
   if (o.planned_speed_lo < b.u_min || o.planned_speed_hi > b.u_max)
     std::printf("  warning: the planned speeds %.2f-%.2f m/s leave that range\n", o.planned_speed_lo,
                 o.planned_speed_hi);
