@@ -150,7 +150,7 @@ std::string to_json(const fv::OpenLoopEnvelope& open, const fc::ClosedLoopEnvelo
   write_fit(w, "yaw_rate_fit", t.fit);
   w.field("rms_error_m", t.rms_error).field("max_error_m", t.max_error).field("along_lag_m", t.along_lag);
   w.field("lag_s", t.lag_s).field("cross_offset_m", t.cross_offset).field("max_rudder_deg", rad_to_deg(t.max_rudder));
-  w.field("rudder_saturated_share", t.rudder_saturated);
+  w.field("rudder_saturated_share", t.rudder_saturated).field("stern_sign_changes_per_min", t.stern_sign_changes_per_min);
   w.end_object();
   const auto& y = closed.yoyo;
   w.key("yoyo").begin_object();
@@ -203,9 +203,9 @@ void print_table(const fv::OpenLoopEnvelope& open, const fc::ClosedLoopEnvelope&
   std::printf("turn entry (guidance + autopilot) at %.2f m/s, R %.1f m (%.2f deg/s): tau_r %.2f s (delay %.2f s);\n",
               t.speed, t.radius, rad_to_deg(t.yaw_rate), t.fit.time_constant, t.fit.dead_time);
   std::printf("  steady error rms %.2f m, max %.2f m; %.2f m behind (%.2f s), %.2f m outside; rudder max %.1f deg, "
-              "saturated %.1f %%\n",
+              "saturated %.1f %%; stern %.1f sign changes/min\n",
               t.rms_error, t.max_error, t.along_lag, t.lag_s, t.cross_offset, rad_to_deg(t.max_rudder),
-              100 * t.rudder_saturated);
+              100 * t.rudder_saturated, t.stern_sign_changes_per_min);
   const auto& y = closed.yoyo;
   std::printf("yo-yo (guidance + autopilot) at %.2f m/s, +-%.1f deg (%.2f m/s vertical): tau_dz %.2f s; error rms %.2f m, "
               "max %.2f m; stern %.1f sign changes/min, max %.1f deg\n",

@@ -100,6 +100,27 @@ fv::FirstOrderFit fit_from(const std::vector<Sample>& log, double t_step, double
 
 double end_time(const std::vector<Sample>& log) { return log.empty() ? 0.0 : log.back().t; }
 
+// Sign changes per minute of the stern command from t0 on: a sample's sign is
+// +-1 beyond +-0.05 deg and none inside (the last sign is kept), as in
+// floe::report::actuator_metrics.
+double stern_sign_changes_per_min(const std::vector<Sample>& log, double t0) {
+  const double eps = floe::core::deg_to_rad(0.05);
+  int changes = 0, last_sign = 0;
+  double first = -1.0, last = 0.0;
+  for (const Sample& s : log) {
+    if (s.t < t0) continue;
+    const double ds = s.command.stern_rad;
+    const int sign = ds > eps ? 1 : (ds < -eps ? -1 : 0);
+    if (sign != 0) {
+      if (last_sign != 0 && sign != last_sign) ++changes;
+      last_sign = sign;
+    }
+    if (first < 0) first = s.t;
+    last = s.t;
+  }
+  return last > first ? changes / ((last - first) / 60.0) : 0.0;
+}
+
 // Linear interpolation of y(x) at x on a grid sorted by x (clamped at the ends).
 double crossing_speed(const std::vector<SpeedLimits>& grid, double margin, double theta) {
   std::vector<SpeedLimits> g = grid;
@@ -218,27 +239,18 @@ YoyoTracking yoyo_tracking(const fv::Remus100& model, const fv::IntegratorOption
             return guidance.update(s.eta.head<3>(), ref.position, ref.velocity, dt);
           });
   yt.fit = fit_from(log, 0.0, yt.depth_rate, [](const Sample& s) { return depth_rate(s.state); });
-  const double eps = floe::core::deg_to_rad(0.05);
-  double sum2 = 0.0, first = -1.0, last = 0.0;
-  int n = 0, changes = 0, last_sign = 0;
+  double sum2 = 0.0;
+  int n = 0;
   for (const Sample& s : log) {
     if (s.t < o.settle_s) continue;
     const Eigen::Vector3d e = s.state.eta.head<3>() - s.reference.position;
     sum2 += e.squaredNorm();
     yt.max_error = std::max(yt.max_error, e.norm());
     yt.max_stern = std::max(yt.max_stern, std::abs(s.command.stern_rad));
-    const double ds = s.command.stern_rad;
-    const int sign = ds > eps ? 1 : (ds < -eps ? -1 : 0);
-    if (sign != 0) {
-      if (last_sign != 0 && sign != last_sign) ++changes;
-      last_sign = sign;
-    }
-    if (first < 0) first = s.t;
-    last = s.t;
     ++n;
   }
   if (n > 0) yt.rms_error = std::sqrt(sum2 / n);
-  if (last > first) yt.stern_sign_changes_per_min = changes / ((last - first) / 60.0);
+  yt.stern_sign_changes_per_min = stern_sign_changes_per_min(log, o.settle_s);
   return yt;
 }
 
@@ -300,6 +312,7 @@ TurnTracking turn_tracking(const fv::Remus100& model, const fv::IntegratorOption
     tt.cross_offset = cross / n;
   }
   tt.lag_s = tt.along_lag / speed;
+  tt.stern_sign_changes_per_min = stern_sign_changes_per_min(log, t_line);
   tt.rudder_saturated = in_turn > 0 ? static_cast<double>(saturated) / in_turn : 0.0;
   return tt;
 }

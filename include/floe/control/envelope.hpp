@@ -90,6 +90,7 @@ struct TurnTracking {
   double cross_offset = 0.0;    // m, mean horizontal offset outward of the turn
   double max_rudder = 0.0;      // rad, largest |rudder command| in the turn
   double rudder_saturated = 0.0;  // share of the turn with the rudder command at its limit
+  double stern_sign_changes_per_min = 0.0;  // in the turn (level: the depth loop alone), deadband 0.05 deg
 };
 
 struct YoyoTracking {

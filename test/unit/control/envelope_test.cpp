@@ -13,9 +13,11 @@ using floe::core::deg_to_rad;
 using floe::core::rad_to_deg;
 namespace fv = floe::vehicle;
 
+// The paper mission's integrator (config/under_ice.yaml).
 fv::IntegratorOptions options() {
   fv::IntegratorOptions o;
-  o.rtol = o.atol = 1e-7;
+  o.method = fv::IntegratorOptions::Method::Adams;
+  o.rtol = o.atol = 1e-6;
   return o;
 }
 
@@ -100,6 +102,8 @@ TEST(ClosedLoopEnvelope, RecommendedTurnIsFlownTheTableOneTurnIsNot) {
   EXPECT_EQ(env.turn.rudder_saturated, 0.0);
   EXPECT_LT(env.turn.max_error, 3.0);
   EXPECT_GT(env.turn.along_lag, 0.0);  // behind the reference, not ahead
+  // Turning level at the bound does not work the stern planes.
+  EXPECT_LE(env.turn.stern_sign_changes_per_min, 6.0);
   // The paper's 8.6 deg/s at 2 m/s: beyond the full-rudder rate, so the
   // rudder saturates and the vehicle falls off the circle.
   const TurnTracking table1 = turn_tracking(fv::Remus100{}, options(), GuidanceParams{}, AutopilotGains{}, 2.0,
