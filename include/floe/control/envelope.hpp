@@ -37,6 +37,7 @@
 
 #include "floe/control/autopilot.hpp"
 #include "floe/control/guidance.hpp"
+#include "floe/core/angles.hpp"
 #include "floe/core/vehicle_types.hpp"
 #include "floe/vehicle/envelope.hpp"
 #include "floe/vehicle/integrator.hpp"
@@ -50,7 +51,7 @@ struct ClosedLoopOptions {
   double planned_speed_lo = 2.0;         // m/s, U_lo
   double planned_speed_hi = 2.0;         // m/s, U_hi
   double margin = 0.8;                   // m in (0, 1]
-  double pitch_probe = 0.7853981634;     // rad (45 deg): the max-pitch setpoint
+  double pitch_probe = floe::core::deg_to_rad(45.0);  // rad: the max-pitch setpoint
   double settle_s = 20.0;                // s before a maneuver starts
   double steady_s = 40.0;                // s a steady maneuver is held
   double steady_window_s = 5.0;          // s averaged at the end

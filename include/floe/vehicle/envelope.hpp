@@ -14,6 +14,7 @@
 
 #include <vector>
 
+#include "floe/core/angles.hpp"
 #include "floe/vehicle/integrator.hpp"
 #include "floe/vehicle/remus100.hpp"
 #include "floe/vehicle/replay.hpp"
@@ -51,8 +52,9 @@ VehicleState straight_state(double speed, double rpm, double depth = 50.0);
 
 struct OpenLoopOptions {
   std::vector<double> speeds{1.0, 1.25, 1.5, 1.75, 2.0, 2.25, 2.5};  // m/s (straight flight)
-  std::vector<double> rudders{0.0872664626, 0.1745329252, 0.2617993878};  // rad: 5, 10, 15 deg (full)
-  std::vector<double> sterns{0.0436332313, 0.0872664626};  // rad: 2.5, 5 deg; each flown + (dive) and - (climb)
+  std::vector<double> rudders{floe::core::deg_to_rad(5.0), floe::core::deg_to_rad(10.0),
+                              floe::core::deg_to_rad(15.0)};  // rad; 15 deg is full rudder
+  std::vector<double> sterns{floe::core::deg_to_rad(2.5), floe::core::deg_to_rad(5.0)};  // rad; each flown + (dive) and - (climb)
   double straight_s = 30.0;      // s of straight flight before the fin step
   double response_s = 40.0;      // s the fin is held
   double sample_s = 0.05;        // s between output samples
