@@ -296,8 +296,13 @@ int run_vehicle_envelope(const std::vector<std::string>& argv) {
   try {
     open = fv::open_loop_envelope(model, vehicle.integrator, open_options);
     closed = fc::closed_loop_envelope(model, vehicle.integrator, control.guidance, control.autopilot, closed_options);
-  } catch (const std::invalid_argument& e) {
-    throw InputError(std::string("floe vehicle envelope: ") + e.what());
+  } catch (const std::exception& e) {
+    if (file) {
+      file.reset();
+      std::remove(out_path->c_str());  // no empty JSON left behind
+    }
+    if (dynamic_cast<const std::invalid_argument*>(&e)) throw InputError(std::string("floe vehicle envelope: ") + e.what());
+    throw;
   }
   print_table(open, closed, closed_options);
   if (file) {
