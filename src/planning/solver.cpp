@@ -25,7 +25,7 @@ std::atomic<int> cpu_time_limit_users{0};
 // Ipopt 3.11 times every one of its ~30 internal tasks per iteration with
 // Ipopt::CpuTime() and Ipopt::SysTime(), i.e. two getrusage(RUSAGE_SELF)
 // system calls per start and per stop: ~640 calls for a 6-iteration STP
-// solve, ~0.3 ms on this machine (getrusage walks every thread of the
+// solve, ~0.3 ms on a Zen 2 core (getrusage walks every thread of the
 // process under a lock, so the planner's solver threads also contend on it).
 // Those statistics are never printed here. The two functions are exported
 // from libipopt and called through its PLT, so these definitions, linked into

@@ -51,8 +51,8 @@ class FrontalLdlt {
                       long& int_estimate);
 
   // Factors values[0..nnz) (same pattern) into a[0..la), iw[0..liw).
-  // On NeedMore*, `required` is the size needed. `rank_deficiency` counts
-  // forced (tiny) pivots when Singular.
+  // On NeedMore*, `required` is the size needed. Singular: a pivot had to be
+  // forced (no candidate passed the tests and the largest was ~0).
   static Status factor(int n, int nnz, const int* rows, const int* cols, const double* values, const int* order,
                        double pivot_tolerance, double* a, long la, int* iw, long liw, int& negative_eigenvalues,
                        long& required);
