@@ -59,34 +59,17 @@ class LtpProcess : public Process {
     floe::runtime::GpProcessSettings gp_process;
     floe::runtime::load_gp_block(document().optional_section("gp"), gp_config_, gp_process);
     auto r = section();
-    double rate = 0.5;
-    const std::int64_t period = floe::runtime::read_rate(r, "rate", rate, run_config().clock);
-    floe::planning::Horizon horizon{20, 1.0 / rate};
-    r.optional("steps", horizon.steps, floe::core::int_in_range(1, 1000));
-    floe::planning::LtpWeightSchedule weights;
-    auto w = r.optional_section("weights");
-    w.optional("variance", weights.variance, floe::core::nonnegative());
-    w.optional("mean_gain", weights.mean_gain, floe::core::nonnegative());
-    w.optional("mean_exponent", weights.mean_exponent, floe::core::in_range(0.0, 5.0));
-    std::array<double, 3> input{1.0, 1.0, 1.0};
-    w.optional("input", input);
-    weights.input = Eigen::Vector3d(input[0], input[1], input[2]);
-    w.finish();
-    r.optional("latency", latency_s_, floe::core::in_range(0.0, 100.0));
-    auto faults = r.optional_section("faults");  // fault injection for tests
-    std::vector<double> drop;
-    faults.optional("drop_gp_messages", drop);    // indices (0-based) of GP_MODEL messages to ignore
-    for (const double d : drop) drop_gp_.insert(static_cast<std::int64_t>(d));
-    faults.finish();
-    floe::planning::SolverOptions options;
-    floe::runtime::load_process_solver_options(r.optional_section("solver"), lockstep(), options);
-    options.clock = floe::runtime::wall_clock_seconds;
-    floe::planning::LtpPlannerSettings ltp_settings;
-    floe::planning::load_ltp_planner_settings(r, ltp_settings);  // guesses, warm_start, ...; finishes the block
+    floe::planning::LtpConfig config;
+    floe::planning::load_ltp_config(r, config);  // every key of the block
+    const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
+    latency_s_ = config.latency;
+    drop_gp_.insert(config.drop_gp_messages.begin(), config.drop_gp_messages.end());
+    const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
     std::optional<floe::planning::LawnmowerSpec> lawnmower;
     if (settings_.kind == floe::runtime::PlannerKind::Lawnmower) lawnmower = settings_.lawnmower;
     try {
-      session_ = std::make_unique<floe::planning::LtpSession>(options, ltp_settings, horizon, weights, lawnmower);
+      session_ = std::make_unique<floe::planning::LtpSession>(options, config.planner, config.horizon(), config.weights,
+                                                               lawnmower);
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": planner.lawnmower: expected a valid survey, got: " + e.what());
     }
@@ -113,7 +96,7 @@ class LtpProcess : public Process {
       if (!replica_->apply(m)) warn("gp replica: " + replica_->last_problem());
     });
     ltp_plan_out_ = publishes(channels::kLtpPlan);
-    add_task("ltp", rate, period, [this](std::int64_t t) { plan(t); });
+    add_task("ltp", config.rate, period, [this](std::int64_t t) { plan(t); });
   }
 
  private:

@@ -45,22 +45,11 @@ class StpProcess : public Process {
   explicit StpProcess(const ProcessContext& ctx) : Process(ctx) {
     floe::runtime::load_planner_settings(document().optional_section("planner"), settings_);
     auto r = section();
-    double rate = 5.0;
-    const std::int64_t period = floe::runtime::read_rate(r, "rate", rate, run_config().clock);
-    floe::planning::StpTrackerSettings tracker;
-    r.optional("steps", tracker.steps, floe::core::int_in_range(1, 1000));
-    std::array<double, 3> tracking{1.0, 1.0, 1.0};
-    r.optional("tracking", tracking);
-    tracker.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
-    r.optional("max_lead", tracker.max_lead, floe::core::in_range(0.5, 1000.0));
-    tracker.dt = 1.0 / rate;
-    floe::planning::SolverOptions options;
-    floe::runtime::load_process_solver_options(r.optional_section("solver"), lockstep(), options);
-    options.clock = floe::runtime::wall_clock_seconds;
-    floe::planning::StpPlannerSettings stp_settings;
-    stp_settings.ice_recovery = true;  // the process default; stp.ice_recovery: false turns it off
-    floe::planning::load_stp_planner_settings(r, stp_settings);  // certify_reference, ...; finishes the block
-    tracker_ = std::make_unique<floe::planning::StpTracker>(options, tracker, stp_settings);
+    floe::planning::StpConfig config;
+    floe::planning::load_stp_config(r, config);  // every key of the block
+    const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
+    const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
+    tracker_ = std::make_unique<floe::planning::StpTracker>(options, config.tracker(), config.planner);
 
     subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
     subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
@@ -70,7 +59,7 @@ class StpProcess : public Process {
     });
     planner_reference_out_ = publishes(channels::kPlannerReference);
     stp_plan_out_ = publishes(channels::kStpPlan);
-    add_task("stp", rate, period, [this](std::int64_t t) { step(t); });
+    add_task("stp", config.rate, period, [this](std::int64_t t) { step(t); });
   }
 
  private:

@@ -1,5 +1,7 @@
 #include "floe/planning/config.hpp"
 
+#include <array>
+
 namespace floe::planning {
 
 using floe::core::ConfigReader;
@@ -56,6 +58,45 @@ void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
   r.optional("ice_recovery", s.ice_recovery);
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
   r.finish();
+}
+
+void load_ltp_config(ConfigReader r, LtpConfig& c) {
+  r.optional("rate", c.rate, floe::core::positive());
+  r.optional("steps", c.steps, floe::core::int_in_range(1, 1000));
+  auto w = r.optional_section("weights");
+  w.optional("variance", c.weights.variance, floe::core::nonnegative());
+  w.optional("mean_gain", c.weights.mean_gain, floe::core::nonnegative());
+  w.optional("mean_exponent", c.weights.mean_exponent, floe::core::in_range(0.0, 5.0));
+  std::array<double, 3> input{c.weights.input[0], c.weights.input[1], c.weights.input[2]};
+  w.optional("input", input);
+  c.weights.input = Eigen::Vector3d(input[0], input[1], input[2]);
+  w.finish();
+  r.optional("latency", c.latency, floe::core::in_range(0.0, 100.0));
+  auto faults = r.optional_section("faults");
+  std::vector<double> drop;
+  faults.optional("drop_gp_messages", drop);
+  for (const double d : drop) c.drop_gp_messages.push_back(static_cast<std::int64_t>(d));
+  faults.finish();
+  load_solver_options(r.optional_section("solver"), c.solver);
+  load_ltp_planner_settings(r, c.planner);  // finishes the block
+}
+
+StpTrackerSettings StpConfig::tracker() const {
+  StpTrackerSettings t;
+  t.steps = steps;
+  t.dt = 1.0 / rate;
+  t.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
+  t.max_lead = max_lead;
+  return t;
+}
+
+void load_stp_config(ConfigReader r, StpConfig& c) {
+  r.optional("rate", c.rate, floe::core::positive());
+  r.optional("steps", c.steps, floe::core::int_in_range(1, 1000));
+  r.optional("tracking", c.tracking);
+  r.optional("max_lead", c.max_lead, floe::core::in_range(0.5, 1000.0));
+  load_solver_options(r.optional_section("solver"), c.solver);
+  load_stp_planner_settings(r, c.planner);  // finishes the block
 }
 
 }  // namespace floe::planning

@@ -1,5 +1,7 @@
 #include "floe/runtime/planner_link.hpp"
 
+#include "floe/runtime/process.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -60,10 +62,10 @@ void load_planner_settings(ConfigReader r, PlannerSettings& s) {
   r.finish();
 }
 
-void load_process_solver_options(ConfigReader r, bool lockstep, floe::planning::SolverOptions& o) {
-  floe::planning::load_solver_options(r, o);
-  // Lockstep solves are bounded by max_iter alone, so that runs repeat exactly.
+floe::planning::SolverOptions process_solver_options(floe::planning::SolverOptions o, bool lockstep) {
   if (lockstep) o.max_wall_time = 0.0;
+  o.clock = wall_clock_seconds;
+  return o;
 }
 
 double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice) {

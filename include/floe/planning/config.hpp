@@ -22,15 +22,51 @@
 //   lookahead_time_s (20), all >= 0
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <vector>
+
 #include "floe/core/config.hpp"
+#include "floe/planning/ltp_session.hpp"
 #include "floe/planning/planners.hpp"
 #include "floe/planning/solver.hpp"
+#include "floe/planning/stp_tracker.hpp"
 
 namespace floe::planning {
+
+// The `ltp:` block of a run file (floe-ltp), read by load_ltp_config alone.
+// Each YAML key is the field's name; the planner settings' keys sit at the
+// block's top level (guesses, warm_start, ...), the solver's under `solver`.
+struct LtpConfig {
+  double rate = 0.5;           // Hz, > 0: T_ltp = 1 / rate, also the plan's step length
+  int steps = 20;              // N_ltp, 1..1000
+  LtpWeightSchedule weights;   // weights: {variance >= 0, mean_gain >= 0, mean_exponent 0..5, input [3]}
+  double latency = 0.0;        // s, 0..100: a plan posed at t is valid from t + latency (lockstep)
+  LtpPlannerSettings planner;  // guesses, warm_start, alternatives_per_call, alternatives_every, threads,
+                               // feasibility_tol, fallback
+  SolverOptions solver;        // solver: {...}
+  std::vector<std::int64_t> drop_gp_messages;  // faults.drop_gp_messages: GP_MODEL indices to ignore (tests)
+  Horizon horizon() const { return Horizon{steps, 1.0 / rate}; }
+};
+
+// The `stp:` block (floe-stp), read by load_stp_config alone.
+struct StpConfig {
+  double rate = 5.0;                   // Hz, > 0: T_stp = 1 / rate, also the plan's step length
+  int steps = 10;                      // N_stp, 1..1000
+  std::array<double, 3> tracking{1.0, 1.0, 1.0};  // diag Gamma
+  double max_lead = 4.0;               // m, 0.5..1000: the lead rule's sphere
+  StpPlannerSettings planner{1e-6, true, true, {}};  // feasibility_tol, certify_reference, ice_recovery (on in
+                                                     // the process), fallback
+  SolverOptions solver;                // solver: {...}
+  StpTrackerSettings tracker() const;
+};
 
 void load_solver_options(floe::core::ConfigReader reader, SolverOptions& options);
 void load_fallback_settings(floe::core::ConfigReader reader, FallbackSettings& settings);
 void load_ltp_planner_settings(floe::core::ConfigReader reader, LtpPlannerSettings& settings);
 void load_stp_planner_settings(floe::core::ConfigReader reader, StpPlannerSettings& settings);
+// Read every key of the block and finish() it (unknown keys are errors).
+void load_ltp_config(floe::core::ConfigReader reader, LtpConfig& config);
+void load_stp_config(floe::core::ConfigReader reader, StpConfig& config);
 
 }  // namespace floe::planning

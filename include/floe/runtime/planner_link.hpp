@@ -56,10 +56,11 @@ struct PlannerSettings {
 // Reads the top-level `planner` block (absent: defaults) and calls finish().
 void load_planner_settings(floe::core::ConfigReader r, PlannerSettings& s);
 
-// The `solver` block of a planner process (planning/config.hpp). The wall-time
-// bound max_wall_time_s applies in realtime mode only: lockstep solves are
-// bounded by max_iter alone, so that runs repeat exactly on any machine.
-void load_process_solver_options(floe::core::ConfigReader r, bool lockstep, floe::planning::SolverOptions& o);
+// A planner process's solver options from its `solver` block (planning/config.hpp):
+// the wall-time bound max_wall_time_s applies in realtime only - lockstep
+// solves are bounded by max_iter alone, so that runs repeat exactly on any
+// machine - and solve times are measured on the wall clock.
+floe::planning::SolverOptions process_solver_options(floe::planning::SolverOptions configured, bool lockstep);
 
 // The constraints the planners use now.
 floe::planning::Constraints make_constraints(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice,

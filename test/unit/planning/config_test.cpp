@@ -62,3 +62,50 @@ TEST(PlanningConfig, ErrorsNameTheKey) {
   expect_error("ltp: {guesses: 0}", "ltp.guesses");
   expect_error("ltp: {fallback: {lookahead_time_s: -2}}", "ltp.fallback.lookahead_time_s");
 }
+
+TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
+  fp::LtpConfig ltp;
+  fp::load_ltp_config(ConfigDocument::from_string("ltp: {}", "c.yaml").section("ltp"), ltp);
+  EXPECT_EQ(ltp.rate, 0.5);
+  EXPECT_EQ(ltp.horizon().steps, 20);
+  EXPECT_EQ(ltp.horizon().dt, 2.0);
+  EXPECT_EQ(ltp.weights.mean_gain, 5.0);
+  EXPECT_EQ(ltp.weights.mean_exponent, 0.7);
+  const auto doc = ConfigDocument::from_string(
+      "ltp: {rate: 1, steps: 12, weights: {variance: 10, mean_gain: 0.15, input: [1, 2, 3]}, latency: 0.5,"
+      " guesses: 3, faults: {drop_gp_messages: [3, 4]}, solver: {max_iter: 50}}\n"
+      "stp: {rate: 10, steps: 8, tracking: [1, 2, 3], max_lead: 3, certify_reference: false, solver: {tol: 1e-7}}\n",
+      "c.yaml");
+  fp::load_ltp_config(doc.section("ltp"), ltp);
+  EXPECT_EQ(ltp.horizon().dt, 1.0);
+  EXPECT_EQ(ltp.steps, 12);
+  EXPECT_EQ(ltp.weights.variance, 10.0);
+  EXPECT_EQ(ltp.weights.mean_gain, 0.15);
+  EXPECT_EQ(ltp.weights.input, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(ltp.latency, 0.5);
+  EXPECT_EQ(ltp.planner.guesses, 3);
+  EXPECT_EQ(ltp.drop_gp_messages, (std::vector<std::int64_t>{3, 4}));
+  EXPECT_EQ(ltp.solver.max_iter, 50);
+  fp::StpConfig stp;
+  EXPECT_TRUE(stp.planner.ice_recovery) << "the process default";
+  fp::load_stp_config(doc.section("stp"), stp);
+  const fp::StpTrackerSettings t = stp.tracker();
+  EXPECT_EQ(t.dt, 0.1);
+  EXPECT_EQ(t.steps, 8);
+  EXPECT_EQ(t.tracking, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(t.max_lead, 3.0);
+  EXPECT_FALSE(stp.planner.certify_reference);
+  EXPECT_EQ(stp.solver.tol, 1e-7);
+  const auto error_of = [](const std::string& yaml) {
+    try {
+      fp::LtpConfig c;
+      fp::load_ltp_config(ConfigDocument::from_string(yaml, "c.yaml").section("ltp"), c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("ltp: {weights: {mean_gain: -1}}").find("ltp.weights.mean_gain"), std::string::npos);
+  EXPECT_NE(error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
+  EXPECT_NE(error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
+}
