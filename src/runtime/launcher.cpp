@@ -196,7 +196,16 @@ struct Child {
   double restart_at = -1;         // steady time of a pending restart
   ExitInfo last_exit;
   double exit_seen_at = 0;        // steady time the exit was reaped
+  double last_status_at = 0;      // steady time of its last FLOE_STATUS (the heartbeat)
+  bool stopped = false;           // SIGSTOPped by an injected fault
   std::string reason;
+};
+
+// A fault of the run: a child that died or hung, or one injected by `faults:`.
+struct Fault {
+  double mission_time_s = 0;
+  std::string process;
+  std::string what;
 };
 
 // Channel the supervisor publishes once every child has exited; a recording is
@@ -274,6 +283,9 @@ class Supervisor {
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s);
   void on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t);
   void on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e);
+  void record_fault(const std::string& process, const std::string& what);
+  void watch_heartbeats();
+  void inject_faults();
 
   const LaunchOptions& options_;
   const floe::core::ConfigDocument& doc_;
@@ -291,11 +303,96 @@ class Supervisor {
   std::int64_t ticks_seen_ = 0;
   double last_progress_ = -1e9;
   bool tty_ = false;
+  std::vector<Fault> faults_;
+  std::vector<bool> stop_done_, kill_done_;  // per faults.stop / faults.kill entry
+  std::vector<double> cont_at_;              // steady time to SIGCONT, per faults.stop entry (< 0: none)
+  std::int64_t fault_seq_ = 0;
 };
+
+// Named in run.json, and on MISSION_EVENT (kind FAULT, source "launch") so the
+// recorded log, and so summary.json, has it too.
+void Supervisor::record_fault(const std::string& process, const std::string& what) {
+  faults_.push_back(Fault{mission_time_s_, process, what});
+  std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] fault at t=" << mission_time_s_ << " s: " << process << ": "
+            << what << std::endl;
+  floe_msgs::mission_event_t e{};
+  e.utime = seconds_to_utime(mission_time_s_);
+  e.seq = fault_seq_++;
+  e.source = "launch";
+  e.kind = floe_msgs::mission_event_t::FAULT;
+  e.severity = floe_msgs::mission_event_t::SEV_ERROR;
+  e.ridge = -1;
+  e.text = process + ": " + what;
+  lcm_.publish(kEventChannel, &e);
+}
+
+// A running child whose FLOE_STATUS heartbeat stopped for heartbeat_timeout is
+// hung: it is killed (SIGKILL also ends a stopped process) and its on_exit
+// applies once the exit is reaped.
+void Supervisor::watch_heartbeats() {
+  const double now = steady_seconds();
+  for (auto& c : children_) {
+    if (!c.running || !c.ready || c.entry.heartbeat_timeout_s <= 0) continue;
+    const double silent = now - c.last_status_at;
+    if (silent <= c.entry.heartbeat_timeout_s) continue;
+    char what[128];
+    std::snprintf(what, sizeof what, "hung: no FLOE_STATUS for %.1f s (heartbeat_timeout %.1f s); killed", silent,
+                  c.entry.heartbeat_timeout_s);
+    c.reason = what;
+    record_fault(c.entry.name, what);
+    c.log << "# " << what << "\n";
+    kill(-c.pid, SIGKILL);
+    c.last_status_at = now;  // once
+  }
+}
+
+// faults.stop / faults.kill at their mission times.
+void Supervisor::inject_faults() {
+  const FaultConfig& f = rc_.faults;
+  stop_done_.resize(f.stop.size(), false);
+  kill_done_.resize(f.kill.size(), false);
+  cont_at_.resize(f.stop.size(), -1.0);
+  const auto child = [&](const std::string& name) -> Child* {
+    for (auto& c : children_)
+      if (c.entry.name == name && c.running) return &c;
+    return nullptr;
+  };
+  for (std::size_t i = 0; i < f.stop.size(); ++i) {
+    Child* c = child(f.stop[i].process);
+    if (!stop_done_[i] && c && mission_time_s_ >= f.stop[i].at_s) {
+      stop_done_[i] = true;
+      kill(-c->pid, SIGSTOP);
+      c->stopped = true;
+      cont_at_[i] = steady_seconds() + f.stop[i].duration_s;
+      char what[96];
+      std::snprintf(what, sizeof what, "injected: stopped (SIGSTOP) for %g s", f.stop[i].duration_s);
+      record_fault(c->entry.name, what);
+    }
+    if (cont_at_[i] >= 0 && steady_seconds() >= cont_at_[i]) {
+      cont_at_[i] = -1.0;
+      if (c && c->stopped) {
+        kill(-c->pid, SIGCONT);
+        c->stopped = false;
+        c->last_status_at = steady_seconds();
+        c->log << "# injected fault over: SIGCONT\n";
+      }
+    }
+  }
+  for (std::size_t i = 0; i < f.kill.size(); ++i) {
+    Child* c = child(f.kill[i].process);
+    if (!kill_done_[i] && c && mission_time_s_ >= f.kill[i].at_s) {
+      kill_done_[i] = true;
+      record_fault(c->entry.name, "injected: killed (SIGKILL)");
+      kill(-c->pid, SIGKILL);
+    }
+  }
+}
+
 
 void Supervisor::on_status(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::process_status_t* s) {
   for (auto& c : children_) {
     if (c.entry.name != s->name || c.pid != s->pid) continue;
+    c.last_status_at = steady_seconds();
     if (s->state == floe_msgs::process_status_t::READY || s->state == floe_msgs::process_status_t::RUNNING)
       c.ready = true;
     if (s->state == floe_msgs::process_status_t::FINISHED) c.finished = true;
@@ -312,7 +409,7 @@ void Supervisor::on_tick(const lcm::ReceiveBuffer*, const std::string&, const fl
 void Supervisor::on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e) {
   mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(e->utime));
   if (e->kind == floe_msgs::mission_event_t::END_OF_MISSION) mission_ended_ = true;
-  if (e->severity >= floe_msgs::mission_event_t::SEV_WARNING) {
+  if (e->severity >= floe_msgs::mission_event_t::SEV_WARNING && e->source != "launch") {  // its own are printed
     if (tty_ && options_.progress) std::cerr << "\r\033[K";
     std::cerr << "[" << e->source << "] t=" << utime_to_seconds(e->utime) << " s: " << e->text << std::endl;
   }
@@ -612,6 +709,13 @@ void Supervisor::write_run_json(const std::string& verdict, int exit_code) {
     w.end_object();
   }
   w.end_object();
+  w.key("faults").begin_array();
+  for (const auto& f : faults_) {
+    w.begin_object();
+    w.field("t", f.mission_time_s).field("process", f.process).field("what", f.what);
+    w.end_object();
+  }
+  w.end_array();
   w.field("verdict", verdict);
   if (exit_code >= 0) w.field("exit_code", exit_code);
   w.end_object();
@@ -663,6 +767,8 @@ int Supervisor::run() {
     // Supervise.
     while (exit_code == 0 && verdict.empty()) {
       pump(0.05);
+      inject_faults();
+      watch_heartbeats();
       reap();
       progress(false);
       if (g_launcher_signal) {
@@ -694,6 +800,7 @@ int Supervisor::run() {
         if (decision != ChildDecision::Restart && decision != ChildDecision::Abort) continue;
         // It died before the mission ended.
         const std::string what = c.last_exit.describe() + (c.reason.empty() ? "" : " (" + c.reason + ")");
+        record_fault(c.entry.name, what + (decision == ChildDecision::Restart ? "; restarted" : ""));
         if (decision == ChildDecision::Restart) {
           const double backoff = restart_backoff_s(c.restarts);
           std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] process '" << c.entry.name << "' " << what
@@ -709,6 +816,10 @@ int Supervisor::run() {
       if (verdict.empty() && all_done) {
         verdict = mission_ended_ ? "completed" : "stopped: every process exited before the end of the mission";
         exit_code = mission_ended_ ? 0 : 1;
+        if (mission_ended_ && !faults_.empty()) {
+          verdict = "completed with " + std::to_string(faults_.size()) + " fault" + (faults_.size() > 1 ? "s" : "");
+          exit_code = kExitCompletedWithFaults;
+        }
       }
     }
   } catch (const std::exception& e) {

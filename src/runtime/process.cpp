@@ -96,6 +96,23 @@ std::string Process::interface_text() const {
   return out.str();
 }
 
+bool Process::drop_injected(const std::string& channel, std::int64_t utime) {
+  auto it = loss_.find(channel);
+  if (it == loss_.end()) {
+    LossState st;
+    st.probability = run_.faults.loss_probability(name_, channel);
+    it = loss_.emplace(channel, st).first;
+  }
+  LossState& st = it->second;
+  if (!(st.probability > 0.0)) return false;
+  st.occurrence = utime == st.last_utime ? st.occurrence + 1 : 0;
+  st.last_utime = utime;
+  if (!injected_loss(run_.seed, name_, channel, utime, st.occurrence, st.probability)) return false;
+  if (injected_losses_++ == 0)
+    warn("fault injection: dropping received messages (faults.receive_loss; first on " + channel + ")");
+  return true;
+}
+
 void Process::enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver) {
   pending_.push_back(Pending{utime, channel, arrivals_++, std::move(deliver)});
 }

@@ -1,5 +1,7 @@
 #include "floe/runtime/run_config.hpp"
 
+#include "floe/core/random.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -30,7 +32,7 @@ std::vector<std::string> RunConfig::participants() const {
 
 const std::vector<std::string>& run_level_keys() {
   // `report` is read by floe launch / floe report after the run (report/run_products.hpp).
-  static const std::vector<std::string> keys{"lcm_url", "seed", "clock", "processes", "report"};
+  static const std::vector<std::string> keys{"lcm_url", "seed", "clock", "processes", "report", "faults"};
   return keys;
 }
 
@@ -59,6 +61,7 @@ void load_process(ConfigReader r, ProcessEntry& p) {
   r.optional_enum("on_exit", p.on_exit, {{"abort", OnExit::Abort}, {"restart", OnExit::Restart}});
   r.optional("lockstep", p.lockstep);
   r.optional("ready_timeout", p.ready_timeout_s, floe::core::in_range(0.01, 3600.0));
+  r.optional("heartbeat_timeout", p.heartbeat_timeout_s, floe::core::in_range(0.0, 3600.0));
   r.optional("max_restarts", p.max_restarts, floe::core::int_in_range(0, 1000));
   r.optional("args", p.args);
   r.finish();
@@ -90,7 +93,64 @@ std::vector<ProcessEntry> start_order(const ConfigReader& r, const std::vector<P
   return out;
 }
 
+void load_faults(ConfigReader r, FaultConfig& f, const std::set<std::string>& processes) {
+  const auto process_name = [&](ConfigReader& e, const std::string& key, std::string& out, bool all_allowed) {
+    e.required(key, out, floe::core::non_empty());
+    if (!(all_allowed && out == "all") && !processes.count(out))
+      e.fail(key, std::string("the name of a process of this file") + (all_allowed ? " or all" : ""), "'" + out + "'");
+  };
+  r.sequence("stop", [&](ConfigReader& e, std::size_t) {
+    StopFault s;
+    process_name(e, "process", s.process, false);
+    e.required("at", s.at_s, floe::core::in_range(0.0, 1e7));
+    e.optional("duration", s.duration_s, floe::core::in_range(0.0, 3600.0));
+    e.finish();
+    f.stop.push_back(s);
+  });
+  r.sequence("kill", [&](ConfigReader& e, std::size_t) {
+    KillFault k;
+    process_name(e, "process", k.process, false);
+    e.required("at", k.at_s, floe::core::in_range(0.0, 1e7));
+    e.finish();
+    f.kill.push_back(k);
+  });
+  r.sequence("receive_loss", [&](ConfigReader& e, std::size_t) {
+    LossFault l;
+    if (e.has("process")) process_name(e, "process", l.process, true);
+    e.optional("channel", l.channel, floe::core::non_empty());
+    e.required("probability", l.probability, floe::core::in_range(0.0, 1.0));
+    e.finish();
+    f.receive_loss.push_back(l);
+  });
+  r.sequence("sensor", [&](ConfigReader& e, std::size_t) {
+    SensorFault s;
+    e.required("sensor", s.sensor, floe::core::one_of({"chla", "dvl"}));
+    e.required("at", s.at_s, floe::core::in_range(0.0, 1e7));
+    e.optional("duration", s.duration_s, floe::core::in_range(0.0, 1e7));
+    e.optional_enum("mode", s.mode, {{"freeze", SensorFaultMode::Freeze}, {"nan", SensorFaultMode::Nan}});
+    e.finish();
+    f.sensor.push_back(s);
+  });
+  r.finish();
+}
+
 }  // namespace
+
+double FaultConfig::loss_probability(const std::string& process, const std::string& channel) const {
+  double p = 0.0;
+  for (const auto& l : receive_loss)
+    if ((l.process == "all" || l.process == process) && (l.channel == "all" || l.channel == channel))
+      p = std::max(p, l.probability);
+  return p;
+}
+
+bool injected_loss(std::uint64_t seed, const std::string& process, const std::string& channel, std::int64_t utime,
+                   std::int64_t occurrence, double probability) {
+  if (!(probability > 0.0)) return false;
+  const std::uint64_t h = floe::core::derive_seed(
+      seed, "loss/" + process + "/" + channel + "/" + std::to_string(utime) + "/" + std::to_string(occurrence));
+  return static_cast<double>(h >> 11) * 0x1.0p-53 < probability;
+}
 
 RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
   RunConfig rc;
@@ -118,6 +178,11 @@ RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
     entries.push_back(p);
   }
   rc.processes = start_order(procs, entries);
+  if (top.has("faults")) {
+    std::set<std::string> names;
+    for (const auto& p : rc.processes) names.insert(p.name);
+    load_faults(top.section("faults"), rc.faults, names);
+  }
   if (rc.clock.mode == ClockMode::Lockstep && !rc.processes.empty() && !rc.find(rc.clock.master))
     top.fail("clock", "master to name a process of this file", "'" + rc.clock.master + "'");
   return rc;

@@ -18,7 +18,10 @@
 //  6. Stop at mission end or on SIGINT/SIGTERM (SIGTERM to every child,
 //     timeout, SIGKILL), stop the logger, write run.json (config, start/end,
 //     exit reasons, verdict) and summary.json — also when the run aborts.
-//  Exit code 0 only when the run ended normally.
+//  Exit code 0 only when the run ended normally without a fault; 3
+//  (kExitCompletedWithFaults) when it reached its end with faults (a child
+//  that died and was restarted, one that hung, an injected fault), each named
+//  in run.json ("faults") and on MISSION_EVENT; 1 when it aborted.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -29,6 +32,8 @@
 #include <vector>
 
 namespace floe::runtime {
+
+inline constexpr int kExitCompletedWithFaults = 3;
 
 // What the live progress line shows besides mission time, wall time and the
 // real-time factor: an observer the caller attaches to the run's bus (the

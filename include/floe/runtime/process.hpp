@@ -33,6 +33,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -170,6 +171,8 @@ class Process : private ClockHost {
   };
 
   void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver);
+  // faults.receive_loss: true when this message is to be dropped (counted).
+  bool drop_injected(const std::string& channel, std::int64_t utime);
   void publish_status(std::int8_t state, const std::string& error = "");
   double wall_seconds() const;
   int finish(int code, bool normal_end, const std::string& error);
@@ -213,6 +216,13 @@ class Process : private ClockHost {
   double last_status_wall_ = -1e9;
   bool stop_requested_ = false;
   std::string stop_reason_;
+  struct LossState {
+    double probability = 0.0;
+    std::int64_t last_utime = -1;
+    std::int64_t occurrence = 0;  // messages with last_utime so far
+  };
+  std::map<std::string, LossState> loss_;  // per subscribed channel, when faults.receive_loss names it
+  std::int64_t injected_losses_ = 0;
 };
 
 template <class Msg>
@@ -222,6 +232,7 @@ void Process::Subscription<Msg>::on_raw(const lcm::ReceiveBuffer* rbuf, const st
     owner->warn("cannot decode a message on " + chan + " as " + Msg::getTypeName());
     return;
   }
+  if (owner->drop_injected(chan, msg->utime)) return;  // faults.receive_loss
   auto h = handler;
   owner->enqueue(msg->utime, chan, [h, msg]() { h(*msg); });
 }

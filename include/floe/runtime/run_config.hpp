@@ -53,9 +53,50 @@ struct ProcessEntry {
   OnExit on_exit = OnExit::Abort;
   bool lockstep = true;          // takes part in the lockstep barrier
   double ready_timeout_s = 30.0; // wall s to wait for its first READY status
+  double heartbeat_timeout_s = 10.0;  // wall s without a FLOE_STATUS: hung, killed, on_exit applies (0: never)
   int max_restarts = 5;          // under on_exit: restart
   std::vector<std::string> args; // extra command-line arguments
 };
+
+// Faults injected on purpose (the `faults:` block), reproducibly: each from
+// the run's seed and mission time, never from the wall clock's accidents.
+struct StopFault {       // SIGSTOP at mission time `at`, SIGCONT `duration` wall s later
+  std::string process;
+  double at_s = 0.0;
+  double duration_s = 30.0;
+};
+struct KillFault {       // SIGKILL at mission time `at` (on_exit then applies)
+  std::string process;
+  double at_s = 0.0;
+};
+struct LossFault {       // each message on `channel` received by `process` is dropped with `probability`
+  std::string process = "all";   // a process name or all
+  std::string channel = "all";   // a channel name or all (data channels; the clock protocol is never dropped)
+  double probability = 0.0;
+};
+enum class SensorFaultMode { Freeze, Nan };
+struct SensorFault {     // floe-sim's `sensor` (chla | dvl) frozen at its last value or NaN over [at, at + duration)
+  std::string sensor;
+  double at_s = 0.0;
+  double duration_s = 30.0;   // mission s
+  SensorFaultMode mode = SensorFaultMode::Freeze;
+};
+struct FaultConfig {
+  std::vector<StopFault> stop;
+  std::vector<KillFault> kill;
+  std::vector<LossFault> receive_loss;
+  std::vector<SensorFault> sensor;
+  bool empty() const { return stop.empty() && kill.empty() && receive_loss.empty() && sensor.empty(); }
+  // The loss probability for messages on `channel` received by `process` (the largest matching entry).
+  double loss_probability(const std::string& process, const std::string& channel) const;
+};
+
+// Whether receive-loss injection drops this message: a hash of (seed,
+// process, channel, utime, occurrence) against the probability, so the same
+// run drops the same messages whatever order they arrive in. `occurrence`
+// counts earlier messages with the same channel and utime at this receiver.
+bool injected_loss(std::uint64_t seed, const std::string& process, const std::string& channel, std::int64_t utime,
+                   std::int64_t occurrence, double probability);
 
 struct RunConfig {
   std::string file;              // the YAML file it came from
@@ -63,6 +104,7 @@ struct RunConfig {
   std::uint64_t seed = 1;
   ClockConfig clock;
   std::vector<ProcessEntry> processes;  // in start order (a topological order of `after`)
+  FaultConfig faults;
 
   const ProcessEntry* find(const std::string& name) const;
   // Lockstep participants other than the master, in start order.

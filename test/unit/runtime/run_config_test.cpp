@@ -105,3 +105,42 @@ TEST(ClockArithmetic, SecondsAndMicroseconds) {
   EXPECT_EQ(floe::runtime::seconds_to_utime(0.1 + 0.2), 300000);  // rounds, does not truncate
   EXPECT_DOUBLE_EQ(floe::runtime::utime_to_seconds(2500000), 2.5);
 }
+
+TEST(RunConfig, FaultsBlock) {
+  const auto rc = load_run_config(ConfigDocument::from_string(
+      std::string(kGood) +
+          "faults:\n"
+          "  stop: [{process: control, at: 60, duration: 30}]\n"
+          "  kill: [{process: control, at: 100}]\n"
+          "  receive_loss: [{probability: 0.1}, {process: control, channel: PLANNER_REFERENCE, probability: 0.3}]\n"
+          "  sensor: [{sensor: dvl, at: 50, mode: nan}]\n",
+      "run.yaml"));
+  ASSERT_EQ(rc.faults.stop.size(), 1u);
+  EXPECT_EQ(rc.faults.stop[0].at_s, 60.0);
+  EXPECT_EQ(rc.faults.stop[0].duration_s, 30.0);
+  EXPECT_EQ(rc.faults.kill[0].process, "control");
+  EXPECT_EQ(rc.faults.loss_probability("sim", "VEHICLE_STATE"), 0.1) << "process and channel default to all";
+  EXPECT_EQ(rc.faults.loss_probability("control", "PLANNER_REFERENCE"), 0.3) << "the largest matching entry";
+  EXPECT_EQ(rc.faults.sensor[0].mode, floe::runtime::SensorFaultMode::Nan);
+  EXPECT_EQ(rc.faults.sensor[0].duration_s, 30.0);
+  EXPECT_TRUE(load_run_config(ConfigDocument::from_string(kGood, "run.yaml")).faults.empty());
+  EXPECT_NE(error_of(std::string(kGood) + "faults: {stop: [{process: stp, at: 1}]}").find("faults.stop[0].process"),
+            std::string::npos)
+      << error_of(std::string(kGood) + "faults: {stop: [{process: stp, at: 1}]}");
+  EXPECT_NE(error_of(std::string(kGood) + "faults: {receive_loss: [{probability: 1.5}]}").find("probability"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kGood) + "faults: {sensor: [{sensor: sonar, at: 1}]}").find("sensor"),
+            std::string::npos);
+}
+
+TEST(RunConfig, InjectedLossIsAFunctionOfTheMessageNotOfArrivalOrder) {
+  int dropped = 0;
+  for (int k = 0; k < 10000; ++k) {
+    const bool a = floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 200000 * k, 0, 0.1);
+    EXPECT_EQ(a, floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 200000 * k, 0, 0.1));
+    dropped += a;
+  }
+  EXPECT_NEAR(dropped / 10000.0, 0.1, 0.01);
+  EXPECT_FALSE(floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 0, 0, 0.0));
+  EXPECT_TRUE(floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 0, 0, 1.0));
+}
