@@ -1,10 +1,12 @@
 # Guidance and low-level control. Knows nothing of the vehicle model (it uses
-# floe::core::MotionState / ActuatorCommand), of LCM or of clocks.
+# floe::core::MotionState / ActuatorCommand), of LCM or of clocks. The
+# failsafe uses the world's mission box and ridge ellipsoids.
 add_library(floe_control
   autopilot.cpp
   config.cpp
+  failsafe.cpp
   guidance.cpp
   pid.cpp
   reference.cpp)
 target_include_directories(floe_control PUBLIC ${FLOE_SOURCE_DIR}/include)
-target_link_libraries(floe_control PUBLIC floe_core Eigen3::Eigen PRIVATE floe_warnings)
+target_link_libraries(floe_control PUBLIC floe_core floe_world Eigen3::Eigen PRIVATE floe_warnings)

@@ -139,6 +139,28 @@ void load_reference_config(ConfigReader r, ReferenceConfig& c) {
   r.finish();
 }
 
+void load_failsafe_config(ConfigReader r, FailsafeConfig& c) {
+  r.optional("reference_max_age", c.reference_max_age, in_range(0.01, 3600.0));
+  r.optional("ice_max_age", c.ice_max_age, in_range(0.01, 3600.0));
+  r.optional("startup_grace", c.startup_grace, in_range(0.0, 1e7));
+  r.optional("handback_time", c.handback_time, in_range(0.1, 600.0));
+  FailsafeSettings& s = c.settings;
+  r.optional("speed", s.speed, in_range(0.1, 3.0));
+  r.optional("loiter_radius", s.loiter_radius, in_range(1.0, 1e4));
+  r.optional("ice_clearance", s.ice_clearance, in_range(0.0, 1000.0));
+  r.optional("ice_margin", s.ice_margin, in_range(0.0, 1000.0));
+  r.optional("surface_margin", s.surface_margin, in_range(0.0, 1000.0));
+  r.optional("floor_margin", s.floor_margin, in_range(0.0, 1000.0));
+  r.optional("box_margin", s.box_margin, in_range(0.0, 1e4));
+  r.optional("ridge_margin", s.ridge_margin, in_range(0.0, 1e4));
+  r.optional("vertical_speed", s.vertical_speed, in_range(0.01, 2.0));
+  optional_deg(r, "max_heading_error_deg", s.max_heading_error, in_range(0.5, 45.0));
+  r.optional("turn_radius", s.turn_radius, in_range(1.0, 1e4));
+  r.optional("convergence_gain", s.convergence_gain, in_range(1e-4, 10.0));
+  r.optional("centre_spacing", s.centre_spacing, in_range(1.0, 1e4));
+  r.finish();
+}
+
 void load_control_config(ConfigReader r, ControlConfig& c) {
   load_guidance_params(r.optional_section("guidance"), c.guidance);
   load_autopilot_gains(r.optional_section("autopilot"), c.autopilot);

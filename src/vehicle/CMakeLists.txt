@@ -2,7 +2,8 @@ add_library(floe_vehicle
   config.cpp
   integrator.cpp
   remus100.cpp
-  replay.cpp)
+  replay.cpp
+  watchdog.cpp)
 target_include_directories(floe_vehicle PUBLIC ${FLOE_SOURCE_DIR}/include)
 target_link_libraries(floe_vehicle
   PUBLIC floe_core Eigen3::Eigen

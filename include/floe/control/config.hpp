@@ -9,6 +9,11 @@
 //                 fin_limit_deg: 15, rpm_max: 1525, speed_feedforward: 597.3,
 //                 pitch_feedforward: 1.5934, feedforward_speed_min: 1.0}
 //     reference: {source: scripted, scripted: {kind: line, start: [20, 20, 12], heading_deg: 45, speed: 2.0}}
+//     failsafe:  {reference_max_age: 0.7, ice_max_age: 3, startup_grace: 30, handback_time: 10,
+//                 speed: 1.5, loiter_radius: 30, ice_clearance: 5, ice_margin: 1, surface_margin: 1,
+//                 floor_margin: 2, box_margin: 10, ridge_margin: 10, vertical_speed: 0.3,
+//                 max_heading_error_deg: 6, turn_radius: 20, convergence_gain: 0.05, centre_spacing: 10}
+//     (read by load_failsafe_config; load_control_config does not read it)
 //
 // Every key is optional (the struct's default, i.e. the tuned value, stays);
 // types and ranges are checked and unknown keys rejected (one line
@@ -24,6 +29,7 @@
 #pragma once
 
 #include "floe/control/autopilot.hpp"
+#include "floe/control/failsafe.hpp"
 #include "floe/control/guidance.hpp"
 #include "floe/control/reference.hpp"
 #include "floe/core/config.hpp"
@@ -51,6 +57,8 @@ void load_guidance_params(floe::core::ConfigReader r, GuidanceParams& params);
 void load_autopilot_gains(floe::core::ConfigReader r, AutopilotGains& gains);
 void load_scripted_reference(floe::core::ConfigReader r, ScriptedReferenceSpec& spec);
 void load_reference_config(floe::core::ConfigReader r, ReferenceConfig& config);
+// The `failsafe` block (FailsafeConfig, include/floe/control/failsafe.hpp).
+void load_failsafe_config(floe::core::ConfigReader r, FailsafeConfig& config);
 // The whole `control` block (guidance, autopilot, reference sub-blocks, all optional).
 void load_control_config(floe::core::ConfigReader r, ControlConfig& config);
 

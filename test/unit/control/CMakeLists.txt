@@ -1,6 +1,9 @@
 floe_add_unit_test(control_unit_tests
   SOURCES guidance_test.cpp pid_test.cpp autopilot_test.cpp reference_test.cpp config_test.cpp
   LIBS floe_control)
+floe_add_unit_test(control_failsafe_tests
+  SOURCES failsafe_test.cpp input_age_test.cpp
+  LIBS floe_control floe_world)
 
 # Closed loop against the REMUS-100 model, only when the vehicle library is
 # part of the build (src/ is configured before test/, so the target is known).
@@ -8,4 +11,7 @@ if(TARGET floe_vehicle)
   floe_add_unit_test(control_closed_loop_tests
     SOURCES closed_loop_test.cpp
     LIBS floe_control floe_vehicle)
+  floe_add_unit_test(control_failsafe_loop_tests
+    SOURCES failsafe_loop_test.cpp
+    LIBS floe_control floe_vehicle floe_world)
 endif()

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "floe/control/autopilot.hpp"
@@ -34,32 +35,32 @@ struct ClosedLoopSample {
   floe::core::ActuatorCommand command;  // held over [t, t + 1/rate)
 };
 
-inline std::vector<ClosedLoopSample> run_closed_loop(const ClosedLoopSetup& setup) {
-  using floe::vehicle::VehicleState;
+// Any reference source: ref(t, state) is asked once per control step with the
+// vehicle's state at t. The guidance's held heading starts at x0's heading.
+using ReferenceSource = std::function<Reference(double t, const floe::core::MotionState& state)>;
+
+inline std::vector<ClosedLoopSample> run_reference_loop(const floe::vehicle::VehicleState& x0,
+                                                        const ReferenceSource& reference, double duration,
+                                                        double rate, const GuidanceParams& guidance_params = {},
+                                                        const AutopilotGains& gains = {}) {
   const floe::vehicle::Remus100 model;
-  VehicleState x0 = VehicleState::Zero();
-  x0.head<3>() = setup.start;
-  x0(floe::vehicle::kPsi) = setup.heading;
-  x0(floe::vehicle::kU) = setup.initial_speed;
-  x0(floe::vehicle::kRpm) = setup.initial_speed * setup.autopilot.speed_feedforward;
   floe::vehicle::IntegratorOptions options;
   options.rtol = 1e-7;
   options.atol = 1e-7;
   floe::vehicle::VehicleIntegrator vehicle(model, options, x0, 0.0);
 
-  const ScriptedReference reference(setup.reference);
-  ConstantBearingGuidance guidance(setup.guidance, setup.heading);
-  Autopilot autopilot(setup.autopilot);
+  ConstantBearingGuidance guidance(guidance_params, x0(floe::vehicle::kPsi));
+  Autopilot autopilot(gains);
 
-  const double dt = 1.0 / setup.rate;
-  const long steps = std::lround(setup.duration * setup.rate);
+  const double dt = 1.0 / rate;
+  const long steps = std::lround(duration * rate);
   std::vector<ClosedLoopSample> log;
   log.reserve(static_cast<std::size_t>(steps));
   for (long k = 0; k < steps; ++k) {
     ClosedLoopSample s;
     s.t = static_cast<double>(k) * dt;
     s.state = vehicle.motion_state();
-    s.reference = reference.at(s.t);
+    s.reference = reference(s.t, s.state);
     const double step = k == 0 ? 0.0 : dt;
     s.guidance = guidance.update(s.state.eta.head<3>(), s.reference.position, s.reference.velocity, step);
     s.command = autopilot.update(s.state, s.guidance, step);
@@ -68,6 +69,19 @@ inline std::vector<ClosedLoopSample> run_closed_loop(const ClosedLoopSetup& setu
     log.push_back(s);
   }
   return log;
+}
+
+inline std::vector<ClosedLoopSample> run_closed_loop(const ClosedLoopSetup& setup) {
+  using floe::vehicle::VehicleState;
+  VehicleState x0 = VehicleState::Zero();
+  x0.head<3>() = setup.start;
+  x0(floe::vehicle::kPsi) = setup.heading;
+  x0(floe::vehicle::kU) = setup.initial_speed;
+  x0(floe::vehicle::kRpm) = setup.initial_speed * setup.autopilot.speed_feedforward;
+  const ScriptedReference reference(setup.reference);
+  return run_reference_loop(
+      x0, [&reference](double t, const floe::core::MotionState&) { return reference.at(t); }, setup.duration,
+      setup.rate, setup.guidance, setup.autopilot);
 }
 
 struct ClosedLoopMetrics {

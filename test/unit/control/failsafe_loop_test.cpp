@@ -1,0 +1,188 @@
+// The under-ice failsafe in closed loop with the real vehicle: UnderIceFailsafe
+// → CB guidance → autopilot → REMUS-100 (CVODE), 20 Hz, for 120 s of mission
+// time from many start states in the paper's box with its two ridges.
+// Every run must keep: no ridge collision (ellipsoid value > 1 everywhere),
+// inside the box, ice clearance ≥ 5 m when the draft is known, depth within
+// the box, no fin held at its limit for more than kSaturationBound s.
+// A start 5 m inside a face heading straight out at 2 m/s must leave the box
+// whatever the law: the REMUS-100's tightest turn (15° rudder) has a radius
+// of 19.4 m at 2 m/s (20.9 m at 1.5 m/s), and the failsafe, which never holds
+// the rudder hard over, turns at about 25 m. Such a start must be back inside
+// within 60 s, at most 25 m outside (a face) or within 80 s, at most 40 m
+// outside (a corner, heading out diagonally).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "floe/control/failsafe.hpp"
+#include "floe/world/ice.hpp"
+#include "floe/world/world.hpp"
+
+using floe::control::FailsafeSettings;
+using floe::control::Reference;
+using floe::control::UnderIceFailsafe;
+using floe::control::testing::ClosedLoopSample;
+using floe::control::testing::run_reference_loop;
+using floe::core::deg_to_rad;
+using floe::core::rad_to_deg;
+using floe::vehicle::VehicleState;
+
+namespace {
+
+constexpr double kDuration = 120.0;        // s of failsafe
+constexpr double kSaturationBound = 5.0;   // s a fin may stay at its limit (a start at full stern plane)
+constexpr double kRequiredClearance = 5.0; // m, a_ice,max
+
+struct Start {
+  std::string name;
+  Eigen::Vector3d position;
+  double heading_deg = 0.0;
+  double speed = 2.0;        // u (m/s), the propeller at the matching rpm
+  double pitch_deg = 0.0;
+  double stern_deg = 0.0;    // actual stern-plane angle (+ nose down)
+  double rudder_deg = 0.0;
+  double ice_draft = 3.0;    // flat ice draft (m); < 0: unknown to the failsafe (no readings)
+  double excursion_bound = 0.0;  // m it may be outside the box (a start at a face heading out)
+  double reentry_bound = 0.0;    // s by which it is back inside for good
+  const floe::world::IceCanopy* canopy = nullptr;  // instead of the flat draft, when set
+};
+
+struct Outcome {
+  double min_ridge_value = 1e300;
+  double min_clearance = 1e300;        // z − draft (m)
+  double max_outside = 0.0;            // m outside the box
+  double last_outside_t = -1.0;        // s, last time outside the box
+  double min_depth = 1e300, max_depth = -1e300;
+  double longest_saturation = 0.0;     // s
+  double final_depth = 0.0;
+  double max_ref_step = 0.0;           // largest |Δp̌| between ticks minus the vehicle's own motion (m)
+};
+
+VehicleState initial_state(const Start& s) {
+  VehicleState x = VehicleState::Zero();
+  x.head<3>() = s.position;
+  x(floe::vehicle::kTheta) = deg_to_rad(s.pitch_deg);
+  x(floe::vehicle::kPsi) = deg_to_rad(s.heading_deg);
+  x(floe::vehicle::kU) = s.speed;
+  x(floe::vehicle::kDeltaS) = deg_to_rad(s.stern_deg);
+  x(floe::vehicle::kDeltaR) = deg_to_rad(s.rudder_deg);
+  x(floe::vehicle::kRpm) = s.speed * floe::control::AutopilotGains{}.speed_feedforward;
+  return x;
+}
+
+Outcome fly(const Start& start, const FailsafeSettings& settings = {}) {
+  const floe::world::MissionBox box;  // [0, 300]² × [0, 30]
+  const auto ridges = floe::world::paper_ridges();
+  UnderIceFailsafe failsafe(settings, box, ridges);
+  const bool known = start.ice_draft >= 0.0 || start.canopy != nullptr;
+  const auto ice_at = [&](const Eigen::Vector3d& p) {
+    return start.canopy ? start.canopy->draft(p.x(), p.y()) : start.ice_draft;
+  };
+  std::optional<double> draft;
+  double next_reading = 0.0;
+  const auto reference = [&](double t, const floe::core::MotionState& s) {
+    if (known && t >= next_reading) {  // the DVL at 1 Hz: the draft above the vehicle
+      draft = ice_at(s.eta.head<3>());
+      next_reading += 1.0;
+    }
+    return failsafe.update(t, s, draft);
+  };
+  const auto log = run_reference_loop(initial_state(start), reference, kDuration, 20.0);
+
+  Outcome o;
+  const double limit = floe::control::AutopilotGains{}.fin_limit * (1.0 - 1e-9);
+  double sat_rudder = 0.0, sat_stern = 0.0;
+  for (std::size_t k = 0; k < log.size(); ++k) {
+    const ClosedLoopSample& e = log[k];
+    const Eigen::Vector3d p = e.state.eta.head<3>();
+    for (const auto& r : ridges) o.min_ridge_value = std::min(o.min_ridge_value, r.value(p, e.t));
+    if (known) o.min_clearance = std::min(o.min_clearance, p.z() - ice_at(p));
+    const double out = box.distance_outside(p);
+    o.max_outside = std::max(o.max_outside, out);
+    if (out > 0.0) o.last_outside_t = e.t;
+    o.min_depth = std::min(o.min_depth, p.z());
+    o.max_depth = std::max(o.max_depth, p.z());
+    sat_rudder = std::abs(e.command.rudder_rad) >= limit ? sat_rudder + 0.05 : 0.0;
+    sat_stern = std::abs(e.command.stern_rad) >= limit ? sat_stern + 0.05 : 0.0;
+    o.longest_saturation = std::max({o.longest_saturation, sat_rudder, sat_stern});
+    if (k > 0) {
+      const Eigen::Vector3d moved = p - log[k - 1].state.eta.head<3>();
+      const Eigen::Vector3d step = e.reference.position - log[k - 1].reference.position;
+      o.max_ref_step = std::max(o.max_ref_step, (step - moved).norm());
+    }
+  }
+  o.final_depth = log.back().state.eta(2);
+  std::cout << "[failsafe] " << start.name << ": min ridge value " << o.min_ridge_value << ", min ice clearance "
+            << o.min_clearance << " m, max outside " << o.max_outside << " m (last at " << o.last_outside_t
+            << " s), depth [" << o.min_depth << ", " << o.max_depth << "] m, final " << o.final_depth
+            << " m, longest fin saturation " << o.longest_saturation << " s, circle changes "
+            << failsafe.circle_changes() << ", centre [" << failsafe.centre().transpose() << "] "
+            << (failsafe.direction() == UnderIceFailsafe::Direction::starboard ? "starboard" : "port") << "\n";
+  return o;
+}
+
+void expect_safe(const Start& s, const Outcome& o) {
+  SCOPED_TRACE(s.name);
+  EXPECT_GT(o.min_ridge_value, 1.0);
+  if (s.ice_draft >= 0.0 || s.canopy) {
+    EXPECT_GE(o.min_clearance, kRequiredClearance);
+  }
+  EXPECT_GE(o.min_depth, 0.0);
+  EXPECT_LE(o.max_depth, 30.0);
+  EXPECT_LE(o.max_outside, s.excursion_bound);
+  EXPECT_LE(o.last_outside_t, s.reentry_bound);
+  EXPECT_LE(o.longest_saturation, kSaturationBound);
+}
+
+std::vector<Start> starts() {
+  return {
+      {"case-study start", {20, 20, 12}, 45},
+      {"open water, 10 m", {150, 150, 10}, 0},
+      {"at rest", {150, 60, 15}, 90, 0.0},
+      {"35 m off ridge 0, heading at it", {100, 58, 9}, 90},
+      {"20 m off ridge 0, 45 deg towards it", {100, 74, 9}, 45},
+      {"12 m off ridge 0, along it", {100, 82, 9}, 0},
+      {"towards ridge 0's tip", {-0.0 + 5, 100, 9}, 0},
+      {"between the ridges", {150, 150, 9}, 60},
+      {"12 m off ridge 1, along it", {150, 181, 9}, 180},
+      {"north face heading out", {295, 150, 10}, 0, 2.0, 0, 0, 0, 3.0, 25.0, 60.0},
+      {"west face heading out", {150, 5, 10}, -90, 2.0, 0, 0, 0, 3.0, 25.0, 60.0},
+      {"corner heading out", {5, 5, 10}, 225, 2.0, 0, 0, 0, 3.0, 40.0, 80.0},
+      {"near the ice, climbing", {150, 150, 9}, 30, 2.0, 10, -6},
+      {"inside the ice margin", {150, 150, 8.2}, 30},
+      {"diving at full stern plane", {150, 150, 12}, 200, 2.0, -15, 15},
+      {"deep dive at full stern plane", {150, 150, 22}, 120, 2.0, -20, 15},
+      {"hard over in a turn", {200, 60, 12}, 0, 2.0, 0, 6, 15},
+      {"ice unknown", {150, 150, 10}, 0, 2.0, 0, 0, 0, -1.0},
+      {"ice unknown, 12 m off ridge 1", {150, 181, 6}, 0, 2.0, 0, 0, 0, -1.0},
+  };
+}
+
+}  // namespace
+
+TEST(FailsafeClosedLoop, KeepsClearFromEveryStart) {
+  for (const Start& s : starts()) expect_safe(s, fly(s));
+}
+
+TEST(FailsafeClosedLoop, KeepsTheIceClearanceUnderAFractalCanopy) {
+  // Seed 1's canopy is the roughest of seeds 1-12 (mean draft 3.1 m, keels to
+  // 13.6 m); the failsafe knows only the DVL's draft above the vehicle, at 1 Hz.
+  const floe::world::MissionBox box;
+  const auto canopy =
+      floe::world::IceCanopy::generate_fractal(floe::world::FractalIceParams{}, box, 2.0, floe::world::world_seed(1));
+  std::vector<Start> all;
+  int i = 0;
+  for (const Eigen::Vector2d xy : {Eigen::Vector2d(60, 60), Eigen::Vector2d(150, 150), Eigen::Vector2d(240, 60),
+                                   Eigen::Vector2d(60, 240), Eigen::Vector2d(240, 240), Eigen::Vector2d(200, 130)})
+    for (const double heading : {0.0, 135.0, 250.0}) {
+      Start s{"canopy seed 1, start " + std::to_string(i++), {xy.x(), xy.y(), 0.0}, heading};
+      s.position.z() = canopy.draft(xy.x(), xy.y()) + kRequiredClearance + 1.0;
+      s.canopy = &canopy;
+      all.push_back(s);
+    }
+  for (const Start& s : all) expect_safe(s, fly(s));
+}
