@@ -23,6 +23,7 @@
 #include "floe/world/world.hpp"
 
 using floe::control::FailsafeSettings;
+using floe::control::FailsafeSupervisor;
 using floe::control::Reference;
 using floe::control::UnderIceFailsafe;
 using floe::control::testing::ClosedLoopSample;
@@ -49,11 +50,13 @@ struct Start {
   double excursion_bound = 0.0;  // m it may be outside the box (a start at a face heading out)
   double reentry_bound = 0.0;    // s by which it is back inside for good
   const floe::world::IceCanopy* canopy = nullptr;  // instead of the flat draft, when set
+  double recover_by = 0.0;       // s: a start inside the ice clearance must be out of it by then
 };
 
 struct Outcome {
   double min_ridge_value = 1e300;
-  double min_clearance = 1e300;        // z − draft (m)
+  double min_clearance = 1e300;        // z − draft (m), from recover_by on
+  double min_clearance_all = 1e300;    // z − draft (m), the whole run
   double max_outside = 0.0;            // m outside the box
   double last_outside_t = -1.0;        // s, last time outside the box
   double min_depth = 1e300, max_depth = -1e300;
@@ -100,7 +103,8 @@ Outcome fly(const Start& start, const FailsafeSettings& settings = {}) {
     const ClosedLoopSample& e = log[k];
     const Eigen::Vector3d p = e.state.eta.head<3>();
     for (const auto& r : ridges) o.min_ridge_value = std::min(o.min_ridge_value, r.value(p, e.t));
-    if (known) o.min_clearance = std::min(o.min_clearance, p.z() - ice_at(p));
+    if (known && e.t >= start.recover_by) o.min_clearance = std::min(o.min_clearance, p.z() - ice_at(p));
+    if (known) o.min_clearance_all = std::min(o.min_clearance_all, p.z() - ice_at(p));
     const double out = box.distance_outside(p);
     o.max_outside = std::max(o.max_outside, out);
     if (out > 0.0) o.last_outside_t = e.t;
@@ -130,6 +134,11 @@ void expect_safe(const Start& s, const Outcome& o) {
   EXPECT_GT(o.min_ridge_value, 1.0);
   if (s.ice_draft >= 0.0 || s.canopy) {
     EXPECT_GE(o.min_clearance, kRequiredClearance);
+    // A start inside the clearance gets no closer to the ice meanwhile.
+    const double initial = s.position.z() - (s.canopy ? s.canopy->draft(s.position.x(), s.position.y()) : s.ice_draft);
+    EXPECT_GE(o.min_clearance_all, std::min(initial, kRequiredClearance) - 0.25);
+  } else {
+    EXPECT_NEAR(o.final_depth, 28.0, 1.0);  // the ice unknown: the deepest safe depth, box floor − 2 m
   }
   EXPECT_GE(o.min_depth, 0.0);
   EXPECT_LE(o.max_depth, 30.0);
@@ -154,6 +163,7 @@ std::vector<Start> starts() {
       {"corner heading out", {5, 5, 10}, 225, 2.0, 0, 0, 0, 3.0, 40.0, 80.0},
       {"near the ice, climbing", {150, 150, 9}, 30, 2.0, 10, -6},
       {"inside the ice margin", {150, 150, 8.2}, 30},
+      {"inside the ice clearance", {150, 150, 7.5}, 30, 2.0, 0, 0, 0, 3.0, 0.0, 0.0, nullptr, 20.0},
       {"diving at full stern plane", {150, 150, 12}, 200, 2.0, -15, 15},
       {"deep dive at full stern plane", {150, 150, 22}, 120, 2.0, -20, 15},
       {"hard over in a turn", {200, 60, 12}, 0, 2.0, 0, 6, 15},
@@ -185,4 +195,92 @@ TEST(FailsafeClosedLoop, KeepsTheIceClearanceUnderAFractalCanopy) {
       all.push_back(s);
     }
   for (const Start& s : all) expect_safe(s, fly(s));
+}
+
+namespace {
+
+struct HandBackRun {
+  double max_step_failsafe = 0.0;  // largest |Δp̌| per tick in failsafe (after the engagement tick) (m)
+  double max_step_handback = 0.0;  // largest |Δp̌| per tick during the hand-back (m)
+  double max_dv_handback = 0.0;    // largest |Δv̌| per tick during the hand-back (m/s)
+  double max_gap = 0.0;            // largest |p̌_planner − p̌_failsafe| during the hand-back (m)
+  double final_error = 0.0;        // |p − p̌| at the end (m)
+  double engaged_at = -1.0, handback_at = -1.0, planner_at = -1.0;  // s
+};
+
+// The STP publishes a line at 5 Hz, hangs at 20 s and comes back at 80 s with
+// a new line that starts 4 m ahead of the vehicle along its heading (the STP
+// plans from the vehicle's state). floe-control runs the supervisor at 20 Hz.
+HandBackRun hand_back(double handback_time) {
+  floe::control::FailsafeConfig cfg;
+  cfg.handback_time = handback_time;
+  floe::control::FailsafeSupervisor sup(cfg, floe::world::MissionBox{}, floe::world::paper_ridges());
+  sup.ice_draft(0.0, 3.0);
+  floe::control::ScriptedReferenceSpec first;  // (20, 20, 12), 45°, 2 m/s
+  std::optional<floe::control::ScriptedReference> planner(first);
+  const double resumed_at = 80.0;
+  std::vector<FailsafeSupervisor::Mode> modes;
+  const auto reference = [&](double t, const floe::core::MotionState& s) {
+    const long tick = std::lround(t * 20.0);
+    if (tick == std::lround(resumed_at * 20.0)) {
+      floe::control::ScriptedReferenceSpec again;
+      again.heading = s.eta(5);
+      again.start = s.eta.head<3>() + 4.0 * Eigen::Vector3d(std::cos(again.heading), std::sin(again.heading), 0.0);
+      again.start.z() = 12.0;
+      again.start_time = resumed_at;
+      planner.emplace(again);
+    }
+    const bool publishing = t < 20.0 || t >= resumed_at;
+    if (publishing && tick % 4 == 0) sup.planner_reference(t, planner->at(t));
+    if (tick % 20 == 0) sup.ice_draft(t, 3.0);
+    const auto out = sup.update(t, s);
+    modes.push_back(out.mode);
+    return *out.reference;
+  };
+  const auto log = run_reference_loop(initial_state(Start{"", {20, 20, 12}, 45}), reference, 120.0, 20.0);
+  HandBackRun h;
+  for (std::size_t k = 1; k < log.size(); ++k) {
+    const double step = (log[k].reference.position - log[k - 1].reference.position).norm();
+    const double dv = (log[k].reference.velocity - log[k - 1].reference.velocity).norm();
+    using Mode = FailsafeSupervisor::Mode;
+    if (modes[k] == Mode::failsafe && modes[k - 1] == Mode::planner) h.engaged_at = log[k].t;
+    if (modes[k] == Mode::handback && modes[k - 1] == Mode::failsafe) h.handback_at = log[k].t;
+    if (modes[k] == Mode::planner && modes[k - 1] == Mode::handback) h.planner_at = log[k].t;
+    if (modes[k] == Mode::failsafe && modes[k - 1] == Mode::failsafe) h.max_step_failsafe = std::max(h.max_step_failsafe, step);
+    if (modes[k] == Mode::handback || (modes[k] == Mode::planner && modes[k - 1] == Mode::handback)) {
+      h.max_step_handback = std::max(h.max_step_handback, step);
+      h.max_dv_handback = std::max(h.max_dv_handback, dv);
+      const Eigen::Vector3d p = log[k].state.eta.head<3>();
+      h.max_gap = std::max(h.max_gap, (planner->at(log[k].t).position - p).norm());
+    }
+  }
+  h.final_error = (log.back().state.eta.head<3>() - log.back().reference.position).norm();
+  std::cout << "[failsafe] hand-back over " << handback_time << " s: engaged at " << h.engaged_at
+            << " s, hand-back from " << h.handback_at << " s to " << h.planner_at
+            << " s; largest reference step per tick: failsafe " << h.max_step_failsafe << " m, hand-back "
+            << h.max_step_handback << " m (velocity " << h.max_dv_handback << " m/s), gap to the planner up to "
+            << h.max_gap << " m; final tracking error " << h.final_error << " m\n";
+  return h;
+}
+
+}  // namespace
+
+TEST(FailsafeClosedLoop, HandsBackWithoutAStep) {
+  const HandBackRun h = hand_back(10.0);
+  EXPECT_NEAR(h.engaged_at, 20.0 - 0.2 + 0.7 + 0.05, 0.051);  // the last reference at 19.8 s, stale after 0.7 s
+  EXPECT_NEAR(h.handback_at, 80.0, 1e-9);
+  EXPECT_NEAR(h.planner_at, 90.0, 0.051);
+  // Stated bound: 0.25 m per 0.05 s tick (the vehicle and the planner move
+  // 0.1 m per tick at 2 m/s, the blend adds 1.5·dt/T = 7.5 mm per metre of gap).
+  EXPECT_LE(h.max_step_failsafe, 0.25);
+  EXPECT_LE(h.max_step_handback, 0.25);
+  EXPECT_LE(h.max_dv_handback, 0.1);
+  EXPECT_LE(h.final_error, 2.0);  // tracking the planner again
+}
+
+TEST(FailsafeClosedLoop, AnAbruptHandBackWouldStep) {
+  // The same run switching back within one tick: the bound above is not met
+  // by a switch, only by the blend.
+  const HandBackRun h = hand_back(0.05);
+  EXPECT_GT(h.max_step_handback, 0.25);
 }
