@@ -159,7 +159,12 @@ void UnderIceFailsafe::choose_circle(double t_s, const floe::core::MotionState& 
     int rank = 3;
     if (score >= 0.0) {
       const bool outside = i < 2 || (p - c).norm() >= radius;
-      rank = transit_ok(c) ? (outside ? 0 : 1) : 2;
+      const int reachable_rank = outside ? 0 : 1;
+      // The straight run is checked only when it could make this the best.
+      if (reachable_rank < best_rank || (reachable_rank == best_rank && cost < best_cost))
+        rank = transit_ok(c) ? reachable_rank : 2;
+      else
+        rank = 2;
     }
     const bool better = rank < best_rank || (rank == best_rank && (rank < 3 ? cost < best_cost : score > best_score));
     if (!better) continue;

@@ -16,9 +16,9 @@
 // ---- Depth --------------------------------------------------------------
 //   z_top    = max(box.min.z + surface_margin, d_ice + ice_clearance + ice_margin)
 //   z_bottom = box.max.z − floor_margin
-//   d_ice    = the deepest ice draft reported since the failsafe engaged
-//              (including the last one before), so the vehicle never climbs
-//              toward ice it has already seen
+//   d_ice    = the deepest ice draft passed in since the failsafe engaged
+//              (the fresh reading at engagement included), so the vehicle
+//              never climbs toward ice it has already seen
 //   target   = clamp(z_engage, z_top, z_bottom)  while the ice draft is known
 //            = z_bottom                          while it is unknown (no valid,
 //              fresh reading): the deepest depth that keeps above the floor with
@@ -33,34 +33,37 @@
 //
 // ---- Horizontal: a loiter circle ----------------------------------------
 // Chosen over "hold the last heading and turn away from hazards": a straight
-// line always meets a box face within 300 m (200 s at 1.5 m/s), so a
+// line always meets a box face within 424 m (283 s at 1.5 m/s), so a
 // heading-holding law has to turn near a hazard again and again, each time
 // deciding under pressure; a circle that has been checked clear once keeps
 // the vehicle clear for as long as it is flown (re-checked every update,
-// since ridges drift), and it keeps the vehicle within 2R of where it was.
-//   Safe circle (centre C, radius R = loiter_radius): C is at least
-//   R + box_margin from each x/y face of the box, and every point of the
-//   circle (sampled every ≤ 5 m) is at least ridge_margin from every ridge at
-//   every depth between the vehicle's depth and the target (the ridge's
-//   largest section in that band is the binding one). Ridge clearance uses
-//   the lower bound (√value − 1)·min(semi-axes) and, where that is not
-//   enough, Ridge::distance (exact).
+// since ridges drift). R = 40 m takes about 6.5° of rudder at 1.5 m/s; the
+// REMUS-100's tightest turn (15° rudder) has a radius of 19.4 m at 2 m/s and
+// 20.9 m at 1.5 m/s (test/unit/vehicle/turning_test.cpp).
+//   Safe circle (centre C, radius R = loiter_radius): the whole disk is
+//   clear, i.e. C is at least R + box_margin from each x/y face of the box and
+//   at least R + ridge_margin (3-D distance) from every ridge at each depth of
+//   the band from the vehicle's depth to the target (±1 m; its ends, quarter
+//   points and the depth nearest the ridge's centre, where its horizontal
+//   section is largest). Ridge distances use the bounds
+//   (√value − 1)·[min, max semi-axis] and Ridge::distance (exact) between them.
 //   Choice at engagement (and again whenever the circle stops being safe):
-//   among the circles tangent to the vehicle's track (C = p + R·[cos, sin](ψ ± π/2),
-//   starboard first) and the centres of a grid of spacing centre_spacing over
-//   the box, the safe one nearest a tangent circle, whose straight run from the
-//   vehicle gets no closer to a ridge than min(ridge_margin, the vehicle's
-//   current clearance); the direction is that of the nearer tangent circle.
-//   When no circle is safe (a box too small), the one with the largest
-//   clearance.
+//   candidates are the two circles tangent to the vehicle's track
+//   (C = p + R·[cos, sin](ψ ± π/2), starboard first) and a grid of spacing
+//   centre_spacing over the box. Ranked: safe, with the vehicle on or outside
+//   it (it joins from outside, so an overshoot falls inside the clear disk)
+//   and a straight run from the vehicle that gets no closer to a ridge than
+//   min(ridge_margin, its current clearance); then the same from inside; then
+//   safe; then (none safe: a box too small) the largest clearance. Within a
+//   rank the centre nearest a tangent circle wins, in that circle's direction.
 //   Course to fly (Nelson's circular vector field, d = |p − C|, γ = bearing
 //   from C to the vehicle, λ = +1 starboard / −1 port, k = convergence_gain):
 //     χ = γ + λ (π/2 + atan(k (d − R)))
 //   heads straight for C far away, converges onto the circle, and is tangent
-//   on it. Turns larger than 90° are made toward the side whose turning
-//   circle (radius turn_radius) is clearer when the shorter side's is not
-//   clear (kept until the turn is under 45°), so a vehicle at a box face
-//   heading out turns inward.
+//   on it. Outside the box χ instead points at the nearest point of the box
+//   shrunk by box_margin (straight back in). Turns larger than 90° are made
+//   toward the side whose turning circle (radius turn_radius) is clearer
+//   when the shorter side's is not clear (kept until the turn is under 45°).
 //   Reference: the heading command is limited to within max_heading_error of
 //   the vehicle's heading, ψ_c = ψ + sat(χ − ψ), so the rudder is never held
 //   hard over (heading PID: k_p·6° ≈ 12° below the 15° fin limit, less the

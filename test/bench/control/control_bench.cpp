@@ -2,6 +2,7 @@
 #include <benchmark/benchmark.h>
 
 #include "floe/control/autopilot.hpp"
+#include "floe/control/failsafe.hpp"
 #include "floe/control/guidance.hpp"
 #include "floe/control/reference.hpp"
 
@@ -44,6 +45,32 @@ void BM_ScriptedReferenceLawnmower(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ScriptedReferenceLawnmower);
+
+// Engaging the failsafe: the depth target and the choice of the loiter
+// circle over the candidate grid (the paper's box and ridges).
+void BM_FailsafeEngage(benchmark::State& st) {
+  floe::control::UnderIceFailsafe f({}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  floe::core::MotionState s = state_near(Eigen::Vector3d(150, 150, 10));
+  for (auto _ : st) {
+    f.engage(0.0, s, 3.0);
+    benchmark::DoNotOptimize(f.centre());
+    s.eta(5) += 0.1;
+  }
+}
+BENCHMARK(BM_FailsafeEngage)->Unit(benchmark::kMillisecond);
+
+// One failsafe tick once engaged (the circle re-checked, the course computed).
+void BM_FailsafeUpdate(benchmark::State& st) {
+  floe::control::UnderIceFailsafe f({}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  floe::core::MotionState s = state_near(Eigen::Vector3d(150, 150, 10));
+  f.engage(0.0, s, 3.0);
+  double t = 0.0;
+  for (auto _ : st) {
+    t += 0.05;
+    benchmark::DoNotOptimize(f.update(t, s, 3.0));
+  }
+}
+BENCHMARK(BM_FailsafeUpdate);
 
 }  // namespace
 

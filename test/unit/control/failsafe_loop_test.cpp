@@ -186,7 +186,7 @@ TEST(FailsafeClosedLoop, KeepsTheIceClearanceUnderAFractalCanopy) {
       floe::world::IceCanopy::generate_fractal(floe::world::FractalIceParams{}, box, 2.0, floe::world::world_seed(1));
   std::vector<Start> all;
   int i = 0;
-  for (const Eigen::Vector2d xy : {Eigen::Vector2d(60, 60), Eigen::Vector2d(150, 150), Eigen::Vector2d(240, 60),
+  for (const Eigen::Vector2d& xy : {Eigen::Vector2d(60, 60), Eigen::Vector2d(150, 150), Eigen::Vector2d(240, 60),
                                    Eigen::Vector2d(60, 240), Eigen::Vector2d(240, 240), Eigen::Vector2d(200, 130)})
     for (const double heading : {0.0, 135.0, 250.0}) {
       Start s{"canopy seed 1, start " + std::to_string(i++), {xy.x(), xy.y(), 0.0}, heading};

@@ -2,7 +2,7 @@ floe_add_unit_test(vehicle_unit_tests
   SOURCES remus100_test.cpp integrator_test.cpp cli_config_test.cpp allocation_test.cpp
   LIBS floe_vehicle)
 floe_add_unit_test(vehicle_watchdog_tests
-  SOURCES watchdog_test.cpp
+  SOURCES watchdog_test.cpp turning_test.cpp
   LIBS floe_vehicle)
 # The CLI tests run the real binary.
 if(TARGET floe)
