@@ -321,17 +321,17 @@ FailsafeSupervisor::FailsafeSupervisor(const FailsafeConfig& config, const floe:
       reference_age_("planner reference", config.reference_max_age, start_s, config.startup_grace),
       ice_age_("ice altitude", config.ice_max_age, start_s, 0.0) {}
 
-bool FailsafeSupervisor::planner_reference(double stamp_s, const Reference& reference) {
+bool FailsafeSupervisor::planner_reference(double stamp_s, const Reference& reference, std::optional<double> now_s) {
   if (!reference.position.allFinite() || !reference.velocity.allFinite()) return false;
-  if (!reference_age_.stamp(stamp_s)) return false;
+  if (!reference_age_.stamp(stamp_s, now_s)) return false;
   planner_ = reference;
   planner_stamp_ = stamp_s;
   return true;
 }
 
-bool FailsafeSupervisor::ice_draft(double stamp_s, double draft_m) {
+bool FailsafeSupervisor::ice_draft(double stamp_s, double draft_m, std::optional<double> now_s) {
   if (!std::isfinite(draft_m)) return false;
-  if (!ice_age_.stamp(stamp_s)) return false;
+  if (!ice_age_.stamp(stamp_s, now_s)) return false;
   draft_ = draft_m;
   return true;
 }
@@ -346,7 +346,8 @@ FailsafeSupervisor::Output FailsafeSupervisor::update(double t_s, const floe::co
   // The planner's reference at t: p̌ + v̌·age, age bounded by the age limit.
   std::optional<Reference> planner;
   if (ref_status.fresh()) {
-    const double age = t_s - *planner_stamp_;
+    const double limit = config_.reference_max_age;
+    const double age = std::clamp(t_s - *planner_stamp_, -limit, limit);  // t − stamp in normal operation
     Reference r;
     for (int i = 0; i < 3; ++i) {
       r.velocity[i] = planner_->velocity[i];

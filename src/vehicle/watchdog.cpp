@@ -26,9 +26,10 @@ void load_watchdog_config(floe::core::ConfigReader r, WatchdogConfig& cfg, doubl
 
 ActuatorWatchdog::ActuatorWatchdog(const WatchdogConfig& cfg) : cfg_(cfg), age_(make_age(cfg)) {}
 
-bool ActuatorWatchdog::command_received(double stamp_s, const floe::core::ActuatorCommand& cmd) {
+bool ActuatorWatchdog::command_received(double stamp_s, const floe::core::ActuatorCommand& cmd,
+                                        std::optional<double> now_s) {
   if (!std::isfinite(cmd.rudder_rad) || !std::isfinite(cmd.stern_rad) || !std::isfinite(cmd.rpm)) return false;
-  if (!age_.stamp(stamp_s)) return false;
+  if (!age_.stamp(stamp_s, now_s)) return false;
   last_ = cmd;
   return true;
 }

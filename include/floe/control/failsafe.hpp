@@ -88,8 +88,8 @@
 // tick's reference and mode:
 //   waiting   no planner reference yet and t ≤ startup_grace: no reference
 //             (floe-control then commands nothing, as before the first one);
-//   planner   the planner reference is fresh: p̌ + v̌·age, with
-//             age ≤ reference_max_age (a bounded extrapolation);
+//   planner   the planner reference is fresh: p̌ + v̌·age, age = t − stamp
+//             (within ±reference_max_age: a bounded extrapolation);
 //   failsafe  the planner reference is stale (or never came after the grace);
 //   handback  fresh planner output again: blending for handback_time, then
 //             planner. A stale reference during the blend goes straight back
@@ -249,12 +249,13 @@ class FailsafeSupervisor {
   FailsafeSupervisor(const FailsafeConfig& config, const floe::world::MissionBox& box,
                      std::vector<floe::world::Ridge> ridges, double start_s = 0.0);
 
-  // On receipt of a planner reference (its own time stamp and p̌, v̌ at it).
-  // False when refused (non-finite or older than the newest).
-  bool planner_reference(double stamp_s, const Reference& reference);
+  // On receipt of a planner reference (its own time stamp and p̌, v̌ at it),
+  // with the consumer's mission time now if known. False when refused
+  // (non-finite, older than the newest, or more than the age limit ahead of now).
+  bool planner_reference(double stamp_s, const Reference& reference, std::optional<double> now_s = std::nullopt);
   // On receipt of a VALID ice altitude: its time stamp and the ice draft
   // t_ice = vehicle_depth − altitude (m). Invalid readings are not passed in.
-  bool ice_draft(double stamp_s, double draft_m);
+  bool ice_draft(double stamp_s, double draft_m, std::optional<double> now_s = std::nullopt);
   void set_ridges(std::vector<floe::world::Ridge> ridges) { failsafe_.set_ridges(std::move(ridges)); }
 
   // One control tick at mission time t_s with the vehicle state.

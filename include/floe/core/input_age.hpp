@@ -18,7 +18,10 @@
 // than max_age, or never received after the grace). Stamps that are not finite
 // are refused (stamp() returns false and changes nothing); an older stamp than
 // the newest seen (a reordered or replayed message) is kept out as well, so
-// the age never goes backwards through reordering.
+// the age never goes backwards through reordering; and, when the consumer
+// passes its own time at receipt, a stamp more than max_age ahead of it (a
+// corrupt time stamp, which would otherwise make every later message look
+// old and be refused).
 //
 // Default limits (default_max_age): for a producer of rate f (period T = 1/f)
 //
@@ -88,11 +91,14 @@ class InputAge {
       throw std::invalid_argument("InputAge " + name_ + ": start and grace must be finite, grace >= 0");
   }
 
-  // On receipt: the message's own time stamp (s). False (nothing changes) for
-  // a non-finite stamp or one older than the newest already seen.
-  bool stamp(double message_time_s) {
+  // On receipt: the message's own time stamp (s) and, if known, the
+  // consumer's mission time now (s). False (nothing changes) for a non-finite
+  // stamp, one older than the newest already seen, or one more than max_age
+  // ahead of now.
+  bool stamp(double message_time_s, std::optional<double> now_s = std::nullopt) {
     if (!std::isfinite(message_time_s)) return false;
     if (last_ && message_time_s < *last_) return false;
+    if (now_s && message_time_s > *now_s + max_age_) return false;
     last_ = message_time_s;
     return true;
   }

@@ -61,9 +61,11 @@ class ActuatorWatchdog {
   // negative / non-finite safe_rpm.
   explicit ActuatorWatchdog(const WatchdogConfig& cfg = {});
 
-  // On receipt. False (ignored) for a non-finite stamp, one older than the
-  // newest, or a command with a non-finite field.
-  bool command_received(double stamp_s, const floe::core::ActuatorCommand& cmd);
+  // On receipt, with the simulator's mission time now if known. False
+  // (ignored) for a non-finite stamp, one older than the newest or more than
+  // the timeout ahead of now, or a command with a non-finite field.
+  bool command_received(double stamp_s, const floe::core::ActuatorCommand& cmd,
+                        std::optional<double> now_s = std::nullopt);
 
   // The command to hold from mission time t_s on.
   floe::core::ActuatorCommand apply(double t_s);

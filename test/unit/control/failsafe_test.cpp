@@ -334,3 +334,16 @@ TEST(FailsafeConfigBlock, OneLineErrors) {
             "run.yaml: control.failsafe.reference_max_age: expected a number in [0.01, 3600], got '-1'");
   EXPECT_NE(error_of("control: {failsafe: {spead: 1}}").find("control.failsafe.spead"), std::string::npos);
 }
+
+TEST(Supervisor, NeverExtrapolatesBeyondTheAgeLimit) {
+  FailsafeSupervisor sup(FailsafeConfig{}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  const MotionState s = at(150, 150, 12, 0);
+  Reference r;
+  r.position << 150, 150, 12;
+  r.velocity << 2, 0, 0;
+  EXPECT_FALSE(sup.planner_reference(500.0, r, 10.0));  // corrupt stamp: refused
+  ASSERT_TRUE(sup.planner_reference(10.5, r, 10.0));    // 0.5 s ahead (a clock offset)
+  const auto out = sup.update(9.0, s);                   // 1.5 s before the stamp: fresh (age 0)
+  ASSERT_EQ(out.mode, FailsafeSupervisor::Mode::planner);
+  EXPECT_NEAR(out.reference->position.x(), 150.0 - 2.0 * 0.7, 1e-12);  // back 0.7 s at most
+}

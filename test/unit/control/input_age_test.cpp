@@ -101,3 +101,12 @@ TEST(InputAge, RejectsBadLimits) {
   EXPECT_THROW(InputAge("x", 1.0, 0.0, -1.0), std::invalid_argument);
   EXPECT_THROW(InputAge("x", std::nan("")), std::invalid_argument);
 }
+
+TEST(InputAge, RefusesAStampFarAheadOfTheConsumer) {
+  // A corrupt stamp far in the future would make every later message look old.
+  InputAge a("reference", 0.7);
+  EXPECT_FALSE(a.stamp(1e6, 10.0));
+  EXPECT_TRUE(a.stamp(10.5, 10.0));  // within the limit ahead: a clock offset, accepted
+  EXPECT_TRUE(a.stamp(10.6, 10.6));
+  EXPECT_TRUE(a.fresh(10.6));
+}
