@@ -77,9 +77,9 @@ VehicleState initial_state(const Start& s) {
   return x;
 }
 
-Outcome fly(const Start& start, const FailsafeSettings& settings = {}) {
+Outcome fly(const Start& start, const std::vector<floe::world::Ridge>& ridges = floe::world::paper_ridges()) {
   const floe::world::MissionBox box;  // [0, 300]² × [0, 30]
-  const auto ridges = floe::world::paper_ridges();
+  const FailsafeSettings settings;
   UnderIceFailsafe failsafe(settings, box, ridges);
   const bool known = start.ice_draft >= 0.0 || start.canopy != nullptr;
   const auto ice_at = [&](const Eigen::Vector3d& p) {
@@ -152,6 +152,8 @@ std::vector<Start> starts() {
       {"case-study start", {20, 20, 12}, 45},
       {"open water, 10 m", {150, 150, 10}, 0},
       {"at rest", {150, 60, 15}, 90, 0.0},
+      {"slow, 1 m/s", {230, 200, 14}, 300, 1.0},
+      {"fast, 2.5 m/s", {60, 170, 11}, 100, 2.5},
       {"35 m off ridge 0, heading at it", {100, 58, 9}, 90},
       {"20 m off ridge 0, 45 deg towards it", {100, 74, 9}, 45},
       {"12 m off ridge 0, along it", {100, 82, 9}, 0},
@@ -283,4 +285,17 @@ TEST(FailsafeClosedLoop, AnAbruptHandBackWouldStep) {
   // by a switch, only by the blend.
   const HandBackRun h = hand_back(0.05);
   EXPECT_GT(h.max_step_handback, 0.25);
+}
+
+TEST(FailsafeClosedLoop, KeepsClearOfDriftingRidges) {
+  // Both ridges drift at 0.1 m/s (a fast sea-ice drift), toward the starts.
+  for (const Eigen::Vector2d& drift : {Eigen::Vector2d(0.0, 0.1), Eigen::Vector2d(0.0, -0.1), Eigen::Vector2d(0.1, 0.0)}) {
+    auto ridges = floe::world::paper_ridges();
+    for (auto& r : ridges) r.drift = drift;
+    for (const Start& s : {Start{"drift, between the ridges", {150, 150, 9}, 60},
+                           Start{"drift, 12 m off ridge 0", {100, 82, 9}, 0},
+                           Start{"drift, 12 m off ridge 1", {150, 181, 9}, 180},
+                           Start{"drift, near ridge 0's tip", {190, 100, 9}, 180}})
+      expect_safe(s, fly(s, ridges));
+  }
 }
