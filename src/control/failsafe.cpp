@@ -177,6 +177,7 @@ void UnderIceFailsafe::choose_circle(double t_s, const floe::core::MotionState& 
   centre_ = best_centre;
   direction_ = best_direction;
   circle_safe_ = best_rank < 3;
+  chosen_at_ = t_s;
 }
 
 void UnderIceFailsafe::update_target(std::optional<double> ice_draft_m) {
@@ -226,9 +227,12 @@ Reference UnderIceFailsafe::update(double t_s, const floe::core::MotionState& st
   const Eigen::Vector2d p = state.eta.head<2>();
   const double z = state.eta(2);
   const double z_lo = std::min({z, z_ref_, target_depth_}) - 1.0, z_hi = std::max({z, z_ref_, target_depth_}) + 1.0;
-  if (circle_safe_ && circle_score(centre_, z_lo, z_hi, t_s) < 0.0) {
+  // Without a safe circle (none was found), look again once a second.
+  const bool unsafe_now = circle_safe_ && circle_score(centre_, z_lo, z_hi, t_s) < 0.0;
+  if (unsafe_now || (!circle_safe_ && t_s - chosen_at_ >= 1.0)) {
+    const Eigen::Vector2d before = centre_;
     choose_circle(t_s, state, z_lo, z_hi);
-    ++circle_changes_;
+    if (centre_ != before) ++circle_changes_;
   }
 
   // Course from the circular vector field.

@@ -54,8 +54,9 @@
 //   it (it joins from outside, so an overshoot falls inside the clear disk)
 //   and a straight run from the vehicle that gets no closer to a ridge than
 //   min(ridge_margin, its current clearance); then the same from inside; then
-//   safe; then (none safe: a box too small) the largest clearance. Within a
-//   rank the centre nearest a tangent circle wins, in that circle's direction.
+//   safe; then (none safe: a box too small) the largest clearance, looked
+//   for again every second. Within a rank the centre nearest a tangent
+//   circle wins, in that circle's direction.
 //   Course to fly (Nelson's circular vector field, d = |p − C|, γ = bearing
 //   from C to the vehicle, λ = +1 starboard / −1 port, k = convergence_gain):
 //     χ = γ + λ (π/2 + atan(k (d − R)))
@@ -161,7 +162,7 @@ class UnderIceFailsafe {
   Direction direction() const { return direction_; }
   bool circle_safe() const { return circle_safe_; }   // false: the best available, not clear
   bool ice_known() const { return ice_known_; }
-  int circle_changes() const { return circle_changes_; }  // re-selections after the first
+  int circle_changes() const { return circle_changes_; }  // changes of centre after the first choice
   double commanded_heading() const { return heading_cmd_; }
 
   // Depth band limits for an ice draft (nullopt: unknown), as in the law.
@@ -198,6 +199,7 @@ class UnderIceFailsafe {
   Eigen::Vector2d centre_ = Eigen::Vector2d::Zero();
   Direction direction_ = Direction::starboard;
   bool circle_safe_ = false;
+  double chosen_at_ = 0.0;  // when the circle was last chosen (s)
   int circle_changes_ = 0;
   int turn_side_ = 0;  // latched side of a large turn: +1 starboard, −1 port, 0 none
   double heading_cmd_ = 0.0;

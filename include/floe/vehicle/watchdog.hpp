@@ -15,7 +15,7 @@
 // map, no navigation at this layer). With centred fins any forward thrust is
 // a straight line into whatever lies ahead: the box face within 150 s at
 // 2 m/s, or a ridge. Stopped, the neutrally buoyant REMUS coasts to rest
-// within about 30 m (surge damping), levels itself (the CG is 2 cm below the
+// within about 25 m (surge damping), levels itself (the CG is 2 cm below the
 // CB) and keeps its depth: a state floe-control can recover from when it
 // comes back, and the one a dead controller is least likely to make worse.
 // A field team that prefers steerage way sets safe_rpm (e.g. 500 rpm ≈

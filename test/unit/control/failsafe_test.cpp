@@ -347,3 +347,15 @@ TEST(Supervisor, NeverExtrapolatesBeyondTheAgeLimit) {
   ASSERT_EQ(out.mode, FailsafeSupervisor::Mode::planner);
   EXPECT_NEAR(out.reference->position.x(), 150.0 - 2.0 * 0.7, 1e-12);  // back 0.7 s at most
 }
+
+TEST(FailsafeCircle, ABoxTooSmallForACircleGivesTheClearestOneAndKeepsLooking) {
+  floe::world::MissionBox small;
+  small.max = Eigen::Vector3d(60, 60, 30);  // a 40 m circle with 10 m margins needs 100 m
+  UnderIceFailsafe f(FailsafeSettings{}, small, {});
+  const MotionState s = at(30, 30, 12, 0);
+  f.engage(0.0, s, 3.0);
+  EXPECT_FALSE(f.circle_safe());
+  EXPECT_NEAR((f.centre() - Eigen::Vector2d(30, 30)).norm(), 0.0, 1e-9);  // the box centre
+  const Reference r = f.update(0.05, s, 3.0);
+  EXPECT_TRUE(r.position.allFinite() && r.velocity.allFinite());
+}
