@@ -207,6 +207,9 @@ struct HandBackRun {
   double max_dv_handback = 0.0;    // largest |Δv̌| per tick during the hand-back (m/s)
   double max_gap = 0.0;            // largest |p̌_planner − p̌_failsafe| during the hand-back (m)
   double final_error = 0.0;        // |p − p̌| at the end (m)
+  double min_ridge_value = 1e300;  // over the run
+  double max_outside = 0.0;        // m outside the box, over the run
+  double min_clearance = 1e300;    // z − 3 m draft, over the run
   double engaged_at = -1.0, handback_at = -1.0, planner_at = -1.0;  // s
 };
 
@@ -241,6 +244,12 @@ HandBackRun hand_back(double handback_time) {
   };
   const auto log = run_reference_loop(initial_state(Start{"", {20, 20, 12}, 45}), reference, 120.0, 20.0);
   HandBackRun h;
+  for (const auto& e : log) {
+    const Eigen::Vector3d p = e.state.eta.head<3>();
+    for (const auto& r : floe::world::paper_ridges()) h.min_ridge_value = std::min(h.min_ridge_value, r.value(p, e.t));
+    h.max_outside = std::max(h.max_outside, floe::world::MissionBox{}.distance_outside(p));
+    h.min_clearance = std::min(h.min_clearance, p.z() - 3.0);
+  }
   for (std::size_t k = 1; k < log.size(); ++k) {
     const double step = (log[k].reference.position - log[k - 1].reference.position).norm();
     const double dv = (log[k].reference.velocity - log[k - 1].reference.velocity).norm();
@@ -261,7 +270,9 @@ HandBackRun hand_back(double handback_time) {
             << " s, hand-back from " << h.handback_at << " s to " << h.planner_at
             << " s; largest reference step per tick: failsafe " << h.max_step_failsafe << " m, hand-back "
             << h.max_step_handback << " m (velocity " << h.max_dv_handback << " m/s), gap to the planner up to "
-            << h.max_gap << " m; final tracking error " << h.final_error << " m\n";
+            << h.max_gap << " m; final tracking error " << h.final_error << " m; min ridge value "
+            << h.min_ridge_value << ", max outside the box " << h.max_outside << " m, min ice clearance "
+            << h.min_clearance << " m\n";
   return h;
 }
 
@@ -278,6 +289,10 @@ TEST(FailsafeClosedLoop, HandsBackWithoutAStep) {
   EXPECT_LE(h.max_step_handback, 0.25);
   EXPECT_LE(h.max_dv_handback, 0.1);
   EXPECT_LE(h.final_error, 2.0);  // tracking the planner again
+  // The hung-STP fault of issue 12, survived: 0 collisions, 0 box exits, clearance kept.
+  EXPECT_GT(h.min_ridge_value, 1.0);
+  EXPECT_EQ(h.max_outside, 0.0);
+  EXPECT_GE(h.min_clearance, kRequiredClearance);
 }
 
 TEST(FailsafeClosedLoop, AnAbruptHandBackWouldStep) {
