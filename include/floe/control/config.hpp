@@ -10,9 +10,9 @@
 //                 pitch_feedforward: 1.5934, feedforward_speed_min: 1.0}
 //     reference: {source: scripted, scripted: {kind: line, start: [20, 20, 12], heading_deg: 45, speed: 2.0}}
 //     failsafe:  {reference_max_age: 0.7, ice_max_age: 3, startup_grace: 30, handback_time: 10,
-//                 speed: 1.5, loiter_radius: 30, ice_clearance: 5, ice_margin: 1, surface_margin: 1,
+//                 speed: 1.5, loiter_radius: 40, ice_clearance: 5, ice_margin: 1, surface_margin: 1,
 //                 floor_margin: 2, box_margin: 10, ridge_margin: 10, vertical_speed: 0.3,
-//                 max_heading_error_deg: 6, turn_radius: 20, convergence_gain: 0.05, centre_spacing: 10}
+//                 max_heading_error_deg: 6, turn_radius: 25, convergence_gain: 0.05, centre_spacing: 10}
 //     (read by load_failsafe_config; load_control_config does not read it)
 //
 // Every key is optional (the struct's default, i.e. the tuned value, stays);
