@@ -45,8 +45,11 @@ struct WatchdogConfig {
   double safe_rpm = 0.0;                                   // rpm held while engaged, [0, rpm_max]
 };
 
-// The `watchdog` block (reader ON the block): {enabled: true, timeout: 0.55, safe_rpm: 0}.
-// rpm_max: the propeller limit the safe setting must respect. Calls r.finish().
+// The `watchdog` block (reader ON the block; floe-sim's `sim.watchdog`, a
+// block of the simulator's own so that other readers of `vehicle`, such as
+// `floe vehicle replay`, are not concerned): {enabled: true, timeout: 0.55,
+// safe_rpm: 0}. rpm_max: the propeller limit the safe setting must respect.
+// Calls r.finish().
 void load_watchdog_config(floe::core::ConfigReader r, WatchdogConfig& cfg, double rpm_max = 1525.0);
 
 class ActuatorWatchdog {

@@ -102,7 +102,7 @@ std::string config_error(const std::string& yaml) {
   try {
     const auto doc = floe::core::ConfigDocument::from_string(yaml, "run.yaml");
     WatchdogConfig cfg;
-    floe::vehicle::load_watchdog_config(doc.section("vehicle").section("watchdog"), cfg);
+    floe::vehicle::load_watchdog_config(doc.section("sim").section("watchdog"), cfg);
   } catch (const floe::core::ConfigError& e) {
     return e.what();
   }
@@ -113,18 +113,18 @@ std::string config_error(const std::string& yaml) {
 
 TEST(WatchdogConfigBlock, LoadsKeysWithRangesAndOneLineErrors) {
   const auto doc =
-      floe::core::ConfigDocument::from_string("vehicle: {watchdog: {enabled: false, timeout: 2, safe_rpm: 400}}", "r");
+      floe::core::ConfigDocument::from_string("sim: {watchdog: {enabled: false, timeout: 2, safe_rpm: 400}}", "r");
   WatchdogConfig cfg;
-  floe::vehicle::load_watchdog_config(doc.section("vehicle").section("watchdog"), cfg);
+  floe::vehicle::load_watchdog_config(doc.section("sim").section("watchdog"), cfg);
   EXPECT_FALSE(cfg.enabled);
   EXPECT_DOUBLE_EQ(cfg.timeout_s, 2.0);
   EXPECT_DOUBLE_EQ(cfg.safe_rpm, 400.0);
-  EXPECT_EQ(config_error("vehicle: {watchdog: {safe_rpm: 2000}}"),
-            "run.yaml: vehicle.watchdog.safe_rpm: expected a number in [0, 1525], got '2000'");
-  EXPECT_EQ(config_error("vehicle: {watchdog: {timeout: 0}}"),
-            "run.yaml: vehicle.watchdog.timeout: expected a number in [0.01, 3600], got '0'");
-  EXPECT_EQ(config_error("vehicle: {watchdog: {timeout_s: 1}}"),
-            "run.yaml: vehicle.watchdog.timeout_s: expected a known key here, got an unknown key");
+  EXPECT_EQ(config_error("sim: {watchdog: {safe_rpm: 2000}}"),
+            "run.yaml: sim.watchdog.safe_rpm: expected a number in [0, 1525], got '2000'");
+  EXPECT_EQ(config_error("sim: {watchdog: {timeout: 0}}"),
+            "run.yaml: sim.watchdog.timeout: expected a number in [0.01, 3600], got '0'");
+  EXPECT_EQ(config_error("sim: {watchdog: {timeout_s: 1}}"),
+            "run.yaml: sim.watchdog.timeout_s: expected a known key here, got an unknown key");
 }
 
 namespace {
