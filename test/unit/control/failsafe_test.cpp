@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -358,4 +359,17 @@ TEST(FailsafeCircle, ABoxTooSmallForACircleGivesTheClearestOneAndKeepsLooking) {
   EXPECT_NEAR((f.centre() - Eigen::Vector2d(30, 30)).norm(), 0.0, 1e-9);  // the box centre
   const Reference r = f.update(0.05, s, 3.0);
   EXPECT_TRUE(r.position.allFinite() && r.velocity.allFinite());
+}
+
+TEST(Supervisor, RefusesNonFiniteInputs) {
+  FailsafeSupervisor sup(FailsafeConfig{}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  Reference bad;
+  bad.position << std::nan(""), 0, 0;
+  EXPECT_FALSE(sup.planner_reference(1.0, bad));
+  EXPECT_FALSE(sup.reference_age().received());
+  EXPECT_FALSE(sup.ice_draft(1.0, std::nan("")));  // a NaN sensor: the draft stays unknown
+  EXPECT_FALSE(sup.ice_age().received());
+  MotionState s = at(150, 150, 12, 0);
+  s.nu(0) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(sup.update(1.0, s), std::invalid_argument);  // the caller checks its state first
 }
