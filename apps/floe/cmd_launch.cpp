@@ -4,18 +4,33 @@
 #include "command.hpp"
 #include "floe/core/args.hpp"
 #include "floe/runtime/launcher.hpp"
+#include "foxglove_tools.hpp"
 #include "run_report.hpp"
 
 namespace {
 
+// The post-run MCAP export: reported on failure, never fatal (the launch's
+// exit code is the run's).
+void export_run_mcap(const std::string& dir) {
+  try {
+    floe::app::require_foxglove_venv("[launch] no run.mcap");
+    const int rc = floe::app::export_mcap(dir, "");
+    if (rc != 0) std::cerr << "[launch] the MCAP export of " << dir << " failed (exit " << rc << ")\n";
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+  }
+}
+
 int run_launch(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe launch CONFIG.yaml [--set key.path=value ...] [--out DIR] [--no-progress] [--no-report] [--recorder builtin|lcm-logger]");
+  floe::core::Args args(argv, "floe launch CONFIG.yaml [--set key.path=value ...] [--out DIR] [--no-progress] [--no-report] [--no-mcap] [--recorder builtin|lcm-logger]");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "Starts the process set of CONFIG.yaml in order, records all LCM traffic into DIR/run.lcmlog,\n"
               << "shows a progress line and stops everything at the end of the mission or on Ctrl-C.\n"
               << "DIR (default runs/<config>-<date>-<time>) always gets run.json, summary.json and the\n"
-              << "processes' logs, also when the run aborts. Exit code 0 only when the run ended normally;\n"
+              << "processes' logs, also when the run aborts, and DIR/run.mcap for Foxglove (floe export --mcap;\n"
+              << "--no-mcap skips it, a failure there is reported and does not change the exit code).\n"
+              << "Exit code 0 only when the run ended normally;\n"
               << "2 for configuration errors (nothing is started).\n";
     return 0;
   }
@@ -24,12 +39,16 @@ int run_launch(const std::vector<std::string>& argv) {
   o.out_dir = args.option("--out").value_or("");
   o.progress = !args.flag("--no-progress");
   const bool report = !args.flag("--no-report");
+  const bool mcap = !args.flag("--no-mcap");
   const auto recorder = args.option("--recorder").value_or("builtin");
   if (recorder != "builtin" && recorder != "lcm-logger")
     throw floe::core::UsageError("--recorder: expected builtin or lcm-logger, got '" + recorder + "'");
   o.use_lcm_logger = recorder == "lcm-logger";
   o.config_file = args.positionals(1, 1)[0];
-  return floe::runtime::launch(o, [report](const std::string& dir) { floe::app::finish_run_folder(dir, report); });
+  return floe::runtime::launch(o, [report, mcap](const std::string& dir) {
+    floe::app::finish_run_folder(dir, report);
+    if (mcap) export_run_mcap(dir);
+  });
 }
 
 int run_check(const std::vector<std::string>& argv) {

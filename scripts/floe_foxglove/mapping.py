@@ -1,0 +1,431 @@
+"""The one mapping from floe's LCM message set to Foxglove, used by the MCAP
+export (export.py) and the live bridge (bridge.py); they differ only in where
+the messages come from (run.lcmlog or the LCM bus) and which sink the Foxglove
+context feeds (an MCAP writer or the WebSocket server).
+
+Every LCM message becomes, on a topic named like its LCM channel, a JSON
+message whose schema (encoding jsonschema) was generated at build time from
+lcmtypes/*.lcm (gen_schemas.py); decoding goes through lcm-gen's Python classes
+generated at the same time. The type of a message is found by its LCM
+fingerprint, so a type added to lcmtypes/ appears without a change here. A
+message whose fingerprint no generated type has is kept as raw bytes
+(message encoding "lcm", no schema).
+
+On top, the 3-D scene in Foxglove's well-known schemas (protobuf, written by
+the Foxglove SDK). Positions stay in floe's NED frame "ned" (x north, y east,
+z down); the root frame "world" is ENU-like with z up, so the ice is above the
+vehicle in Foxglove's 3D panel:
+
+  /tf                 foxglove.FrameTransform  world->ned (once), ned->vehicle (VEHICLE_STATE),
+                                               ned->vehicle_truth (VEHICLE_TRUTH)
+  /vehicle/pose       foxglove.PoseInFrame     the navigation pose (VEHICLE_STATE)
+  /reference/pose     foxglove.PoseInFrame     the planner state the vehicle tracks (PLANNER_REFERENCE)
+  /plan/ltp, /plan/stp  foxglove.PosesInFrame  eta_0 and the planned states of each plan
+  /scene/world        foxglove.SceneUpdate     ice underside (triangles), mission box (lines),
+                                               ridges (ellipsoids), the vehicle's body (once, t = 0)
+  /scene/ridges       foxglove.SceneUpdate     the detected ridges (RIDGE_DETECTIONS)
+  /scene/samples      foxglove.SceneUpdate     every Chla sample so far, spheres coloured by value
+  /scene/gp_map       foxglove.SceneUpdate     at each GP_MAP: the posterior mean on the grid layer
+                                               nearest the vehicle's depth, coloured, and the cells
+                                               on the boundary of {mean >= hotspot level}
+  /scene/events       foxglove.SceneUpdate     a labelled marker at every safety event
+  /events             foxglove.Log             every MISSION_EVENT (level from its severity)
+
+Message times: the mission time of each message (its utime field), so the
+MCAP timeline reads 0 .. end of mission (shown as 1970-01-01 + mission time).
+"""
+import bisect
+import csv
+import importlib
+import json
+import math
+import os
+import sys
+
+import foxglove
+from foxglove import channels as fch
+from foxglove import messages as fm
+
+# Chla colour scale (mg/m^3) of samples and GP slices: value / hotspot level,
+# clipped to [0, 1.5], through a blue-green-yellow-red ramp.
+_RAMP = [(0.0, (0.15, 0.25, 0.75)), (0.35, (0.1, 0.65, 0.65)), (0.7, (0.3, 0.8, 0.2)),
+         (1.0, (1.0, 0.85, 0.1)), (1.5, (0.85, 0.1, 0.1))]
+
+# ENU-like display frame from NED: x' = y, y' = x, z' = -z (180 deg about (1, 1, 0)/sqrt 2).
+_NED_IN_WORLD = fm.Quaternion(x=math.sqrt(0.5), y=math.sqrt(0.5), z=0.0, w=0.0)
+
+_SEVERITY = {0: fm.LogLevel.Info, 1: fm.LogLevel.Warning, 2: fm.LogLevel.Error}
+
+def chla_color(value, level, alpha=1.0):
+    s = 0.0 if not math.isfinite(value) else max(0.0, min(1.5, value / level if level > 0 else value))
+    for (s0, c0), (s1, c1) in zip(_RAMP, _RAMP[1:]):
+        if s <= s1:
+            f = (s - s0) / (s1 - s0)
+            return fm.Color(r=c0[0] + f * (c1[0] - c0[0]), g=c0[1] + f * (c1[1] - c0[1]),
+                            b=c0[2] + f * (c1[2] - c0[2]), a=alpha)
+    c = _RAMP[-1][1]
+    return fm.Color(r=c[0], g=c[1], b=c[2], a=alpha)
+
+def quat_zyx(phi, theta, psi):
+    """Quaternion of zyx Euler angles (roll phi, pitch theta, yaw psi), body in NED."""
+    cr, sr = math.cos(phi / 2), math.sin(phi / 2)
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return fm.Quaternion(x=sr * cp * cy - cr * sp * sy, y=cr * sp * cy + sr * cp * sy,
+                         z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
+
+def _pose(x, y, z, q=None):
+    return fm.Pose(position=fm.Vector3(x=x, y=y, z=z), orientation=q or fm.Quaternion(w=1.0))
+
+def _stamp(utime):
+    return fm.Timestamp(utime // 1_000_000, (utime % 1_000_000) * 1000)
+
+# ---------------------------------------------------------------------------
+# LCM types (generated at build time)
+
+class LcmType:
+    __slots__ = ("name", "cls", "schema", "schema_bytes", "fields", "flat")
+
+    def __init__(self, name, cls, schema):
+        self.name, self.cls, self.schema = name, cls, schema
+        self.schema_bytes = json.dumps(schema).encode("utf-8")
+        self.fields = tuple(schema["properties"])
+        # Members the json module writes as they come out of lcm-gen (numbers,
+        # strings, booleans and tuples/lists of them): no nested struct, no byte array.
+        text = json.dumps(schema)
+        self.flat = "$ref" not in text and "[LCM byte" not in text
+
+class Registry:
+    """The generated LCM types of GEN_DIR (types.json, jsonschema/, python/),
+    by fingerprint."""
+
+    def __init__(self, gen_dir):
+        index_path = os.path.join(gen_dir, "types.json")
+        if not os.path.exists(index_path):
+            raise FileNotFoundError(f"{index_path}: no generated LCM types (build floe first)")
+        with open(index_path, encoding="utf-8") as f:
+            index = json.load(f)["types"]
+        py_dir = os.path.join(gen_dir, "python")
+        if py_dir not in sys.path:
+            sys.path.insert(0, py_dir)
+        self.by_fingerprint, self.by_name = {}, {}
+        for t in index:
+            cls = getattr(importlib.import_module(f"{t['package']}.{t['struct']}"), t["struct"])
+            with open(os.path.join(gen_dir, t["schema"]), encoding="utf-8") as f:
+                lt = LcmType(t["name"], cls, json.load(f))
+            self.by_fingerprint[cls._get_packed_fingerprint()] = lt
+            self.by_name[t["name"]] = lt
+
+    def decode(self, data):
+        """(LcmType, message) or (None, None) for an unknown fingerprint."""
+        lt = self.by_fingerprint.get(bytes(data[:8]))
+        if lt is None:
+            return None, None
+        return lt, lt.cls.decode(data)
+
+def to_plain(v):
+    """The JSON form of a decoded lcm-gen message (see gen_schemas.py)."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, (tuple, list)):
+        if v and isinstance(v[0], float):
+            return [x if math.isfinite(x) else None for x in v]
+        return [to_plain(x) for x in v]
+    if isinstance(v, (bytes, bytearray)):
+        return list(v)
+    if hasattr(v, "_get_packed_fingerprint"):
+        return {k: to_plain(getattr(v, k)) for k in v.__slots__}
+    return v
+
+_dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
+
+
+def to_json_bytes(msg, lt=None):
+    """The JSON message of a decoded lcm-gen message (lt: its LcmType, for the fast path)."""
+    if lt is not None and lt.flat:
+        try:  # the common case: every float finite
+            return _dumps(dict(zip(lt.fields, [getattr(msg, f) for f in lt.fields]))).encode("utf-8")
+        except ValueError:
+            pass
+    return _dumps(to_plain(msg)).encode("utf-8")
+
+# ---------------------------------------------------------------------------
+# The world of a run (static scene)
+
+class World:
+    """Mission box, ridges and ice canopy of a run: `world` is the summary.json
+    `world` block (box_min, box_max, ridges), `ice_csv` the canopy grid
+    (x, y, draft), both optional."""
+
+    def __init__(self, world=None, ice_csv=None, hotspot_level=1.0, max_ice_nodes=120):
+        self.box_min = world.get("box_min") if world else None
+        self.box_max = world.get("box_max") if world else None
+        self.ridges = list(world.get("ridges", [])) if world else []
+        self.hotspot_level = hotspot_level
+        self.ice = None  # (xs, ys, drafts[j][i])
+        if ice_csv and os.path.exists(ice_csv):
+            self.ice = _load_ice(ice_csv, max_ice_nodes)
+
+    @classmethod
+    def from_run_dir(cls, run_dir):
+        summary, level = {}, 1.0
+        p = os.path.join(run_dir, "summary.json")
+        if os.path.exists(p):
+            with open(p, encoding="utf-8") as f:
+                summary = json.load(f)
+            level = summary.get("samples", {}).get("hotspot_level", 1.0) or 1.0
+        return cls(summary.get("world"), os.path.join(run_dir, "ice.csv"), level)
+
+def _load_ice(path, max_nodes):
+    with open(path, encoding="utf-8") as f:
+        rows = [(float(r["x"]), float(r["y"]), float(r["draft"])) for r in csv.DictReader(f)]
+    xs = sorted({r[0] for r in rows})
+    ys = sorted({r[1] for r in rows})
+    grid = [[0.0] * len(xs) for _ in ys]
+    for x, y, d in rows:
+        grid[bisect.bisect_left(ys, y)][bisect.bisect_left(xs, x)] = d
+    # At most max_nodes per side: every k-th node (and the last).
+    def pick(n):
+        k = max(1, math.ceil(n / max_nodes))
+        idx = list(range(0, n, k))
+        if idx[-1] != n - 1:
+            idx.append(n - 1)
+        return idx
+    ix, iy = pick(len(xs)), pick(len(ys))
+    return [xs[i] for i in ix], [ys[j] for j in iy], [[grid[j][i] for i in ix] for j in iy]
+
+# ---------------------------------------------------------------------------
+
+class Mapping:
+    """Feeds `context` (a foxglove.Context) with the Foxglove form of every LCM
+    message given to publish(). Channels are created on first use."""
+
+    def __init__(self, context, registry, world):
+        self.ctx, self.reg, self.world = context, registry, world
+        self._json, self._raw, self._typed = {}, {}, {}
+        self.samples = []               # (x, y, z, value)
+        self.vehicle_depth = None
+        self.last_utime = 0
+        self.counts = {}                # LCM channel -> messages published
+
+    # channels ------------------------------------------------------------
+    def _typed_channel(self, topic, cls):
+        ch = self._typed.get(topic)
+        if ch is None:
+            ch = self._typed[topic] = cls(topic, context=self.ctx)
+        return ch
+
+    def _json_channel(self, topic, lt):
+        ch = self._json.get(topic)
+        if ch is None:
+            schema = foxglove.Schema(name=lt.name, encoding="jsonschema", data=lt.schema_bytes)
+            ch = self._json[topic] = foxglove.Channel(topic, schema=schema, message_encoding="json",
+                                                      context=self.ctx, metadata={"lcm_type": lt.name})
+        return ch
+
+    def _raw_channel(self, topic):
+        ch = self._raw.get(topic)
+        if ch is None:
+            # No schema: the SDK's base channel (foxglove.Channel wants one for a non-JSON encoding).
+            ch = self._raw[topic] = self.ctx._create_channel(topic, message_encoding="lcm", schema=None,
+                                                             metadata={"lcm_type": "unknown"})
+        return ch
+
+    # the static scene ----------------------------------------------------
+    def publish_world(self, utime=0):
+        t = utime * 1000
+        self._typed_channel("/tf", fch.FrameTransformChannel).log(
+            fm.FrameTransform(timestamp=_stamp(utime), parent_frame_id="world", child_frame_id="ned",
+                              translation=fm.Vector3(), rotation=_NED_IN_WORLD), log_time=t)
+        entities = [self._vehicle_body(utime)]
+        w = self.world
+        if w.box_min and w.box_max:
+            entities.append(self._box(utime, w.box_min, w.box_max))
+        if w.ridges:
+            entities.append(self._ridges(utime, "ridges", [(r["center"], r["semi_axes"], r.get("yaw", 0.0))
+                                                           for r in w.ridges], (0.55, 0.55, 0.6, 0.45)))
+        if w.ice is not None:
+            entities.append(self._ice(utime))
+        self._typed_channel("/scene/world", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=entities), log_time=t)
+
+    def _vehicle_body(self, utime):
+        # REMUS 100: 1.6 m long, 0.19 m in diameter; body x forward.
+        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="vehicle", id="vehicle_body", frame_locked=True,
+                              arrows=[fm.ArrowPrimitive(pose=_pose(-0.8, 0, 0), shaft_length=1.3,
+                                                        shaft_diameter=0.19, head_length=0.3, head_diameter=0.25,
+                                                        color=fm.Color(r=1.0, g=0.55, b=0.0, a=1.0))])
+
+    def _box(self, utime, lo, hi):
+        c = [(x, y, z) for z in (lo[2], hi[2]) for y in (lo[1], hi[1]) for x in (lo[0], hi[0])]
+        edges = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)]
+        pts = [fm.Point3(x=c[i][0], y=c[i][1], z=c[i][2]) for e in edges for i in e]
+        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="mission_box",
+                              lines=[fm.LinePrimitive(type=fm.LinePrimitiveLineType.LineList, pose=_pose(0, 0, 0),
+                                                      thickness=0.5, points=pts,
+                                                      color=fm.Color(r=0.9, g=0.9, b=0.9, a=0.8))])
+
+    def _ridges(self, utime, entity_id, ridges, rgba):
+        spheres = [fm.SpherePrimitive(pose=_pose(c[0], c[1], c[2], quat_zyx(0.0, 0.0, yaw)),
+                                      size=fm.Vector3(x=2 * s[0], y=2 * s[1], z=2 * s[2]),
+                                      color=fm.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]))
+                   for c, s, yaw in ridges]
+        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id=entity_id, spheres=spheres)
+
+    def _ice(self, utime):
+        xs, ys, d = self.world.ice
+        lo = min(min(r) for r in d)
+        hi = max(max(r) for r in d)
+        span = hi - lo if hi > lo else 1.0
+        pts, cols = [], []
+        for j in range(len(ys)):
+            for i in range(len(xs)):
+                pts.append(fm.Point3(x=xs[i], y=ys[j], z=d[j][i]))
+                s = (d[j][i] - lo) / span  # deeper keel: darker
+                cols.append(fm.Color(r=0.85 - 0.45 * s, g=0.9 - 0.35 * s, b=0.97 - 0.2 * s, a=0.85))
+        nx = len(xs)
+        idx = []
+        for j in range(len(ys) - 1):
+            for i in range(nx - 1):
+                a, b, c, e = j * nx + i, j * nx + i + 1, (j + 1) * nx + i, (j + 1) * nx + i + 1
+                idx += [a, b, e, a, e, c]
+        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="ice_underside",
+                              triangles=[fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols,
+                                                                  indices=idx)])
+
+    # messages ------------------------------------------------------------
+    def publish(self, channel, data, utime_fallback=None):
+        """Maps one LCM message; returns the message's mission time (us)."""
+        lt, msg = self.reg.decode(data)
+        self.counts[channel] = self.counts.get(channel, 0) + 1
+        if lt is None:
+            utime = self.last_utime if utime_fallback is None else utime_fallback
+            self._raw_channel(channel).log(bytes(data), utime * 1000)
+            return utime
+        utime = getattr(msg, "utime", None)
+        if not isinstance(utime, int) or utime < 0:
+            utime = self.last_utime if utime_fallback is None else utime_fallback
+        self.last_utime = max(self.last_utime, utime)
+        self._json_channel(channel, lt).base.log(to_json_bytes(msg, lt), utime * 1000)
+        scene = _SCENE.get(lt.name)
+        if scene is not None:
+            scene(self, channel, msg, utime)
+        return utime
+
+    def _vehicle(self, channel, m, utime):
+        truth = channel == "VEHICLE_TRUTH"
+        child = "vehicle_truth" if truth else "vehicle"
+        q = quat_zyx(m.eta[3], m.eta[4], m.eta[5])
+        t = utime * 1000
+        self._typed_channel("/tf", fch.FrameTransformChannel).log(
+            fm.FrameTransform(timestamp=_stamp(utime), parent_frame_id="ned", child_frame_id=child,
+                              translation=fm.Vector3(x=m.eta[0], y=m.eta[1], z=m.eta[2]), rotation=q), log_time=t)
+        if not truth:
+            self.vehicle_depth = m.eta[2]
+            self._typed_channel("/vehicle/pose", fch.PoseInFrameChannel).log(
+                fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned", pose=_pose(m.eta[0], m.eta[1], m.eta[2], q)),
+                log_time=t)
+        elif self.vehicle_depth is None:
+            self.vehicle_depth = m.eta[2]
+
+    def _reference(self, channel, m, utime):
+        s = m.state
+        self._typed_channel("/reference/pose", fch.PoseInFrameChannel).log(
+            fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned",
+                           pose=_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4]))), log_time=utime * 1000)
+
+    def _plan(self, channel, m, utime):
+        planner = m.planner if m.planner in ("ltp", "stp") else channel.lower()
+        states = [m.initial_state] + list(m.states)
+        poses = [_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4])) for s in states]
+        self._typed_channel(f"/plan/{planner}", fch.PosesInFrameChannel).log(
+            fm.PosesInFrame(timestamp=_stamp(utime), frame_id="ned", poses=poses), log_time=utime * 1000)
+
+    def _sample(self, channel, m, utime):
+        self.samples.append((m.position[0], m.position[1], m.position[2], m.value))
+        level = self.world.hotspot_level
+        spheres = [fm.SpherePrimitive(pose=_pose(x, y, z), size=fm.Vector3(x=2.0, y=2.0, z=2.0),
+                                      color=chla_color(v, level)) for x, y, z, v in self.samples]
+        self._typed_channel("/scene/samples", fch.SceneUpdateChannel).log(
+            fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="chla_samples",
+                                                    spheres=spheres)]), log_time=utime * 1000)
+
+    def _ridge_detections(self, channel, m, utime):
+        ridges = [(m.center[k], m.semi_axes[k], m.yaw[k]) for k in range(m.num_ridges)]
+        self._typed_channel("/scene/ridges", fch.SceneUpdateChannel).log(
+            fm.SceneUpdate(entities=[self._ridges(utime, "ridges_detected", ridges, (0.95, 0.6, 0.2, 0.25))]),
+            log_time=utime * 1000)
+
+    def _gp_map(self, channel, m, utime):
+        nx, ny, nz = m.nx, m.ny, m.nz
+        if nx < 1 or ny < 1 or nz < 1 or len(m.mean) != nx * ny * nz:
+            return
+        ox, oy, oz = m.origin
+        dx, dy, dz = m.spacing
+        level = self.world.hotspot_level
+        depth = self.vehicle_depth if self.vehicle_depth is not None else oz
+        k = min(nz - 1, max(0, round((depth - oz) / dz))) if dz > 0 else 0
+        z = oz + k * dz
+        mean = m.mean
+        layer = k * nx * ny
+        entities = []
+        if nx > 1 and ny > 1:
+            pts = [fm.Point3(x=ox + i * dx, y=oy + j * dy, z=z) for j in range(ny) for i in range(nx)]
+            cols = [chla_color(mean[layer + j * nx + i], level, 0.8) for j in range(ny) for i in range(nx)]
+            idx = []
+            for j in range(ny - 1):
+                for i in range(nx - 1):
+                    a, b, c, e = j * nx + i, j * nx + i + 1, (j + 1) * nx + i, (j + 1) * nx + i + 1
+                    idx += [a, b, e, a, e, c]
+            entities.append(fm.SceneEntity(
+                timestamp=_stamp(utime), frame_id="ned", id="gp_slice",
+                triangles=[fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols, indices=idx)],
+                texts=[fm.TextPrimitive(pose=_pose(ox, oy, z), billboard=True, font_size=14, scale_invariant=True,
+                                        color=fm.Color(r=1, g=1, b=1, a=1),
+                                        text=f"GP mean at {z:.1f} m (model v{m.version})")]))
+        # Cells at or above the hotspot level with a neighbour below it: the
+        # boundary of the hotspot region on the grid.
+        cubes = []
+        color = fm.Color(r=0.9, g=0.15, b=0.1, a=0.35)
+        size = fm.Vector3(x=dx or 1.0, y=dy or 1.0, z=dz or 1.0)
+        for kk in range(nz):
+            for j in range(ny):
+                base = (kk * ny + j) * nx
+                for i in range(nx):
+                    if mean[base + i] < level:
+                        continue
+                    inner = (0 < i < nx - 1 and 0 < j < ny - 1 and 0 < kk < nz - 1
+                             and mean[base + i - 1] >= level and mean[base + i + 1] >= level
+                             and mean[base + i - nx] >= level and mean[base + i + nx] >= level
+                             and mean[base + i - nx * ny] >= level and mean[base + i + nx * ny] >= level)
+                    if not inner:
+                        cubes.append(fm.CubePrimitive(pose=_pose(ox + i * dx, oy + j * dy, oz + kk * dz),
+                                                      size=size, color=color))
+        entities.append(fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="gp_hotspot", cubes=cubes))
+        self._typed_channel("/scene/gp_map", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=entities),
+                                                                         log_time=utime * 1000)
+
+    def _event(self, channel, m, utime):
+        t = utime * 1000
+        self._typed_channel("/events", fch.LogChannel).log(
+            fm.Log(timestamp=_stamp(utime), level=_SEVERITY.get(m.severity, fm.LogLevel.Unknown),
+                   message=m.text, name=m.source, file=channel, line=int(m.kind)), log_time=t)
+        if m.severity == 0:
+            return
+        rgba = fm.Color(r=1.0, g=0.8, b=0.0, a=0.9) if m.severity == 1 else fm.Color(r=1.0, g=0.1, b=0.1, a=0.9)
+        p = m.position
+        self._typed_channel("/scene/events", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=[fm.SceneEntity(
+            timestamp=_stamp(utime), frame_id="ned", id=f"event_{m.source}_{m.seq}",
+            spheres=[fm.SpherePrimitive(pose=_pose(p[0], p[1], p[2]), size=fm.Vector3(x=3, y=3, z=3), color=rgba)],
+            texts=[fm.TextPrimitive(pose=_pose(p[0], p[1], p[2] - 3), billboard=True, font_size=12,
+                                    scale_invariant=True, color=rgba, text=m.text)])]), log_time=t)
+
+# Scene builders by LCM type (the JSON channel is written for every type).
+_SCENE = {
+    "floe_msgs.vehicle_state_t": Mapping._vehicle,
+    "floe_msgs.planner_reference_t": Mapping._reference,
+    "floe_msgs.plan_t": Mapping._plan,
+    "floe_msgs.chla_sample_t": Mapping._sample,
+    "floe_msgs.ridge_detections_t": Mapping._ridge_detections,
+    "floe_msgs.gp_map_t": Mapping._gp_map,
+    "floe_msgs.mission_event_t": Mapping._event,
+}
