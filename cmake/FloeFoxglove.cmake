@@ -11,7 +11,7 @@ if(NOT FLOE_GEN_PYTHON)
   find_program(FLOE_GEN_PYTHON python3)
 endif()
 floe_require(FLOE_GEN_PYTHON "python3" python3)
-set(FLOE_FOXGLOVE_DIR ${CMAKE_CURRENT_LIST_DIR}/../scripts/floe_foxglove)
+set(FLOE_FOXGLOVE_DIR ${CMAKE_CURRENT_LIST_DIR}/../scripts/floe_foxglove CACHE INTERNAL "scripts/floe_foxglove")
 
 function(floe_foxglove_generate)
   cmake_parse_arguments(ARG "" "TARGET;OUT" "FILES" ${ARGN})
