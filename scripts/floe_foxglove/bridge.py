@@ -80,10 +80,15 @@ def main(argv=None):
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
     mapping.publish_world(0)
-    print(f"floe foxglove: serving ws://127.0.0.1:{server.port()} (LCM {a.lcm_url})", flush=True)
+    print(f"floe foxglove: serving ws://127.0.0.1:{server.port} (LCM {a.lcm_url})", flush=True)
     try:
         while not stop.is_set():
-            bus.handle_timeout(100)
+            try:
+                bus.handle_timeout(100)
+            except OSError:  # interrupted by the signal that stops us
+                if stop.is_set():
+                    break
+                raise
             if listener.resend.is_set():
                 listener.resend.clear()
                 mapping.publish_world(mapping.last_utime)
