@@ -3,7 +3,8 @@ export (export.py) and the live bridge (bridge.py); they differ only in where
 the messages come from (run.lcmlog or the LCM bus) and which sink the Foxglove
 context feeds (an MCAP writer or the WebSocket server).
 
-Every LCM message becomes, on a topic named like its LCM channel, a JSON
+Every LCM message becomes, on topic "/" + its LCM channel (e.g.
+/VEHICLE_STATE; the channel metadata lcm_channel names it exactly), a JSON
 message whose schema (encoding jsonschema) was generated at build time from
 lcmtypes/*.lcm (gen_schemas.py); decoding goes through lcm-gen's Python classes
 generated at the same time. The type of a message is found by its LCM
@@ -219,16 +220,17 @@ class Mapping:
         ch = self._json.get(topic)
         if ch is None:
             schema = foxglove.Schema(name=lt.name, encoding="jsonschema", data=lt.schema_bytes)
-            ch = self._json[topic] = foxglove.Channel(topic, schema=schema, message_encoding="json",
-                                                      context=self.ctx, metadata={"lcm_type": lt.name})
+            ch = self._json[topic] = foxglove.Channel("/" + topic, schema=schema, message_encoding="json",
+                                                      context=self.ctx,
+                                                      metadata={"lcm_channel": topic, "lcm_type": lt.name})
         return ch
 
     def _raw_channel(self, topic):
         ch = self._raw.get(topic)
         if ch is None:
             # No schema: the SDK's base channel (foxglove.Channel wants one for a non-JSON encoding).
-            ch = self._raw[topic] = self.ctx._create_channel(topic, message_encoding="lcm", schema=None,
-                                                             metadata={"lcm_type": "unknown"})
+            ch = self._raw[topic] = self.ctx._create_channel("/" + topic, message_encoding="lcm", schema=None,
+                                                             metadata={"lcm_channel": topic, "lcm_type": "unknown"})
         return ch
 
     # the static scene ----------------------------------------------------
@@ -247,6 +249,8 @@ class Mapping:
         if w.ice is not None:
             entities.append(self._ice(utime))
         self._typed_channel("/scene/world", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=entities), log_time=t)
+        # The safety markers' topic exists from the start (a run without events has it empty).
+        self._typed_channel("/scene/events", fch.SceneUpdateChannel).log(fm.SceneUpdate(), log_time=t)
 
     def _vehicle_body(self, utime):
         # REMUS 100: 1.6 m long, 0.19 m in diameter; body x forward.

@@ -15,3 +15,8 @@ add_test(NAME foxglove.new_lcm_type
           --floe-gen-dir ${FLOE_FOXGLOVE_GEN_DIR})
 set_tests_properties(foxglove.new_lcm_type PROPERTIES LABELS "integration" TIMEOUT 120
   ENVIRONMENT "FLOE_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FLOE_SOURCE_DIR=${FLOE_SOURCE_DIR}")
+
+# The layout in the repo is the one scripts/floe_foxglove/layout.py writes.
+add_test(NAME foxglove.layout_in_sync
+  COMMAND ${venv_python} ${FLOE_SOURCE_DIR}/scripts/floe_foxglove/layout.py --check)
+set_tests_properties(foxglove.layout_in_sync PROPERTIES LABELS "integration" TIMEOUT 60)

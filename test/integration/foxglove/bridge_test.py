@@ -112,14 +112,14 @@ def main():
     by_topic = {c["topic"]: c for c in channels.values()}
     counts = {t: len(v) for t, v in received.items()}
 
-    state = by_topic.get("VEHICLE_STATE")
+    state = by_topic.get("/VEHICLE_STATE")
     expect(state is not None, f"VEHICLE_STATE not advertised (advertised: {sorted(by_topic)})")
     lt = reg.by_name["floe_msgs.vehicle_state_t"]
     expect(state["encoding"] == "json" and state["schemaName"] == lt.name and state["schemaEncoding"] == "jsonschema",
            f"VEHICLE_STATE advertised as {state['encoding']}/{state['schemaName']}")
     expect(json.loads(state["schema"]) == lt.schema, "VEHICLE_STATE: the advertised schema is not the generated one")
-    validator = check_json_schema("VEHICLE_STATE", state["schema"].encode())
-    states = received.get("VEHICLE_STATE", [])
+    validator = check_json_schema("/VEHICLE_STATE", state["schema"].encode())
+    states = received.get("/VEHICLE_STATE", [])
     # 40 s at 20 Hz = 800; the bus runs while the client subscribes, so allow for the start.
     expect(len(states) >= 400, f"VEHICLE_STATE: {len(states)} messages received ({counts})")
     for t, data in states:
@@ -137,9 +137,9 @@ def main():
     expect(all(p.frame_id == "ned" for p in poses), "/vehicle/pose: frame is not ned")
     expect(abs(len(poses) - len(states)) <= 5, f"/vehicle/pose {len(poses)} vs VEHICLE_STATE {len(states)}")
 
-    samples = received.get("CHLA_SAMPLE", [])
+    samples = received.get("/CHLA_SAMPLE", [])
     expect(len(samples) >= 2, f"CHLA_SAMPLE: {len(samples)} received (a sample every 5 s of 40 s)")
-    sv = check_json_schema("CHLA_SAMPLE", by_topic["CHLA_SAMPLE"]["schema"].encode())
+    sv = check_json_schema("/CHLA_SAMPLE", by_topic["/CHLA_SAMPLE"]["schema"].encode())
     expect(all(not list(sv.iter_errors(json.loads(d))) for _, d in samples), "CHLA_SAMPLE violates its schema")
     scene = by_topic.get("/scene/samples")
     expect(scene is not None and scene["schemaName"] == "foxglove.SceneUpdate", "/scene/samples not advertised")

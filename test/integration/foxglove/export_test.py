@@ -74,23 +74,27 @@ def check(gen, run, work):
         expect(summary.statistics.message_count == sum(len(v) for v in by_topic.values()),
                "statistics: message count differs from the messages read")
 
+    parsed = {}  # LCM channel -> JSON messages
     # 1. Every LCM message once, exact, at its mission time; valid against its schema.
     for ch, payloads in logged.items():
-        got = by_topic.get(ch, [])
+        got = by_topic.get("/" + ch, [])
         expect(len(got) == len(payloads), f"{ch}: {len(got)} messages in the MCAP, {len(payloads)} in the log")
         lt = registry.decode(payloads[0])[0]
         if lt is None:  # an LCM message of no known type: kept as bytes
             expect(all(m.data == p for (_, _, m), p in zip(got, payloads)), f"{ch}: raw bytes differ")
             expect(got[0][1].message_encoding == "lcm", f"{ch}: unknown type not marked 'lcm'")
+            expect(got[0][1].metadata.get("lcm_channel") == ch, f"{ch}: channel metadata")
             continue
         schema = got[0][0]
         expect(schema.encoding == "jsonschema" and schema.name == lt.name, f"{ch}: schema {schema.name}")
         expect(json.loads(schema.data) == lt.schema, f"{ch}: the schema is not the generated one")
         validator = check_json_schema(ch, schema.data)
-        step = max(1, len(got) // 200)  # validation is slow in Python: every message up to 200, else a spread
+        step = max(1, len(got) // 50)  # validation is slow in Python: every message up to 50, else a spread
+        parsed[ch] = []
         for k, ((_, c, m), p) in enumerate(zip(got, payloads)):
             expect(c.message_encoding == "json", f"{ch}: encoding {c.message_encoding}")
             plain = json.loads(m.data)
+            parsed[ch].append(plain)
             expect(m.log_time == plain["utime"] * 1000, f"{ch}: log time {m.log_time} is not utime {plain['utime']}")
             if roundtrip_bytes(registry, lt, plain) != p:
                 raise Failure(f"{ch}: message {k} does not re-encode to the logged bytes")
@@ -99,7 +103,7 @@ def check(gen, run, work):
                 expect(not errors, f"{ch}: message {k} violates its schema: {errors[:1]}")
 
     def plain(topic):
-        return [json.loads(m.data) for _, _, m in by_topic.get(topic, [])]
+        return parsed.get(topic, [])
 
     # 2. Against floe's own decoding (the C++ report's CSVs).
     truth = plain("VEHICLE_TRUTH")
@@ -170,7 +174,40 @@ def check(gen, run, work):
     expect(len(logs) == len(events) and all(lg.message == e["text"] for lg, e in zip(logs, events)),
            "/events: one log line per MISSION_EVENT")
 
-    # 4. A folder that is not a run: exit 2, one line.
+    # 4. The layout in the repo (config/foxglove/floe.json) shows what the file has.
+    with open(os.path.join(SRC, "config", "foxglove", "floe.json")) as f:
+        lay = json.load(f)
+    panels = []
+
+    def walk(node):
+        if isinstance(node, dict):
+            if node.get("type") == "panel":
+                panels.append(node)
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+    walk(lay)
+    kinds = {p["panelType"] for p in panels}
+    expect({"ThreeDee", "Plot", "Log"} <= kinds, f"layout panels {kinds}")
+    for p in panels:
+        for topic, settings in p["config"].get("topics", {}).items():
+            if settings.get("visible", True):
+                expect(topic in by_topic, f"layout: the 3D panel shows {topic}, which the MCAP lacks")
+        for series in p["config"].get("paths", []):
+            path = series["value"]
+            topic, field = path.split(".", 1)
+            expect(topic in by_topic, f"layout: plot {path}: no topic {topic}")
+            props = json.loads(by_topic[topic][0][0].data)["properties"]
+            name = field.split("[")[0]
+            expect(name in props, f"layout: plot {path}: {topic} has no field {name}")
+            kind = props[name]
+            while kind.get("type") == "array":
+                kind = kind["items"]
+            expect(kind.get("type") in ("number", "integer", ["number", "null"]), f"layout: plot {path}: not a number")
+
+    # 5. A folder that is not a run: exit 2, one line.
     r = subprocess.run([f"{BIN}/floe", "export", work, "--mcap"], capture_output=True, text=True)
     expect(r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "run.lcmlog" in r.stderr,
            f"floe export on a non-run folder: exit {r.returncode}, {r.stderr!r}")

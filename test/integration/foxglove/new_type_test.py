@@ -72,7 +72,7 @@ def main():
             log.write_event(m.utime, "PROBE", data)
         log.close()
 
-        got = [x for x in export(run, a.gen_dir, os.path.join(work, "with.mcap")) if x[1].topic == "PROBE"]
+        got = [x for x in export(run, a.gen_dir, os.path.join(work, "with.mcap")) if x[1].topic == "/PROBE"]
         expect(len(got) == len(sent), f"PROBE: {len(got)} messages exported, {len(sent)} logged")
         validator = check_json_schema("PROBE", got[0][0].data)
         expect(got[0][0].name == "floe_test_msgs.probe_reading_t", f"PROBE: schema {got[0][0].name}")
@@ -84,7 +84,7 @@ def main():
             expect(m.log_time == plain["utime"] * 1000, "PROBE: log time is not the mission time")
         expect(json.loads(got[3][2].data)["levels"][2] == [4.5, 34.5], "PROBE: levels not as sent")
 
-        raw = [x for x in export(run, floe_gen, os.path.join(work, "without.mcap")) if x[1].topic == "PROBE"]
+        raw = [x for x in export(run, floe_gen, os.path.join(work, "without.mcap")) if x[1].topic == "/PROBE"]
         expect([m.data for _, _, m in raw] == sent and raw[0][1].message_encoding == "lcm",
                "without the type: PROBE not kept as raw LCM bytes")
     finally:
