@@ -85,16 +85,12 @@ def _stamp(utime):
 # LCM types (generated at build time)
 
 class LcmType:
-    __slots__ = ("name", "cls", "schema", "schema_bytes", "fields", "flat")
+    __slots__ = ("name", "cls", "schema", "schema_bytes", "encode_json")
 
     def __init__(self, name, cls, schema):
         self.name, self.cls, self.schema = name, cls, schema
         self.schema_bytes = json.dumps(schema).encode("utf-8")
-        self.fields = tuple(schema["properties"])
-        # Members the json module writes as they come out of lcm-gen (numbers,
-        # strings, booleans and tuples/lists of them): no nested struct, no byte array.
-        text = json.dumps(schema)
-        self.flat = "$ref" not in text and "[LCM byte" not in text
+        self.encode_json = _compile_json_encoder(schema)
 
 class Registry:
     """The generated LCM types of GEN_DIR (types.json, jsonschema/, python/),
@@ -142,13 +138,62 @@ _dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
 
 
 def to_json_bytes(msg, lt=None):
-    """The JSON message of a decoded lcm-gen message (lt: its LcmType, for the fast path)."""
-    if lt is not None and lt.flat:
-        try:  # the common case: every float finite
-            return _dumps(dict(zip(lt.fields, [getattr(msg, f) for f in lt.fields]))).encode("utf-8")
-        except ValueError:
-            pass
+    """The JSON message of a decoded lcm-gen message. With its LcmType, through
+    the type's compiled encoder when every float is finite."""
+    if lt is not None and lt.encode_json is not None:
+        text = lt.encode_json(msg)
+        if text is not None:
+            return text.encode("utf-8")
     return _dumps(to_plain(msg)).encode("utf-8")
+
+
+def _compile_json_encoder(schema):
+    """A function writing the JSON form of a message of `schema` (what
+    json.dumps(to_plain(msg)) writes, faster: one expression per member,
+    generated from the schema), or None when the schema has nested structs.
+    The function returns None when a float is not finite (or a sum of them
+    overflows): the caller then takes the general path."""
+    parts, floats = [], []
+    for k, (name, fs) in enumerate(schema["properties"].items()):
+        if "$ref" in json.dumps(fs):
+            return None
+        depth, item = 0, fs
+        while item.get("type") == "array":
+            depth, item = depth + 1, item["items"]
+        t = item["type"]
+        v = f"m.{name}"
+        if t == ["number", "null"]:
+            leaf = "_r"
+            floats.append(v if depth == 0 else f"_sum({v})" if depth == 1 else f"_sum(map(_sum, {v}))"
+                          if depth == 2 else None)
+            if floats[-1] is None:
+                return None
+        elif t == "integer":
+            leaf = "str"
+        elif t == "boolean":
+            leaf = "_b"
+        elif t == "string":
+            leaf = "_q"
+        else:
+            return None
+        if depth == 0:
+            expr = f"{leaf}({v})"
+        elif depth == 1:
+            expr = f"'[' + ','.join(map({leaf}, {v})) + ']'"
+        elif depth == 2:
+            expr = f"'[' + ','.join(['[' + ','.join(map({leaf}, row)) + ']' for row in {v}]) + ']'"
+        else:
+            return None
+        parts.append(("{" if k == 0 else ",") + json.dumps(name) + ":")
+        parts.append(expr)
+    body = " + ".join(repr(p) if i % 2 == 0 else p for i, p in enumerate(parts)) + " + '}'" if parts else "'{}'"
+    check = ""
+    if floats:
+        check = f"    t = {' + '.join(floats)}\n    if t - t != 0.0:\n        return None\n"
+    src = f"def encode(m):\n{check}    return {body}\n"
+    env = {"_r": float.__repr__, "_b": lambda x: "true" if x else "false", "_q": json.dumps, "_sum": math.fsum}
+    exec(compile(src, f"<json encoder {schema.get('title')}>", "exec"), env)
+    return env["encode"]
 
 # ---------------------------------------------------------------------------
 # The world of a run (static scene)
