@@ -1,6 +1,7 @@
 // floe export: a run folder in other tools' formats. Each format is its own
 // option and its own function; several can be asked for at once.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,13 +32,14 @@ void forward_signal(int sig) {
 
 }  // namespace
 
-int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args) {
+int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args, int nice) {
   std::vector<std::string> argv{FLOE_VENV_PYTHON, std::string(FLOE_FOXGLOVE_SCRIPTS) + "/" + script, "--gen-dir",
                                 FLOE_FOXGLOVE_GEN_DIR};
   argv.insert(argv.end(), args.begin(), args.end());
   const pid_t pid = fork();
   if (pid < 0) return 127;
   if (pid == 0) {
+    if (nice > 0) setpriority(PRIO_PROCESS, 0, getpriority(PRIO_PROCESS, 0) + nice);
     std::vector<char*> c;
     for (auto& a : argv) c.push_back(a.data());
     c.push_back(nullptr);
@@ -90,13 +92,13 @@ int run_export(const std::vector<std::string>& argv) {
   const auto out = args.option("--out").value_or("");
   const auto run_dir = args.positionals(1, 1)[0];
   const int formats = mcap ? 1 : 0;
-  if (formats == 0) throw floe::core::UsageError("floe export: expected a format (--mcap)\nusage: " + args.usage());
-  if (!out.empty() && formats > 1) throw floe::core::UsageError("floe export: --out needs a single format");
+  if (formats == 0) throw floe::core::UsageError("expected a format (--mcap)\nusage: " + args.usage());
+  if (!out.empty() && formats > 1) throw floe::core::UsageError("--out needs a single format");
   if (!fs::is_regular_file(fs::path(run_dir) / "run.lcmlog"))
     throw floe::core::UsageError(run_dir + ": expected a run folder with run.lcmlog, got none");
   int rc = 0;
   if (mcap) {
-    floe::app::require_foxglove_venv("floe export --mcap");
+    floe::app::require_foxglove_venv("--mcap");
     rc = floe::app::export_mcap(run_dir, out);
   }
   return rc;

@@ -59,14 +59,15 @@ int run_foxglove(const std::vector<std::string>& argv) {
               << "floe export --mcap. CONFIG.yaml (the one given to floe launch, with the same --set)\n"
               << "names the LCM URL and the world (ice, ridges, mission box); without it the default URL\n"
               << "and no world. --port 0 takes any free port. Runs until Ctrl-C. Start it next to the\n"
-              << "launch (inside the same network namespace when the run uses one).\n";
+              << "launch (inside the same network namespace when the run uses one). The bridge runs at\n"
+              << "niceness +10, below the mission's processes.\n";
     return 0;
   }
   const auto sets = args.options("--set");
   const int port = args.integer("--port", 8765);
   if (port < 0 || port > 65535) throw floe::core::UsageError("--port: expected 0..65535, got " + std::to_string(port));
   const auto pos = args.positionals(0, 1);
-  floe::app::require_foxglove_venv("floe foxglove");
+  floe::app::require_foxglove_venv("the live bridge");
   std::string url = floe::runtime::RunConfig{}.lcm_url;
   std::vector<std::string> tool_args{"--port", std::to_string(port)};
   fs::path world_dir;
@@ -76,7 +77,7 @@ int run_foxglove(const std::vector<std::string>& argv) {
     const auto run = floe::runtime::load_run_config(doc);
     url = run.lcm_url;
     std::string tmpl = (fs::temp_directory_path() / "floe-foxglove.XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw floe::core::InputError("floe foxglove: cannot create a temporary folder");
+    if (!mkdtemp(tmpl.data())) throw floe::core::InputError("cannot create a temporary folder");
     world_dir = tmpl;
     try {
       write_world(doc, run.seed, world_dir);
@@ -86,10 +87,12 @@ int run_foxglove(const std::vector<std::string>& argv) {
     }
     tool_args.insert(tool_args.end(), {"--world-dir", world_dir.string()});
   } else if (!sets.empty()) {
-    throw floe::core::UsageError("floe foxglove: --set needs CONFIG.yaml");
+    throw floe::core::UsageError("--set needs CONFIG.yaml");
   }
   tool_args.insert(tool_args.end(), {"--lcm-url", url});
-  const int rc = floe::app::run_foxglove_tool("bridge.py", tool_args);
+  // The bridge yields the CPU to the mission's processes (niceness +10): a
+  // viewer must not make the vehicle miss its deadlines.
+  const int rc = floe::app::run_foxglove_tool("bridge.py", tool_args, 10);
   if (!world_dir.empty()) fs::remove_all(world_dir);
   return rc;
 }

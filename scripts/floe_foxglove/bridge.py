@@ -11,6 +11,7 @@ Prints "floe foxglove: serving ws://127.0.0.1:PORT" once the server listens;
 stops on SIGINT/SIGTERM."""
 import argparse
 import os
+import resource
 import signal
 import sys
 import threading
@@ -95,7 +96,9 @@ def main(argv=None):
     finally:
         server.stop()
     n = sum(mapping.counts.values())
-    print(f"floe foxglove: stopped after {n} LCM messages on {len(mapping.counts)} channels", flush=True)
+    cpu = resource.getrusage(resource.RUSAGE_SELF)
+    print(f"floe foxglove: stopped after {n} LCM messages on {len(mapping.counts)} channels "
+          f"({cpu.ru_utime + cpu.ru_stime:.1f} s CPU)", flush=True)
     return 0
 
 
