@@ -32,6 +32,7 @@ CFG = os.path.join(SRC, "config", "under_ice.yaml")
 # accepts (the same v1 messages under the SDK's name).
 SUBPROTOCOLS = ["foxglove.websocket.v1", "foxglove.sdk.v1"]
 MISSION = ["--set", "clock.mode=realtime", "--set", "clock.time_warp=4", "--set", "clock.end_time=40"]
+END_NS = 40 * 10**9
 
 
 async def wait_for_port(proc, timeout=60):
@@ -85,6 +86,13 @@ async def session(work):
             receiver = asyncio.ensure_future(receive())
             _, err = await asyncio.wait_for(launch.communicate(), 240)
             expect(launch.returncode == 0, f"launch exited {launch.returncode}: {err.decode()[-600:]}")
+            # The bridge runs niced and may lag on a loaded machine: wait (bounded)
+            # until it has forwarded the mission's last vehicle state.
+            async def caught_up():
+                while not any(t >= END_NS - 100_000_000 for t, _ in received.get("/VEHICLE_STATE", [])):
+                    expect(not receiver.done(), "the WebSocket connection ended early")
+                    await asyncio.sleep(0.2)
+            await asyncio.wait_for(caught_up(), 120)
             receiver.cancel()
             try:
                 await receiver
