@@ -5,6 +5,7 @@
 #include "floe/core/args.hpp"
 #include "floe/runtime/launcher.hpp"
 #include "foxglove_tools.hpp"
+#include "mission_progress.hpp"
 #include "run_report.hpp"
 
 namespace {
@@ -38,6 +39,7 @@ int run_launch(const std::vector<std::string>& argv) {
   o.sets = args.options("--set");
   o.out_dir = args.option("--out").value_or("");
   o.progress = !args.flag("--no-progress");
+  o.observer = std::make_shared<floe::app::MissionProgress>();
   const bool report = !args.flag("--no-report");
   const bool mcap = !args.flag("--no-mcap");
   const auto recorder = args.option("--recorder").value_or("builtin");

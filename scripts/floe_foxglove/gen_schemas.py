@@ -57,12 +57,11 @@ def _member_schema(m, structs):
     doc = m.doc
     if m.constants:
         doc = (doc + "; " if doc else "") + "values: " + ", ".join(f"{n} = {v}" for n, v in m.constants)
-    if m.type in ("float", "double"):
-        doc = (doc + "; " if doc else "") + "null when not finite" if not m.dims else doc
+    if m.type in ("float", "double") and not m.dims:
+        doc = (doc + "; " if doc else "") + "null when not finite"
     lcm_type = m.type + "".join(f"[{d}]" for d in m.dims)
-    head = f"{m.type if not m.dims else lcm_type}"
     s = dict(s)
-    s["description"] = (doc + " " if doc else "") + f"[LCM {head}]"
+    s["description"] = (doc + " " if doc else "") + f"[LCM {lcm_type}]"
     if m.type in ("float", "double") and m.dims:
         s["description"] += " (entries null when not finite)"
     return s

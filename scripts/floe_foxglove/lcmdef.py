@@ -9,7 +9,7 @@ struct, members with fixed or variable dimensions, constants. Anything else is
 a ParseError naming file and line."""
 import re
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List
 
 PRIMITIVES = {"int8_t", "int16_t", "int32_t", "int64_t", "byte", "float", "double", "string", "boolean"}
 
@@ -69,6 +69,13 @@ def _comment_text(tok):
 
 
 def parse_file(path):
+    try:
+        return _parse_file(path)
+    except IndexError:
+        raise ParseError(f"{path}: unexpected end of file") from None
+
+
+def _parse_file(path):
     with open(path, encoding="utf-8") as f:
         text = f.read()
     toks = _tokens(text, path)

@@ -1,7 +1,12 @@
 # The only layer that knows LCM and clocks.
 add_library(floe_runtime
+  clock_driver.cpp
+  lockstep_master.cpp
+  lockstep_participant.cpp
   process.cpp
-  run_config.cpp)
+  realtime_loop.cpp
+  run_config.cpp
+  supervision.cpp)
 target_link_libraries(floe_runtime PUBLIC floe_core floe_msgs ${FLOE_LCM_TARGET} PRIVATE floe_warnings)
 target_sources(floe_runtime PRIVATE launcher.cpp)
 target_sources(floe_runtime PRIVATE log.cpp)

@@ -1,33 +1,26 @@
 // One pattern for every floe daemon.
 //
-// A process declares, in its constructor,
-//   - typed handlers:   subscribe<floe_msgs::vehicle_state_t>("VEHICLE_STATE", [this](const auto& m) { state_ = m; });
+// A process declares, in its constructor, with the channels of channels.hpp:
+//   - typed handlers:   subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { state_ = m; });
 //     Handlers only store. They run in the process's own thread, just before
 //     the tasks of a tick, never while a task runs.
-//   - periodic tasks:   add_task("control", rate_hz, period_us, [this](std::int64_t utime) { ... publish(...); });
+//   - periodic tasks:   add_task("control", rate_hz, period_us, [this](std::int64_t utime) { ... });
 //     Each task has its own rate; all tasks due at a tick see the same time
 //     stamp `utime` (mission time, us). Deadlines are absolute.
-//   - publications:     publishes<floe_msgs::actuator_command_t>("ACTUATOR_COMMAND");  (for --interface)
+//   - publications:     command_out_ = publishes(channels::kActuatorCommand);  ...  command_out_.publish(m);
+//     A Publisher<Msg> publishes only its channel's type; the declaration
+//     also lists the channel for --interface.
+// A misspelt channel or a wrong message type does not compile.
 //
-// Clocks (clock.mode in the run config):
-//   lockstep  The time master (clock.master) publishes FLOE_TICK {seq, utime};
-//             each participant delivers its mail, runs the tasks due at or
-//             before utime, publishes its outputs and answers FLOE_TICK_DONE
-//             {seq, name, next_due_utime}. The master advances only when every
-//             participant has answered, to the earliest time anyone has work
-//             due (event_driven) or by one tick. A missing answer is
-//             re-requested every retry_interval; a participant silent for
-//             barrier_timeout fails the run, named.
-//             Visibility rule (what makes runs deterministic): a message
-//             stamped utime = t is delivered to tasks running at mission time
-//             > t, never at t itself. So every output of tick k is seen in
-//             tick k+1 by everyone, whatever order the network delivered it
-//             in. Within one delivery batch messages are ordered by (utime,
-//             channel, arrival).
-//   realtime  Mission time = (wall clock - epoch) * time_warp, with the epoch
-//             sent by the master in FLOE_TICK. Mail is delivered as it comes.
-//             A task that ends after its next deadline counts an overrun; late
-//             runs are not queued (the next run is at the next grid point).
+// Clocks (clock.mode in the run config): lockstep (a master and
+// participants) or realtime, driven by the classes of clock_driver.hpp, which
+// see the process only as a ClockHost. In lockstep the visibility rule makes
+// runs deterministic: a message stamped utime = t is delivered to tasks
+// running at mission time > t, never at t itself, so every output of tick k
+// is seen in tick k+1 by everyone, whatever order the network delivered it
+// in; within one delivery batch messages are ordered by (utime, channel,
+// arrival). In realtime mail is delivered as it comes; a task that ends after
+// its next deadline counts an overrun, and late runs are not queued.
 //
 // Status: FLOE_STATUS (process_status_t) on every state change and once per
 // wall second. SIGINT/SIGTERM: the current task finishes, a final STOPPED
@@ -46,16 +39,12 @@
 
 #include "floe/core/config.hpp"
 #include "floe/core/random.hpp"
+#include "floe/runtime/channels.hpp"
+#include "floe/runtime/clock_driver.hpp"
 #include "floe/runtime/run_config.hpp"
 #include "floe/runtime/schedule.hpp"
 
 namespace floe::runtime {
-
-// Channel names shared by the runtime and the launcher.
-inline constexpr const char* kTickChannel = "FLOE_TICK";
-inline constexpr const char* kTickDoneChannel = "FLOE_TICK_DONE";
-inline constexpr const char* kStatusChannel = "FLOE_STATUS";
-inline constexpr const char* kEventChannel = "MISSION_EVENT";
 
 // What a process is given: the parsed run file, its own name, the bus.
 class ProcessContext {
@@ -84,7 +73,21 @@ struct TaskStats {
   std::int64_t overruns = 0;
 };
 
-class Process {
+// Publishes messages of one type on one channel (Process::publishes).
+template <class Msg>
+class Publisher {
+ public:
+  Publisher() = default;
+  Publisher(std::shared_ptr<lcm::LCM> bus, std::string channel) : bus_(std::move(bus)), channel_(std::move(channel)) {}
+  void publish(const Msg& msg) const { bus_->publish(channel_, &msg); }
+  const std::string& channel() const { return channel_; }
+
+ private:
+  std::shared_ptr<lcm::LCM> bus_;
+  std::string channel_;
+};
+
+class Process : private ClockHost {
  public:
   explicit Process(const ProcessContext& context);
   virtual ~Process();
@@ -105,10 +108,11 @@ class Process {
 
   // ---- declarations (constructor of the derived class) ----
   template <class Msg>
-  void subscribe(const std::string& channel, std::function<void(const Msg&)> handler);
+  void subscribe(const Channel<Msg>& channel, std::function<void(const typename Channel<Msg>::Message&)> handler);
   template <class Msg>
-  void publishes(const std::string& channel) {
-    publications_.push_back({channel, Msg::getTypeName()});
+  Publisher<Msg> publishes(const Channel<Msg>& channel) {
+    publications_.push_back({channel.name, Msg::getTypeName()});
+    return Publisher<Msg>(lcm_, channel.name);
   }
   // rate_hz for the status message; period_us from read_rate()/period_for_rate().
   void add_task(const std::string& name, double rate_hz, std::int64_t period_us, std::function<void(std::int64_t)> fn);
@@ -117,10 +121,6 @@ class Process {
                             const std::string& name, std::function<void(std::int64_t)> fn);
 
   // ---- while running ----
-  template <class Msg>
-  void publish(const std::string& channel, const Msg& msg) {
-    lcm_->publish(channel, &msg);
-  }
   void warn(const std::string& text);
   // A mission event on MISSION_EVENT (kind: floe_msgs::mission_event_t constants).
   void publish_event(std::int8_t kind, std::int8_t severity, const std::string& text, double value = 0.0,
@@ -142,7 +142,7 @@ class Process {
   // Delivers mail stamped before `utime` and runs every task due at or before
   // it. Returns the next time this process has work due.
   std::int64_t step_to(std::int64_t utime);
-  std::int64_t next_due() const;
+  std::int64_t next_due() const override;
 
  private:
   struct Task {
@@ -170,18 +170,24 @@ class Process {
   };
 
   void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver);
-  void deliver_before(std::int64_t utime, bool everything);
-  void run_due_tasks(std::int64_t utime);
   void publish_status(std::int8_t state, const std::string& error = "");
-  void maybe_publish_status();
-  int run_lockstep_master();
-  int run_lockstep_participant();
-  int run_realtime();
-  bool wait_for_participants_ready();
-  // Waits on the LCM file descriptor up to `timeout_s` and handles one message.
-  bool handle_mail(double timeout_s);
   double wall_seconds() const;
   int finish(int code, bool normal_end, const std::string& error);
+  template <class Driver>
+  ClockOutcome run_clock();
+
+  // ClockHost: what the clock drivers see of this process.
+  const std::string& node_name() const override { return name_; }
+  lcm::LCM& bus() override { return *lcm_; }
+  void deliver_before(std::int64_t utime, bool everything) override;
+  void run_due_tasks(std::int64_t utime) override;
+  bool wait_for_mail(double timeout_s) override;
+  void on_time_started() override;
+  void heartbeat() override;
+  bool stop_requested() const override { return stop_requested_; }
+  const std::string& stop_reason() const override { return stop_reason_; }
+  void count_tick() override { ++ticks_; }
+  void publish_end_of_mission(std::int64_t utime, const std::string& text) override;
 
   std::string name_;
   floe::core::ConfigDocument document_;
@@ -192,6 +198,8 @@ class Process {
   std::vector<Pending> pending_;
   std::uint64_t arrivals_ = 0;
   std::vector<Endpoint> publications_;
+  Publisher<floe_msgs::process_status_t> status_out_;
+  Publisher<floe_msgs::mission_event_t> event_out_;
   std::vector<Endpoint> subscriptions_;
   std::vector<std::shared_ptr<void>> subscription_objects_;
   std::vector<lcm::Subscription*> lcm_subscriptions_;
@@ -205,9 +213,6 @@ class Process {
   double last_status_wall_ = -1e9;
   bool stop_requested_ = false;
   std::string stop_reason_;
-
-  struct Lockstep;
-  std::unique_ptr<Lockstep> lockstep_;
 };
 
 template <class Msg>
@@ -222,13 +227,13 @@ void Process::Subscription<Msg>::on_raw(const lcm::ReceiveBuffer* rbuf, const st
 }
 
 template <class Msg>
-void Process::subscribe(const std::string& channel, std::function<void(const Msg&)> handler) {
-  auto sub = std::make_shared<Subscription<Msg>>(Subscription<Msg>{this, channel, std::move(handler)});
-  lcm::Subscription* raw = lcm_->subscribe(channel, &Subscription<Msg>::on_raw, sub.get());
+void Process::subscribe(const Channel<Msg>& channel, std::function<void(const typename Channel<Msg>::Message&)> handler) {
+  auto sub = std::make_shared<Subscription<Msg>>(Subscription<Msg>{this, channel.name, std::move(handler)});
+  lcm::Subscription* raw = lcm_->subscribe(channel.name, &Subscription<Msg>::on_raw, sub.get());
   raw->setQueueCapacity(0);  // LCM's default (30 messages) silently drops bursts; a lockstep run must lose nothing
   lcm_subscriptions_.push_back(raw);
   subscription_objects_.push_back(sub);
-  subscriptions_.push_back({channel, Msg::getTypeName()});
+  subscriptions_.push_back({channel.name, Msg::getTypeName()});
 }
 
 // Monotonic wall clock in seconds (arbitrary origin): for measuring and
