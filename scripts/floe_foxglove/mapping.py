@@ -137,16 +137,6 @@ def to_plain(v):
 _dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
 
 
-def to_json_bytes(msg, lt=None):
-    """The JSON message of a decoded lcm-gen message. With its LcmType, through
-    the type's compiled encoder when every float is finite."""
-    if lt is not None and lt.encode_json is not None:
-        text = lt.encode_json(msg)
-        if text is not None:
-            return text.encode("utf-8")
-    return _dumps(to_plain(msg)).encode("utf-8")
-
-
 def _compile_json_encoder(schema):
     """A function writing the JSON form of a message of `schema` (what
     json.dumps(to_plain(msg)) writes, faster: one expression per member,
@@ -248,7 +238,7 @@ class Mapping:
 
     def __init__(self, context, registry, world):
         self.ctx, self.reg, self.world = context, registry, world
-        self._json, self._raw, self._typed = {}, {}, {}
+        self._json, self._raw, self._typed, self._routes = {}, {}, {}, {}
         self.samples = []               # (x, y, z, value)
         self.vehicle_depth = None
         self.last_utime = 0
@@ -344,18 +334,30 @@ class Mapping:
     # messages ------------------------------------------------------------
     def publish(self, channel, data, utime_fallback=None):
         """Maps one LCM message; returns the message's mission time (us)."""
-        lt, msg = self.reg.decode(data)
         self.counts[channel] = self.counts.get(channel, 0) + 1
+        key = (channel, data[:8])  # one lookup per message: channel and fingerprint
+        route = self._routes.get(key)
+        if route is None:
+            lt = self.reg.by_fingerprint.get(bytes(data[:8]))
+            if lt is None:
+                route = (None, self._raw_channel(channel), None, None)
+            else:
+                route = (lt, self._json_channel(channel, lt).base, lt.encode_json, _SCENE.get(lt.name))
+            self._routes[key] = route
+        lt, sink, encode, scene = route
         if lt is None:
             utime = self.last_utime if utime_fallback is None else utime_fallback
-            self._raw_channel(channel).log(bytes(data), utime * 1000)
+            sink.log(bytes(data), utime * 1000)
             return utime
+        msg = lt.cls.decode(data)
         utime = getattr(msg, "utime", None)
         if not isinstance(utime, int) or utime < 0:
             utime = self.last_utime if utime_fallback is None else utime_fallback
-        self.last_utime = max(self.last_utime, utime)
-        self._json_channel(channel, lt).base.log(to_json_bytes(msg, lt), utime * 1000)
-        scene = _SCENE.get(lt.name)
+        if utime > self.last_utime:
+            self.last_utime = utime
+        # The type's compiled encoder; the general path for nested types and non-finite floats.
+        text = encode(msg) if encode is not None else None
+        sink.log((text if text is not None else _dumps(to_plain(msg))).encode("utf-8"), utime * 1000)
         if scene is not None:
             scene(self, channel, msg, utime)
         return utime

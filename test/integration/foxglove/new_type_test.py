@@ -5,9 +5,11 @@ type) is generated with the floe types by the same CMake function as
 lcmtypes/. A log with its messages, exported with those generated types, has
 a PROBE channel with the new schema (units from the .lcm comments), JSON that
 re-encodes to the logged bytes and satisfies the schema. With the floe types
-alone the same channel is kept as raw LCM bytes, message for message."""
+alone the same channel is kept as raw LCM bytes, message for message. A NaN
+in a floe message becomes null (the schema allows it)."""
 import argparse
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -70,6 +72,10 @@ def main():
             data = m.encode()
             sent.append(data)
             log.write_event(m.utime, "PROBE", data)
+        # A floe type whose encoder is compiled, with a non-finite value: null in the JSON.
+        nan_sample = reg.by_name["floe_msgs.chla_sample_t"].cls()
+        nan_sample.utime, nan_sample.seq, nan_sample.position, nan_sample.value = 7_000_000, 3, [4.0, 5.0, 6.0], math.nan
+        log.write_event(nan_sample.utime, "CHLA_SAMPLE", nan_sample.encode())
         log.close()
 
         got = [x for x in export(run, a.gen_dir, os.path.join(work, "with.mcap")) if x[1].topic == "/PROBE"]
@@ -83,6 +89,14 @@ def main():
             expect(roundtrip_bytes(reg, lt, plain) == data, "PROBE: JSON does not re-encode to the logged bytes")
             expect(m.log_time == plain["utime"] * 1000, "PROBE: log time is not the mission time")
         expect(json.loads(got[3][2].data)["levels"][2] == [4.5, 34.5], "PROBE: levels not as sent")
+
+        chla = [x for x in export(run, a.gen_dir, os.path.join(work, "nan.mcap")) if x[1].topic == "/CHLA_SAMPLE"]
+        expect(len(chla) == 1, "CHLA_SAMPLE: not exported")
+        plain = json.loads(chla[0][2].data)
+        expect(plain["value"] is None and plain["position"] == [4.0, 5.0, 6.0] and plain["seq"] == 3,
+               f"CHLA_SAMPLE with a NaN value exported as {plain}")
+        errors = list(check_json_schema("CHLA_SAMPLE", chla[0][0].data).iter_errors(plain))
+        expect(not errors, f"CHLA_SAMPLE with a NaN value violates its schema: {errors[:1]}")
 
         raw = [x for x in export(run, floe_gen, os.path.join(work, "without.mcap")) if x[1].topic == "/PROBE"]
         expect([m.data for _, _, m in raw] == sent and raw[0][1].message_encoding == "lcm",
