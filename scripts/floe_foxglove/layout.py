@@ -1,10 +1,12 @@
-"""The Foxglove layout of a floe run (config/foxglove/floe.json), built with
-the Foxglove SDK's layout classes (foxglove.layouts). Left: the 3-D scene,
-following the vehicle in the ENU-like frame "world" (ice above, the box, the
-ridges, the samples coloured by Chla, the GP slice and hotspot cells, the LTP
-plan in green, the STP plan in orange, the vehicle and its reference pose).
-Right, top to bottom: depth and ice clearance (m), Chla samples (mg/m^3),
-planner solve times (s), the mission events.
+"""The Foxglove layout of a floe run (config/foxglove/floe.json). The panels
+are described with the Foxglove SDK's layout classes (foxglove.layouts) and
+written in the format the Foxglove app exports and imports (Layout -> Import
+from file): `configById` (panel "Type!id" -> its config) and the `layout`
+tree of binary splits. Left: the 3-D scene, following the vehicle in the
+ENU-like frame "world" (ice above, the box, the samples coloured by Chla, the
+GP slice and hotspot cells, the LTP plan in green, the STP plan in orange, the
+tracked reference). Right, top to bottom: depth and ice clearance (m), Chla
+samples (mg/m^3), planner solve times (s), the mission events.
 
 usage: python3 layout.py [--out config/foxglove/floe.json] [--check]
 --check: exit 1 when the file differs from what this script writes."""
@@ -31,6 +33,9 @@ def plot(title, series, y_label):
 def layout():
     scene = fl.ThreeDeePanel(title="Mission (NED data shown z up)", config=fl.ThreeDeeConfig(
         follow_tf="vehicle", fixed_frame="world", follow_mode="follow-position",
+        # 80 m from the vehicle, 60 deg from the vertical: the canopy, the plans and the samples around it.
+        camera_state=fl.ThreeDeeCameraState(perspective=True, distance=80.0, phi=60.0, theta_offset=45.0,
+                                            fovy=45.0, near=0.5, far=5000.0),
         topics={
             "/scene/world": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
             "/scene/samples": fl.BaseRendererSceneUpdateTopicSettings(visible=True),
@@ -62,12 +67,48 @@ def layout():
         fl.SplitItem(proportion=3, content=scene), fl.SplitItem(proportion=2, content=right)]))
 
 
+# The SDK's panel types under the names the app's layout files use.
+_APP_PANEL = {"ThreeDee": "3D", "Plot": "Plot", "Log": "RosOut"}
+
+
+def app_layout(sdk_layout):
+    """The app's layout format from the SDK's layout JSON (n-ary splits with
+    proportions become nested binary splits with percentages)."""
+    config_by_id, count = {}, {}
+
+    def convert(node):
+        if node["type"] == "panel":
+            kind = _APP_PANEL[node["panelType"]]
+            count[kind] = count.get(kind, 0) + 1
+            pid = f"{kind}!floe{count[kind]}"
+            cfg = dict(node.get("config") or {})
+            if node.get("title"):
+                cfg["foxglovePanelTitle"] = node["title"]
+            config_by_id[pid] = cfg
+            return pid
+        if node["type"] != "split":
+            raise ValueError(f"layout: container {node['type']} has no app form here")
+        items = node["items"]
+        if len(items) == 1:
+            return convert(items[0]["content"])
+        first, rest = items[0], items[1:]
+        total = sum(i["proportion"] for i in items)
+        head = convert(first["content"])
+        tail = convert({"type": "split", "direction": node["direction"], "items": rest})
+        return {"first": head, "second": tail, "direction": node["direction"],
+                "splitPercentage": round(100.0 * first["proportion"] / total, 3)}
+
+    tree = convert(sdk_layout["content"])
+    return {"configById": config_by_id, "globalVariables": sdk_layout.get("variables") or {}, "userNodes": {},
+            "playbackConfig": {"speed": 1}, "layout": tree}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description="write the floe Foxglove layout")
     p.add_argument("--out", default=DEFAULT_OUT)
     p.add_argument("--check", action="store_true")
     a = p.parse_args(argv)
-    text = json.dumps(json.loads(layout().to_json()), indent=1) + "\n"
+    text = json.dumps(app_layout(json.loads(layout().to_json())), indent=1) + "\n"
     if a.check:
         with open(a.out, encoding="utf-8") as f:
             if f.read() != text:

@@ -177,20 +177,13 @@ def check(gen, run, work):
     # 4. The layout in the repo (config/foxglove/floe.json) shows what the file has.
     with open(os.path.join(SRC, "config", "foxglove", "floe.json")) as f:
         lay = json.load(f)
-    panels = []
+    panels = [{"panelType": pid.split("!")[0], "config": cfg} for pid, cfg in lay["configById"].items()]
 
-    def walk(node):
-        if isinstance(node, dict):
-            if node.get("type") == "panel":
-                panels.append(node)
-            for v in node.values():
-                walk(v)
-        elif isinstance(node, list):
-            for v in node:
-                walk(v)
-    walk(lay)
+    def ids(node):
+        return [node] if isinstance(node, str) else ids(node["first"]) + ids(node["second"])
+    expect(sorted(ids(lay["layout"])) == sorted(lay["configById"]), "layout: the tree and configById differ")
     kinds = {p["panelType"] for p in panels}
-    expect({"ThreeDee", "Plot", "Log"} <= kinds, f"layout panels {kinds}")
+    expect({"3D", "Plot", "RosOut"} <= kinds, f"layout panels {kinds}")
     for p in panels:
         for topic, settings in p["config"].get("topics", {}).items():
             if settings.get("visible", True):
