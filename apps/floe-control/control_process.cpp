@@ -10,14 +10,30 @@
 // (floe-stp), extrapolated along v̌ to the control time, or from a scripted
 // trajectory. Until both a vehicle state and a reference have arrived it
 // commands nothing (propeller stopped, fins centred).
+//
+// With the planner as source, control::FailsafeSupervisor (failsafe.hpp) owns
+// the reference: past its age limit (control.failsafe.reference_max_age, from
+// the STP's rate) the planner reference is stale and the under-ice failsafe
+// flies instead - level off below the ice margin (the deepest safe depth when
+// the DVL's draft is stale or unknown), loiter clear of the ridges and inside
+// the box - until fresh references return and it hands back over
+// handback_time. Every engagement and release is a MISSION_EVENT (FAULT when
+// it engages). A vehicle state older than its age limit (from floe-sim's 20 Hz)
+// or not finite gets centred fins and a stopped propeller.
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/ice_altitude_t.hpp>
+#include <floe_msgs/mission_event_t.hpp>
 #include <floe_msgs/planner_reference_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
 
+#include <cmath>
 #include <memory>
 #include <optional>
 
 #include "floe/control/config.hpp"
+#include "floe/control/failsafe.hpp"
+#include "floe/core/input_age.hpp"
+#include "floe/world/world.hpp"
 #include "floe/runtime/convert.hpp"
 #include "floe/runtime/process.hpp"
 
@@ -34,42 +50,88 @@ class ControlProcess : public Process {
     auto r = section();
     double rate = 20.0;
     const std::int64_t period = floe::runtime::read_rate(r, "rate", rate, run_config().clock);
+    floe::control::FailsafeConfig failsafe;
+    floe::control::load_failsafe_config(r.optional_section("failsafe"), failsafe);  // before load_control_config finishes r
     floe::control::load_control_config(r, config_);
     try {
       guidance_ = std::make_unique<floe::control::ConstantBearingGuidance>(config_.guidance);
       autopilot_ = std::make_unique<floe::control::Autopilot>(config_.autopilot);
-      if (config_.reference.source == floe::control::ReferenceSource::scripted)
+      if (config_.reference.source == floe::control::ReferenceSource::scripted) {
         scripted_ = std::make_unique<floe::control::ScriptedReference>(config_.reference.scripted);
+      } else {
+        floe::world::WorldConfig world;  // the box and the known ridges; the canopy is not needed
+        floe::world::load_world_config(document().optional_section("world"), world);
+        supervisor_ = std::make_unique<floe::control::FailsafeSupervisor>(failsafe, world.box, world.ridges, 0.0);
+      }
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": " + name() + ": expected a consistent control block, got: " + e.what());
     }
-    subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { state_ = m; });
-    if (!scripted_)
-      subscribe(channels::kPlannerReference, [this](const floe_msgs::planner_reference_t& m) { reference_ = m; });
+    // floe-sim publishes the state at 20 Hz; waiting for the first one is not a fault.
+    state_age_ = std::make_unique<floe::core::InputAge>("vehicle state", floe::core::default_max_age(20.0), 0.0,
+                                                        failsafe.startup_grace);
+    subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) {
+      state_ = m;
+      state_age_->stamp(utime_to_seconds(m.utime), utime_to_seconds(now()));
+    });
+    if (supervisor_) {
+      subscribe(channels::kPlannerReference, [this](const floe_msgs::planner_reference_t& m) {
+        floe::control::Reference ref;
+        for (int i = 0; i < 3; ++i) {
+          ref.position[i] = m.position[i];
+          ref.velocity[i] = m.velocity[i];
+        }
+        if (!supervisor_->planner_reference(utime_to_seconds(m.utime), ref, utime_to_seconds(now())))
+          warn("planner reference refused (not finite, out of order or stamped ahead of now)");
+      });
+      subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) {
+        const double draft = m.vehicle_depth - m.altitude;  // t_ice (m); no return or not finite: unknown
+        if (m.valid && std::isfinite(draft))
+          supervisor_->ice_draft(utime_to_seconds(m.utime), draft, utime_to_seconds(now()));
+      });
+    }
     actuator_command_out_ = publishes(channels::kActuatorCommand);
     add_task("control", rate, period, [this, period](std::int64_t t) { control(t, utime_to_seconds(period)); });
   }
 
  private:
-  std::optional<floe::control::Reference> reference_at(std::int64_t t) const {
-    const double ts = utime_to_seconds(t);
-    if (scripted_) return scripted_->at(ts);
-    if (!reference_) return std::nullopt;
-    floe::control::Reference ref;
-    const double age = ts - utime_to_seconds(reference_->utime);
-    for (int i = 0; i < 3; ++i) {
-      ref.velocity[i] = reference_->velocity[i];
-      ref.position[i] = reference_->position[i] + reference_->velocity[i] * age;
+  // The vehicle state when it is usable: finite and within its age limit.
+  std::optional<floe::core::MotionState> usable_state(double t) {
+    std::optional<floe::core::MotionState> usable;
+    if (state_) {
+      const floe::core::MotionState s = floe::runtime::to_motion_state(*state_);
+      if (s.eta.allFinite() && s.nu.allFinite() && !state_age_->at(t).stale()) usable = s;
     }
-    return ref;
+    const bool unusable = !usable && state_age_->at(t).stale();
+    if (unusable != state_unusable_) {
+      state_unusable_ = unusable;
+      publish_event(unusable ? floe_msgs::mission_event_t::FAULT : floe_msgs::mission_event_t::INFO,
+                    unusable ? floe_msgs::mission_event_t::SEV_WARNING : floe_msgs::mission_event_t::SEV_INFO,
+                    unusable ? "control: the vehicle state is stale or not finite: fins centred, propeller stopped"
+                             : "control: the vehicle state is fresh again");
+    }
+    return usable;
+  }
+
+  // The reference to track at t: scripted, or the supervisor's (planner, failsafe, hand-back).
+  std::optional<floe::control::Reference> reference_at(double t, const floe::core::MotionState& s) {
+    if (scripted_) return scripted_->at(t);
+    const auto out = supervisor_->update(t, s);
+    using Mode = floe::control::FailsafeSupervisor::Mode;
+    for (const auto& e : out.events)
+      publish_event(e.to == Mode::failsafe ? floe_msgs::mission_event_t::FAULT : floe_msgs::mission_event_t::INFO,
+                    e.to == Mode::failsafe ? floe_msgs::mission_event_t::SEV_WARNING : floe_msgs::mission_event_t::SEV_INFO,
+                    "control: " + e.text);
+    return out.reference;
   }
 
   void control(std::int64_t t, double dt) {
     floe_msgs::actuator_command_t m{};
     m.utime = t;
-    const auto ref = reference_at(t);
-    if (state_ && ref) {
-      const floe::core::MotionState s = floe::runtime::to_motion_state(*state_);
+    const double ts = utime_to_seconds(t);
+    const std::optional<floe::core::MotionState> state = usable_state(ts);
+    const auto ref = state ? reference_at(ts, *state) : std::nullopt;
+    if (state && ref) {
+      const floe::core::MotionState& s = *state;
       if (!started_) {
         guidance_->reset(s.eta[5]);  // hold the vehicle's own heading until guidance has a direction
         started_ = true;
@@ -96,8 +158,10 @@ class ControlProcess : public Process {
   std::unique_ptr<floe::control::ConstantBearingGuidance> guidance_;
   std::unique_ptr<floe::control::Autopilot> autopilot_;
   std::unique_ptr<floe::control::ScriptedReference> scripted_;
+  std::unique_ptr<floe::control::FailsafeSupervisor> supervisor_;  // with the planner as source
   std::optional<floe_msgs::vehicle_state_t> state_;
-  std::optional<floe_msgs::planner_reference_t> reference_;
+  std::unique_ptr<floe::core::InputAge> state_age_;
+  bool state_unusable_ = false;
   bool started_ = false;
   floe::runtime::Publisher<floe_msgs::actuator_command_t> actuator_command_out_;
 };

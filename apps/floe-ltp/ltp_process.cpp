@@ -86,7 +86,9 @@ class LtpProcess : public Process {
       s.input = floe::planning::Input(m.input[0], m.input[1], m.input[2]);
       planner_state_ = s;
     });
-    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
+    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) {
+      if (floe::runtime::usable_ice_reading(m)) ice_ = m;  // a non-finite reading keeps the last good one
+    });
     subscribe(channels::kRidgeDetections, [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
     subscribe(channels::kGpModel, [this](const floe_msgs::gp_model_t& m) {
       if (drop_gp_.count(gp_messages_++)) {

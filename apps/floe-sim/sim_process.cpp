@@ -21,13 +21,16 @@
 #include <floe_msgs/safety_status_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
 
+#include <limits>
 #include <memory>
+#include <set>
 #include <optional>
 
 #include "floe/runtime/convert.hpp"
 #include "floe/runtime/process.hpp"
 #include "floe/vehicle/config.hpp"
 #include "floe/vehicle/integrator.hpp"
+#include "floe/vehicle/watchdog.hpp"
 #include "floe/world/safety.hpp"
 #include "floe/world/sensors.hpp"
 #include "floe/world/world.hpp"
@@ -60,6 +63,9 @@ class SimProcess : public Process {
     floe::world::load_sensor_config(r.optional_section("sensors"), sensors_);
     floe::world::load_safety_config(r.optional_section("safety"), safety_cfg_);
     r.optional("stop_on_collision", stop_on_collision_);
+    floe::vehicle::WatchdogConfig watchdog;
+    floe::vehicle::load_watchdog_config(r.optional_section("watchdog"), watchdog, vehicle_cfg_.params.rpm_max);
+    watchdog_ = std::make_unique<floe::vehicle::ActuatorWatchdog>(watchdog);
 
     // The world is drawn from the RUN seed (not this process's), so every
     // process and the report rebuild the same canopy.
@@ -74,9 +80,12 @@ class SimProcess : public Process {
     nav_ = std::make_unique<floe::world::NavigationSensor>(sensors_.navigation, seed("navigation"));
 
     subscribe(channels::kActuatorCommand, [this](const floe_msgs::actuator_command_t& m) {
-      command_.rudder_rad = m.rudder_rad;
-      command_.stern_rad = m.stern_rad;
-      command_.rpm = m.rpm;
+      floe::core::ActuatorCommand c;
+      c.rudder_rad = m.rudder_rad;
+      c.stern_rad = m.stern_rad;
+      c.rpm = m.rpm;
+      if (!watchdog_->command_received(utime_to_seconds(m.utime), c, utime_to_seconds(now())))
+        warn("actuator command refused (not finite, out of order or stamped ahead of now)");
     });
     vehicle_state_out_ = publishes(channels::kVehicleState);
     vehicle_truth_out_ = publishes(channels::kVehicleTruth);
@@ -108,7 +117,15 @@ class SimProcess : public Process {
   void advance(std::int64_t t) {
     const double ts = utime_to_seconds(t);
     if (ts <= integrator_->time()) return;
-    integrator_->set_command(command_);
+    // The vehicle's own watchdog: without a command for too long, fins centred
+    // and the safe propeller setting (vehicle/watchdog.hpp).
+    integrator_->set_command(watchdog_->apply(integrator_->time()));
+    if (const auto& tr = watchdog_->transition())
+      publish_event(tr->engaged ? floe_msgs::mission_event_t::FAULT : floe_msgs::mission_event_t::INFO,
+                    tr->engaged ? floe_msgs::mission_event_t::SEV_WARNING : floe_msgs::mission_event_t::SEV_INFO,
+                    tr->engaged ? "sim: actuator watchdog engaged: no command since " + std::to_string(tr->since_s) +
+                                      " s; fins centred, safe propeller setting"
+                                : "sim: actuator watchdog released: commands again");
     integrator_->advance_to(ts);
   }
 
@@ -149,7 +166,29 @@ class SimProcess : public Process {
     m.seq = chla_seq_++;
     for (int i = 0; i < 3; ++i) m.position[i] = s.position[i];
     m.value = s.value;
+    if (const auto fault = sensor_fault("chla", t)) {  // faults.sensor: frozen at its last value, or NaN
+      m.value = *fault == floe::runtime::SensorFaultMode::Nan ? std::numeric_limits<double>::quiet_NaN() : last_chla_;
+    }
+    last_chla_ = m.value;
     chla_sample_out_.publish(m);
+  }
+
+  // The injected sensor fault in force at t, if any (faults.sensor).
+  std::optional<floe::runtime::SensorFaultMode> sensor_fault(const std::string& sensor, std::int64_t t) {
+    const double ts = utime_to_seconds(t);
+    for (const auto& f : run_config().faults.sensor)
+      if (f.sensor == sensor && ts >= f.at_s && ts < f.at_s + f.duration_s) {
+        if (!sensor_fault_announced_.count(&f)) {
+          sensor_fault_announced_.insert(&f);
+          publish_event(floe_msgs::mission_event_t::FAULT, floe_msgs::mission_event_t::SEV_WARNING,
+                        "sim: injected fault: " + sensor + (f.mode == floe::runtime::SensorFaultMode::Nan
+                                                                ? " returns NaN"
+                                                                : " frozen at its last value") +
+                            " for " + std::to_string(f.duration_s) + " s");
+        }
+        return f.mode;
+      }
+    return std::nullopt;
   }
 
   void sample_dvl(std::int64_t t) {
@@ -161,6 +200,15 @@ class SimProcess : public Process {
     m.altitude = d.altitude_m;
     m.vehicle_depth = d.vehicle_depth_m;
     m.max_range = sensors_.dvl.max_range_m;
+    if (const auto fault = sensor_fault("dvl", t)) {
+      if (*fault == floe::runtime::SensorFaultMode::Nan)
+        m.altitude = std::numeric_limits<double>::quiet_NaN();
+      else if (last_dvl_) {
+        m = *last_dvl_;
+        m.utime = t;
+      }
+    }
+    last_dvl_ = m;
     ice_altitude_out_.publish(m);
   }
 
@@ -217,7 +265,10 @@ class SimProcess : public Process {
   std::unique_ptr<floe::world::Dvl> dvl_;
   std::unique_ptr<floe::world::RidgeDetector> ridges_;
   std::unique_ptr<floe::world::NavigationSensor> nav_;
-  floe::core::ActuatorCommand command_;
+  std::unique_ptr<floe::vehicle::ActuatorWatchdog> watchdog_;
+  double last_chla_ = 0.0;                              // the last published sample value (faults.sensor freeze)
+  std::optional<floe_msgs::ice_altitude_t> last_dvl_;   // the last published DVL reading
+  std::set<const floe::runtime::SensorFault*> sensor_fault_announced_;
   std::int64_t chla_seq_ = 0;
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_state_out_;
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_truth_out_;

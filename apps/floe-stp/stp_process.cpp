@@ -52,7 +52,9 @@ class StpProcess : public Process {
     tracker_ = std::make_unique<floe::planning::StpTracker>(options, config.tracker(), config.planner);
 
     subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
-    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) { ice_ = m; });
+    subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) {
+      if (floe::runtime::usable_ice_reading(m)) ice_ = m;  // a non-finite reading keeps the last good one
+    });
     subscribe(channels::kRidgeDetections, [this](const floe_msgs::ridge_detections_t& m) { ridges_ = m; });
     subscribe(channels::kLtpPlan, [this](const floe_msgs::plan_t& m) {
       tracker_->add_ltp_plan(floe::runtime::from_message(m), utime_to_seconds(m.valid_from_utime));

@@ -68,6 +68,10 @@ floe::planning::SolverOptions process_solver_options(floe::planning::SolverOptio
   return o;
 }
 
+bool usable_ice_reading(const floe_msgs::ice_altitude_t& m) {
+  return std::isfinite(m.vehicle_depth) && std::isfinite(m.max_range) && (!m.valid || std::isfinite(m.altitude));
+}
+
 double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice) {
   if (!ice) return s.default_draft;
   if (!ice->valid) return std::max(0.0, ice->vehicle_depth - ice->max_range);

@@ -66,6 +66,8 @@ floe::planning::SolverOptions process_solver_options(floe::planning::SolverOptio
 floe::planning::Constraints make_constraints(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice,
                                              const std::optional<floe_msgs::ridge_detections_t>& ridges);
 double ice_draft(const PlannerSettings& s, const std::optional<floe_msgs::ice_altitude_t>& ice);
+// A DVL reading the planners may use: finite depth and range, and a finite altitude when it has a return.
+bool usable_ice_reading(const floe_msgs::ice_altitude_t& m);
 
 // plan_t <-> Plan (t0 = utime, dt, initial_state, inputs, states).
 floe_msgs::plan_t to_message(const floe::planning::Plan& plan, const std::string& planner);
