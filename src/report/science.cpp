@@ -53,16 +53,23 @@ double prior_column_integral(const PriorMean& prior, double x, double y, double 
   return prior.amplitude * std::exp(-dx * dx - dy * dy) * gauss_integral(z_min, z_max, prior.center[2], prior.lengthscales[2]);
 }
 
-// Pivoted Cholesky of a symmetric PSD matrix S (m x m): S ~ R R^T with R m x r,
-// stopping when the largest residual diagonal is <= tol; `residual` gets the
-// final residual diagonal (>= 0).
-Eigen::MatrixXd pivoted_cholesky(const Eigen::MatrixXd& S, double tol, Eigen::VectorXd& residual) {
-  const Eigen::Index m = S.rows();
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, std::min<Eigen::Index>(m, 64));
-  residual = S.diagonal().cwiseMax(0.0);
+// Partial pivoted Cholesky of the posterior covariance on the points P
+// (3 x m), Sigma = K_PP - V^T V with V = L^-1 K_XP given: Sigma ~ R R^T,
+// R m x r, one column of Sigma formed per pivot (O(m (n + r)) each), stopping
+// when the largest residual variance is <= tol or r reaches max_rank.
+// `residual` gets the final residual diagonal (>= 0).
+Eigen::MatrixXd pivoted_cholesky(const floe::gp::Hyperparameters& h, const Eigen::Matrix3Xd& P, const Eigen::MatrixXd& V,
+                                 double tol, std::size_t max_rank, Eigen::VectorXd& residual) {
+  const Eigen::Index m = P.cols();
+  const double s2 = h.signal_std * h.signal_std;
+  const Eigen::Array3d inv = 0.5 / h.lengthscales.array().square();
+  residual.resize(m);
+  for (Eigen::Index i = 0; i < m; ++i) residual[i] = std::max(0.0, s2 - (V.rows() ? V.col(i).squaredNorm() : 0.0));
+  Eigen::MatrixXd R(m, std::min<Eigen::Index>(m, 64));
   std::vector<bool> pivoted(static_cast<std::size_t>(m), false);
   Eigen::Index r = 0;
-  while (r < m) {
+  Eigen::VectorXd col(m);
+  while (r < m && static_cast<std::size_t>(r) < max_rank) {
     Eigen::Index j = -1;
     double best = tol;
     for (Eigen::Index i = 0; i < m; ++i)
@@ -72,7 +79,8 @@ Eigen::MatrixXd pivoted_cholesky(const Eigen::MatrixXd& S, double tol, Eigen::Ve
       }
     if (j < 0) break;
     if (r == R.cols()) R.conservativeResize(Eigen::NoChange, std::min<Eigen::Index>(m, 2 * R.cols()));
-    Eigen::VectorXd col = S.col(j);
+    for (Eigen::Index i = 0; i < m; ++i) col[i] = s2 * std::exp(-((P.col(i) - P.col(j)).array().square() * inv).sum());
+    if (V.rows()) col.noalias() -= V.transpose() * V.col(j);
     if (r > 0) col.noalias() -= R.leftCols(r) * R.row(j).head(r).transpose();
     const double pivot = std::sqrt(best);
     col /= pivot;
@@ -144,8 +152,11 @@ void validate(const ScienceOptions& o) {
         static_cast<double>(o.cells[0]) * o.cells[1] * o.cells[2]);
   check(o.draws >= 10 && o.draws <= 1000000, "draws", "an integer in [10, 1e6]", o.draws);
   check(o.interval > 0 && o.interval < 1, "interval", "a probability in (0, 1)", o.interval);
-  check(o.max_joint_cells >= 1 && o.max_joint_cells <= 20000, "max_joint_cells", "an integer in [1, 20000]",
+  check(o.max_joint_cells >= 1 && o.max_joint_cells <= 200000, "max_joint_cells", "an integer in [1, 200000]",
         static_cast<double>(o.max_joint_cells));
+  check(o.max_rank >= 1 && o.max_rank <= 20000, "max_rank", "an integer in [1, 20000]", static_cast<double>(o.max_rank));
+  check(static_cast<double>(o.max_rank) * static_cast<double>(o.max_joint_cells) <= 5e7, "max_rank * max_joint_cells",
+        "at most 5e7 (the factor's doubles)", static_cast<double>(o.max_rank) * static_cast<double>(o.max_joint_cells));
   check(o.tail >= 0 && o.tail < 0.5, "tail", "a probability in [0, 0.5)", o.tail);
   check(o.peak_k > 0 && o.peak_k <= 10, "peak_k", "a number in (0, 10]", o.peak_k);
   check(o.pivot_tolerance > 0 && o.pivot_tolerance < 1, "pivot_tolerance", "a number in (0, 1)", o.pivot_tolerance);
@@ -307,20 +318,23 @@ ScienceResult compute_science(const GaussianProcess& gp, const floe::world::Miss
   }
   e.peak_truncation_bound = std::min(1.0, e.peak_truncation_bound);
 
-  // ---- posterior covariance on C and its pivoted Cholesky factor ----
+  // ---- posterior covariance on C: its pivoted Cholesky factor ----
   const Eigen::Index m = static_cast<Eigen::Index>(C.size());
   Eigen::Matrix3Xd P(3, m);
   for (Eigen::Index q = 0; q < m; ++q) P.col(q) = grid.center(C[static_cast<std::size_t>(q)]);
-  Eigen::MatrixXd Sigma = cross_kernel(hyper, P, P);
+  Eigen::MatrixXd V(n, m);
   if (n > 0) {
-    Eigen::MatrixXd V = cross_kernel(hyper, X, P);
+    V = cross_kernel(hyper, X, P);
     solve_L(V);
-    Sigma.noalias() -= V.transpose() * V;
   }
   Eigen::VectorXd residual;
-  const Eigen::MatrixXd R = pivoted_cholesky(Sigma, o.pivot_tolerance * s2, residual);
-  Sigma.resize(0, 0);
+  const Eigen::MatrixXd R = pivoted_cholesky(hyper, P, V, o.pivot_tolerance * s2, o.max_rank, residual);
+  V.resize(0, 0);
   e.joint_rank = static_cast<std::size_t>(R.cols());
+  e.residual_variance_max = m ? residual.maxCoeff() : 0.0;
+  double total_var = 0;
+  for (const std::size_t c : C) total_var += res.sd[c] * res.sd[c];
+  e.residual_variance_share = total_var > 0 ? residual.sum() / total_var : 0.0;
   const Eigen::VectorXd residual_sd = residual.cwiseSqrt();
   Eigen::VectorXd mean_c(m);
   for (Eigen::Index q = 0; q < m; ++q) mean_c[q] = res.mean[C[static_cast<std::size_t>(q)]];
@@ -495,7 +509,9 @@ void write_science_json(floe::core::JsonWriter& w, const ScienceResult& res, con
   w.field("count", o.draws).field("seed", static_cast<std::int64_t>(o.seed));
   w.field("joint_cells", e.joint_cells).field("rank", e.joint_rank);
   w.field("volume_candidates", e.volume_candidates).field("peak_candidates", e.peak_candidates);
-  w.field("max_joint_cells", o.max_joint_cells).field("tail", o.tail).field("peak_k", o.peak_k);
+  w.field("residual_variance_max", e.residual_variance_max).field("residual_variance_share", e.residual_variance_share);
+  w.field("max_joint_cells", o.max_joint_cells).field("max_rank", o.max_rank);
+  w.field("tail", o.tail).field("peak_k", o.peak_k).field("pivot_tolerance", o.pivot_tolerance);
   w.end_object();
   w.field("exceedance_map", std::string("science_map.csv"));
   if (t) {

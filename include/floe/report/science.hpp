@@ -29,12 +29,18 @@
 // Joint draws: exact draws of the grid posterior restricted to the cells that
 // matter, C = the cells whose exceedance is uncertain (min(p, 1-p) >= tail)
 // plus the cells that can hold the maximum (m + k s >= max_j (m_j - k s_j)),
-// at most max_joint_cells of them (the most uncertain first). On C the
-// posterior covariance Sigma = K_CC - V^T V, V = L^-1 K_XC, is formed exactly
-// and factored by a pivoted Cholesky Sigma ~ R R^T that stops when every
-// residual variance is below pivot_tolerance * sigma^2; the residual
-// diagonal is drawn as independent noise, so every draw has exactly the
-// posterior marginals and the joint covariance to within that tolerance.
+// at most max_joint_cells of them (the most likely maxima first, up to half,
+// then the most uncertain). On C the posterior covariance
+// Sigma = K_CC - V^T V, V = L^-1 K_XC, is factored by a partial pivoted
+// Cholesky Sigma ~ R R^T (one exact column of Sigma per pivot; Sigma itself
+// is never stored) that stops when every residual variance is below
+// pivot_tolerance * sigma^2 or at max_rank columns. A smooth posterior has a
+// low numerical rank (a few hundred on the paper's box), so the factor is
+// exact to the tolerance at a fraction of a dense Cholesky's cost. The
+// residual diagonal is drawn as independent noise, so every draw has exactly
+// the posterior marginals; the joint covariance is exact to within the
+// residual, whose largest value and share of the variance are reported
+// (they are ~0 unless max_rank stopped the factorisation).
 // Cells outside C are fixed at their more likely side of the level. This is
 // honest because the error it can cause is bounded and reported:
 //   E |V_draw - V_exact draw| <= sum_{i not in C} min(p_i, 1-p_i) dV
@@ -78,7 +84,8 @@ struct ScienceOptions {
   int draws = 1000;                        // joint posterior draws
   std::uint64_t seed = 1;                  // floe::core::Rng seed of the draws
   double interval = 0.90;                  // central interval of volume and peak value
-  std::size_t max_joint_cells = 3000;      // cap of |C| (memory 8 |C|^2 bytes)
+  std::size_t max_joint_cells = 20000;     // cap of |C|
+  std::size_t max_rank = 1000;             // cap of the factor's rank (memory 8 |C| rank bytes)
   double tail = 1e-6;                      // a cell with min(p, 1-p) below this is not drawn
   double peak_k = 4.5;                     // peak candidates: m + k s >= max (m - k s)
   double pivot_tolerance = 1e-10;          // pivoted Cholesky stop, relative to sigma^2
@@ -126,6 +133,8 @@ struct ScienceEstimates {
   // The joint draws.
   std::size_t joint_cells = 0;           // |C|
   std::size_t joint_rank = 0;            // rank of the pivoted Cholesky factor
+  double residual_variance_max = 0;      // largest residual variance left to independent noise ((mg/m^3)^2)
+  double residual_variance_share = 0;    // its sum / the summed posterior variance on C
   std::size_t volume_candidates = 0;     // cells with min(p, 1-p) >= tail (before the cap)
   std::size_t peak_candidates = 0;       // cells that can hold the maximum (before the cap)
 };

@@ -199,6 +199,14 @@ TEST(Science, VolumeMatchesBruteForcePosteriorSampling) {
   EXPECT_GT(rc.estimates.volume_truncation_bound_m3, 0.0);
   EXPECT_NEAR(rc.estimates.volume_draw_mean_m3, ref.mean,
               rc.estimates.volume_truncation_bound_m3 + 0.03 * (ref.hi - ref.lo));
+
+  // Uncapped, the factor is exact to the tolerance; a rank cap shows in the residual.
+  EXPECT_LT(e.residual_variance_share, 1e-8);
+  ScienceOptions low = o;
+  low.max_rank = 5;
+  const auto rl = floe::report::compute_science(gp, box, low);
+  EXPECT_EQ(rl.estimates.joint_rank, 5u);
+  EXPECT_GT(rl.estimates.residual_variance_share, 0.01);
 }
 
 TEST(Science, SameSeedSameResultsOtherSeedOtherDraws) {

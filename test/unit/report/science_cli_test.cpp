@@ -1,0 +1,133 @@
+// `floe science` end to end on a run folder without a log (samples.csv and
+// config.yaml): the JSON block and the grids the library computes, error exits.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "floe/core/config.hpp"
+#include "floe/core/csv.hpp"
+#include "floe/gp/config.hpp"
+#include "floe/report/science.hpp"
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+const char* kConfig = R"(seed: 3
+world:
+  box: {x: [0, 60], y: [0, 40], z: [0, 10]}
+  chla:
+    blobs:
+      - {center: [30, 20, 5], lengthscales: [15, 15, 3], amplitude: 1.5}
+gp:
+  hyperparameters: {signal_std: 0.5, lengthscales: [12, 12, 2.5], noise_std: 0.01}
+  prior_mean: {type: constant, value: 0}
+  filter: {box: {x: [0, 60], y: [0, 40], z: [0, 10]}, value_range: [-1, 100]}
+report:
+  hotspot_level: 0.8
+)";
+
+class ScienceCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/floe_science_cli_XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    if (!std::ifstream(bin())) GTEST_SKIP() << bin() << " is not built";
+    std::ofstream(dir_ + "/config.yaml") << kConfig;
+    std::ofstream s(dir_ + "/samples.csv");
+    s << "t,seq,x,y,z,value,true_value\n";
+    int seq = 0;
+    for (double x = 5; x < 60; x += 10)
+      for (double y = 5; y < 40; y += 10)
+        for (double z = 2; z < 10; z += 3) {
+          const double v = 1.5 * std::exp(-std::pow((x - 30) / 15, 2) - std::pow((y - 20) / 15, 2) - std::pow((z - 5) / 3, 2));
+          s << 5 * seq << "," << seq << "," << x << "," << y << "," << z << "," << v << "," << v << "\n";
+          ++seq;
+        }
+  }
+  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+
+  static std::string bin() { return std::string(FLOE_BIN_DIR) + "/floe"; }
+  static std::string slurp(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  Result run(const std::string& arguments) const {
+    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
+    const int status = std::system((bin() + " science " + arguments + " >" + out + " 2>" + err).c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+  }
+  std::string dir_;
+};
+
+TEST_F(ScienceCli, WritesTheBlockAndGridsOfTheLibrary) {
+  const Result r = run(dir_ + " --grid 12,8,5 --draws 200 --seed 4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = floe::core::ConfigDocument::load_file(dir_ + "/science.json");
+  const YAML::Node s = doc.root()["science"];
+  ASSERT_TRUE(s.IsMap());
+  EXPECT_EQ(doc.root()["model_source"].as<std::string>().rfind("samples.csv", 0), 0u);
+  EXPECT_DOUBLE_EQ(s["level"].as<double>(), 0.8);  // the config's report.hotspot_level
+  EXPECT_DOUBLE_EQ(s["hyperparameters"]["signal_std"].as<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(s["hyperparameters"]["lengthscales"][2].as<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(s["hyperparameters"]["noise_std"].as<double>(), 0.01);
+  EXPECT_EQ(s["samples"].as<int>(), 6 * 4 * 3);
+
+  // The same model through the library gives the same numbers.
+  floe::gp::GpConfig cfg;
+  floe::gp::load_gp_config(floe::core::ConfigDocument::from_string(kConfig, "c").section("gp"), cfg);
+  floe::gp::GaussianProcess gp = floe::gp::make_gp(cfg);
+  const auto t = floe::core::read_numeric_csv(dir_ + "/samples.csv", {"x", "y", "z", "value"});
+  std::uint64_t id = 1;
+  for (const auto& row : t.rows) gp.add(id++, {row[2], row[3], row[4]}, row[5]);
+  floe::world::MissionBox box;
+  box.max = Eigen::Vector3d(60, 40, 10);
+  floe::report::ScienceOptions o;
+  o.level = 0.8;
+  o.cells = Eigen::Vector3i(12, 8, 5);
+  o.draws = 200;
+  o.seed = 4;
+  const auto res = floe::report::compute_science(gp, box, o);
+  EXPECT_DOUBLE_EQ(s["volume"]["lo_m3"].as<double>(), res.estimates.volume_lo_m3);
+  EXPECT_DOUBLE_EQ(s["volume"]["hi_m3"].as<double>(), res.estimates.volume_hi_m3);
+  EXPECT_DOUBLE_EQ(s["inventory"]["mean_mg"].as<double>(), res.estimates.inventory_mg);
+  EXPECT_DOUBLE_EQ(s["inventory"]["sd_mg"].as<double>(), res.estimates.inventory_sd_mg);
+  EXPECT_DOUBLE_EQ(s["peak"]["value"].as<double>(), res.estimates.peak_value);
+  // The truth block exists (the config has the world) and is sane for a well-sampled bump.
+  ASSERT_TRUE(s["truth"].IsMap());
+  EXPECT_GT(s["truth"]["iou"].as<double>(), 0.5);
+  EXPECT_LT(s["truth"]["peak_location_error_m"].as<double>(), 3.0);
+
+  const auto map = floe::core::read_numeric_csv(dir_ + "/science_map.csv", {"x", "y", "z", "mean", "sd", "p_exceed", "true"});
+  EXPECT_EQ(map.rows.size(), 12u * 8u * 5u);
+  const auto col = floe::core::read_numeric_csv(dir_ + "/science_column.csv", {"x", "y", "column_mg_m2", "column_sd_mg_m2"});
+  EXPECT_EQ(col.rows.size(), 12u * 8u);
+}
+
+TEST_F(ScienceCli, BadArgumentsExitTwoWithOneLine) {
+  Result r = run(dir_ + " --grid 12,8");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--grid"), std::string::npos) << r.err;
+  r = run(dir_ + " --draws 3");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("draws"), std::string::npos) << r.err;
+  r = run(dir_ + "/nothing-here");
+  EXPECT_EQ(r.code, 2);
+  r = run(dir_ + " --level high");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--level"), std::string::npos) << r.err;
+}
+
+}  // namespace
