@@ -34,7 +34,8 @@ using floe::core::InputError;
 using floe::core::UsageError;
 
 const char* const kUsage =
-    "floe science RUN_DIR [--level L] [--grid NX,NY,NZ] [--draws N] [--seed S] [--out FILE] [--no-truth]";
+    "floe science RUN_DIR [--level L] [--grid NX,NY,NZ] [--draws N] [--seed S] [--max-cells M] [--max-rank R]\n"
+    "                    [--out FILE] [--no-truth]";
 
 struct RunInputs {
   floe::world::WorldConfig world;
@@ -125,6 +126,10 @@ int run_science(const std::vector<std::string>& argv) {
         << "  --grid NX,NY,NZ  cells over the mission box (default 60,60,30: 5 x 5 x 1 m on 300 x 300 x 30)\n"
         << "  --draws N        joint posterior draws (default 1000)\n"
         << "  --seed S         seed of the draws (default 1; same seed, same numbers)\n"
+        << "  --max-cells M    cells drawn jointly, the most uncertain first (default 20000); the bound on\n"
+        << "                   the volume error this cap can cause is in volume.truncation_bound_m3\n"
+        << "  --max-rank R     rank cap of the covariance factor (default 500); what it leaves out is\n"
+        << "                   in draws.residual_variance_share\n"
         << "  --out FILE       the JSON {\"science\": {...}} (default RUN_DIR/science.json); the grids\n"
         << "                   science_map.csv (x,y,z,mean,sd,p_exceed[,true]) and science_column.csv\n"
         << "                   (x,y,column_mg_m2,column_sd_mg_m2[,true_column_mg_m2]) go next to it\n"
@@ -138,6 +143,12 @@ int run_science(const std::vector<std::string>& argv) {
   const int seed = args.integer("--seed", 1);
   if (seed < 0) throw UsageError("--seed: expected an integer >= 0, got " + std::to_string(seed));
   options.seed = static_cast<std::uint64_t>(seed);
+  const int max_cells = args.integer("--max-cells", static_cast<int>(options.max_joint_cells));
+  const int max_rank = args.integer("--max-rank", static_cast<int>(options.max_rank));
+  if (max_cells < 1) throw UsageError("--max-cells: expected a positive integer, got " + std::to_string(max_cells));
+  if (max_rank < 1) throw UsageError("--max-rank: expected a positive integer, got " + std::to_string(max_rank));
+  options.max_joint_cells = static_cast<std::size_t>(max_cells);
+  options.max_rank = static_cast<std::size_t>(max_rank);
   const auto out_opt = args.option("--out");
   const bool no_truth = args.flag("--no-truth");
   const fs::path dir = args.positionals(1, 1)[0];
@@ -157,6 +168,10 @@ int run_science(const std::vector<std::string>& argv) {
   }
   if (grid) options.cells = parse_grid(*grid);
   floe::report::validate(options);
+
+  const fs::path out = out_opt ? fs::path(*out_opt) : dir / "science.json";
+  const fs::path out_dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(out_dir)) throw UsageError("--out: expected a file in an existing folder, got " + out.string());
 
   std::string source;
   std::optional<floe::gp::GaussianProcess> gp;
@@ -182,8 +197,6 @@ int run_science(const std::vector<std::string>& argv) {
     metrics = floe::report::compare_with_truth(res, *truth);
   }
 
-  const fs::path out = out_opt ? fs::path(*out_opt) : dir / "science.json";
-  const fs::path out_dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
   floe::core::JsonWriter w(true);
   w.begin_object();
   w.field("run", dir.string());

@@ -281,11 +281,13 @@ ScienceResult compute_science(const GaussianProcess& gp, const floe::world::Miss
   }
   e.peak_candidates = peak_cand.size();
   e.volume_candidates = vol_cand.size();
-  // Most likely maxima first (by upper bound), at most half the cap; then the
-  // most uncertain exceedance cells. Ties broken by the cell index (deterministic).
-  std::stable_sort(peak_cand.begin(), peak_cand.end(), [&](std::size_t a, std::size_t b) {
-    return res.mean[a] + o.peak_k * res.sd[a] > res.mean[b] + o.peak_k * res.sd[b];
-  });
+  // Likeliest maxima first (by P(f_i >= the best lower bound)), at most half
+  // the cap; then the most uncertain exceedance cells. Ties broken by the cell
+  // index (deterministic).
+  const auto above_best = [&](std::size_t c) {
+    return res.sd[c] > 0 ? normal_cdf((res.mean[c] - lower_best) / res.sd[c]) : (res.mean[c] >= lower_best ? 1.0 : 0.0);
+  };
+  std::stable_sort(peak_cand.begin(), peak_cand.end(), [&](std::size_t a, std::size_t b) { return above_best(a) > above_best(b); });
   std::stable_sort(vol_cand.begin(), vol_cand.end(), [&](std::size_t a, std::size_t b) {
     return std::min(res.p_exceed[a], 1 - res.p_exceed[a]) > std::min(res.p_exceed[b], 1 - res.p_exceed[b]);
   });
@@ -319,9 +321,12 @@ ScienceResult compute_science(const GaussianProcess& gp, const floe::world::Miss
   e.peak_truncation_bound = std::min(1.0, e.peak_truncation_bound);
 
   // ---- posterior covariance on C: its pivoted Cholesky factor ----
-  const Eigen::Index m = static_cast<Eigen::Index>(C.size());
+  // The points drawn: the cells of C, then the peak of the mean itself (so
+  // that the draws' maximum is not limited to cell centres; not a volume cell).
+  const Eigen::Index mc = static_cast<Eigen::Index>(C.size()), m = mc + 1;
   Eigen::Matrix3Xd P(3, m);
-  for (Eigen::Index q = 0; q < m; ++q) P.col(q) = grid.center(C[static_cast<std::size_t>(q)]);
+  for (Eigen::Index q = 0; q < mc; ++q) P.col(q) = grid.center(C[static_cast<std::size_t>(q)]);
+  P.col(mc) = e.peak_position;
   Eigen::MatrixXd V(n, m);
   if (n > 0) {
     V = cross_kernel(hyper, X, P);
@@ -331,13 +336,15 @@ ScienceResult compute_science(const GaussianProcess& gp, const floe::world::Miss
   const Eigen::MatrixXd R = pivoted_cholesky(hyper, P, V, o.pivot_tolerance * s2, o.max_rank, residual);
   V.resize(0, 0);
   e.joint_rank = static_cast<std::size_t>(R.cols());
-  e.residual_variance_max = m ? residual.maxCoeff() : 0.0;
+  e.residual_variance_max = residual.maxCoeff();
   double total_var = 0;
   for (const std::size_t c : C) total_var += res.sd[c] * res.sd[c];
+  total_var += e.peak_sd * e.peak_sd;
   e.residual_variance_share = total_var > 0 ? residual.sum() / total_var : 0.0;
   const Eigen::VectorXd residual_sd = residual.cwiseSqrt();
   Eigen::VectorXd mean_c(m);
-  for (Eigen::Index q = 0; q < m; ++q) mean_c[q] = res.mean[C[static_cast<std::size_t>(q)]];
+  for (Eigen::Index q = 0; q < mc; ++q) mean_c[q] = res.mean[C[static_cast<std::size_t>(q)]];
+  mean_c[mc] = e.peak_value;
 
   // ---- draws, in batches; deviates in draw order (rank part, then residual part) ----
   floe::core::Rng rng(o.seed);
@@ -360,14 +367,12 @@ ScienceResult compute_science(const GaussianProcess& gp, const floe::world::Miss
       double v = fixed_above;
       Eigen::Index best = 0;
       for (Eigen::Index q = 0; q < m; ++q) {
-        if (F(q, d) >= o.level) v += dV;
+        if (q < mc && F(q, d) >= o.level) v += dV;
         if (F(q, d) > F(best, d)) best = q;
       }
       volumes.push_back(v);
-      if (m > 0) {
-        maxima.push_back(F(best, d));
-        argmax.push_back(P.col(best));
-      }
+      maxima.push_back(F(best, d));
+      argmax.push_back(P.col(best));
     }
   }
   e.volume_draw_mean_m3 = std::accumulate(volumes.begin(), volumes.end(), 0.0) / static_cast<double>(volumes.size());

@@ -29,7 +29,7 @@
 // Joint draws: exact draws of the grid posterior restricted to the cells that
 // matter, C = the cells whose exceedance is uncertain (min(p, 1-p) >= tail)
 // plus the cells that can hold the maximum (m + k s >= max_j (m_j - k s_j)),
-// at most max_joint_cells of them (the most likely maxima first, up to half,
+// at most max_joint_cells of them (the likeliest maxima first, up to half,
 // then the most uncertain). On C the posterior covariance
 // Sigma = K_CC - V^T V, V = L^-1 K_XC, is factored by a partial pivoted
 // Cholesky Sigma ~ R R^T (one exact column of Sigma per pivot; Sigma itself
@@ -41,7 +41,9 @@
 // the posterior marginals; the joint covariance is exact to within the
 // residual, whose largest value and share of the variance are reported
 // (they are ~0 unless max_rank stopped the factorisation).
-// Cells outside C are fixed at their more likely side of the level. This is
+// The peak of the mean is drawn jointly with C, so the draws' maximum is not
+// limited to cell centres. Cells outside C are fixed at their more likely
+// side of the level. This is
 // honest because the error it can cause is bounded and reported:
 //   E |V_draw - V_exact draw| <= sum_{i not in C} min(p_i, 1-p_i) dV
 //                                                (volume_truncation_bound_m3)
@@ -85,7 +87,7 @@ struct ScienceOptions {
   std::uint64_t seed = 1;                  // floe::core::Rng seed of the draws
   double interval = 0.90;                  // central interval of volume and peak value
   std::size_t max_joint_cells = 20000;     // cap of |C|
-  std::size_t max_rank = 1000;             // cap of the factor's rank (memory 8 |C| rank bytes)
+  std::size_t max_rank = 500;              // cap of the factor's rank (memory 8 |C| rank bytes)
   double tail = 1e-6;                      // a cell with min(p, 1-p) below this is not drawn
   double peak_k = 4.5;                     // peak candidates: m + k s >= max (m - k s)
   double pivot_tolerance = 1e-10;          // pivoted Cholesky stop, relative to sigma^2
