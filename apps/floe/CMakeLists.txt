@@ -35,4 +35,5 @@ find_program(FLOE_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT FLOE_PYTHON)
   find_program(FLOE_PYTHON python3)
 endif()
-target_compile_definitions(floe PRIVATE FLOE_PYTHON="${FLOE_PYTHON}" FLOE_REPORT_SCRIPT="${FLOE_SOURCE_DIR}/scripts/floe_report.py")
+target_compile_definitions(floe PRIVATE FLOE_PYTHON="${FLOE_PYTHON}" FLOE_REPORT_SCRIPT="${FLOE_SOURCE_DIR}/scripts/floe_report.py"
+  FLOE_NETCDF_SCRIPT="${FLOE_SOURCE_DIR}/scripts/floe_netcdf.py")

@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "science_run.hpp"
 #include "floe/core/args.hpp"
 #include "floe/core/config.hpp"
 #include "floe/core/csv.hpp"
@@ -110,6 +111,80 @@ floe::gp::GaussianProcess from_samples(const fs::path& csv, const floe::gp::GpCo
   return gp;
 }
 
+}  // namespace
+
+namespace floe::app {
+
+void write_science_products(const std::string& run_dir, floe::report::ScienceOptions options,
+                            const std::optional<double>& level, const std::string& out_json, bool with_truth,
+                            bool print) {
+  const fs::path dir = run_dir;
+  const RunInputs in = read_config(dir);
+  options.level = level.value_or(in.level);
+  floe::report::validate(options);
+  const fs::path out = out_json.empty() ? dir / "science.json" : fs::path(out_json);
+  const fs::path out_dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(out_dir)) throw UsageError("--out: expected a file in an existing folder, got " + out.string());
+
+  std::string source;
+  std::optional<floe::gp::GaussianProcess> gp;
+  std::size_t messages = 0;
+  const fs::path log = dir / "run.lcmlog";
+  if (fs::exists(log)) {
+    gp = replay_log(log, in.gp.options, messages);
+    if (gp) source = "run.lcmlog GP_MODEL replay (" + std::to_string(messages) + " messages)";
+  }
+  if (!gp) {
+    const fs::path csv = dir / "samples.csv";
+    if (!fs::exists(csv))
+      throw InputError(dir.string() + ": expected run.lcmlog with GP_MODEL messages or samples.csv, got neither");
+    gp = from_samples(csv, in.gp);
+    source = "samples.csv with the config's gp hyperparameters";
+  }
+
+  const floe::report::ScienceResult res = floe::report::compute_science(*gp, in.world.box, options);
+  std::optional<floe::report::ScienceTruth> truth;
+  std::optional<floe::report::TruthMetrics> metrics;
+  if (in.have_world && with_truth) {
+    truth = floe::report::truth_from_field(floe::world::ChlaField(in.world.chla_blobs), in.world.box, res.grid);
+    metrics = floe::report::compare_with_truth(res, *truth);
+  }
+
+  floe::core::JsonWriter w(true);
+  w.begin_object();
+  w.field("run", dir.string());
+  w.field("model_source", source);
+  floe::report::write_science_json(w, res, metrics ? &*metrics : nullptr);
+  w.end_object();
+  std::ofstream f(out);
+  f << w.str() << "\n";
+  if (!f) throw std::runtime_error(out.string() + ": cannot write");
+  floe::report::write_science_csvs(out_dir.string(), res, truth ? &*truth : nullptr);
+
+  if (!print) return;
+  const auto& e = res.estimates;
+  std::printf("model: %zu samples, sigma %.4g, l [%.4g, %.4g, %.4g] m, sigma_n %.4g (%s)\n", res.samples,
+              res.hyper.signal_std, res.hyper.lengthscales[0], res.hyper.lengthscales[1], res.hyper.lengthscales[2],
+              res.hyper.noise_std, source.c_str());
+  std::printf("volume >= %.3g mg/m^3: %.4g m^3 [%.4g, %.4g] (90 %%)\n", options.level, e.volume_mean_m3, e.volume_lo_m3,
+              e.volume_hi_m3);
+  std::printf("inventory: %.6g +- %.3g mg\n", e.inventory_mg, e.inventory_sd_mg);
+  std::printf("peak: %.4g mg/m^3 at [%.1f, %.1f, %.2f] m (draws: radius90 %.2f m)\n", e.peak_value, e.peak_position[0],
+              e.peak_position[1], e.peak_position[2], e.peak_draw_radius_90_m);
+  if (metrics)
+    std::printf("truth: coverage95 box %.3f hotspot %.3f, MSSE %.3g, confidently wrong %.4f, IoU %.3f, peak error %.2f m, "
+                "volume %+.1f %%, inventory %+.2f %% (z %.2f)\n",
+                metrics->coverage95_box, metrics->coverage95_hotspot, metrics->msse, metrics->confidently_wrong,
+                metrics->iou, metrics->peak_location_error_m, 100 * metrics->volume_error_rel,
+                100 * metrics->inventory_error_rel, metrics->inventory_z);
+  std::printf("wrote %s, %s, %s\n", out.string().c_str(), (out_dir / "science_map.csv").string().c_str(),
+              (out_dir / "science_column.csv").string().c_str());
+}
+
+}  // namespace floe::app
+
+namespace {
+
 int run_science(const std::vector<std::string>& argv) {
   floe::core::Args args(argv, kUsage);
   if (args.help_requested()) {
@@ -154,77 +229,20 @@ int run_science(const std::vector<std::string>& argv) {
   const fs::path dir = args.positionals(1, 1)[0];
   if (!fs::is_directory(dir)) throw UsageError(dir.string() + ": expected a run folder, got no such directory");
 
-  const RunInputs in = read_config(dir);
-  options.level = in.level;
+  std::optional<double> level_value;
   if (level) {
     std::size_t used = 0;
+    double v = NAN;
     try {
-      options.level = std::stod(*level, &used);
+      v = std::stod(*level, &used);
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != level->size() || !std::isfinite(options.level))
-      throw UsageError("--level: expected a number (mg/m^3), got '" + *level + "'");
+    if (used != level->size() || !std::isfinite(v)) throw UsageError("--level: expected a number (mg/m^3), got '" + *level + "'");
+    level_value = v;
   }
   if (grid) options.cells = parse_grid(*grid);
-  floe::report::validate(options);
-
-  const fs::path out = out_opt ? fs::path(*out_opt) : dir / "science.json";
-  const fs::path out_dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(out_dir)) throw UsageError("--out: expected a file in an existing folder, got " + out.string());
-
-  std::string source;
-  std::optional<floe::gp::GaussianProcess> gp;
-  std::size_t messages = 0;
-  const fs::path log = dir / "run.lcmlog";
-  if (fs::exists(log)) {
-    gp = replay_log(log, in.gp.options, messages);
-    if (gp) source = "run.lcmlog GP_MODEL replay (" + std::to_string(messages) + " messages)";
-  }
-  if (!gp) {
-    const fs::path csv = dir / "samples.csv";
-    if (!fs::exists(csv))
-      throw InputError(dir.string() + ": expected run.lcmlog with GP_MODEL messages or samples.csv, got neither");
-    gp = from_samples(csv, in.gp);
-    source = "samples.csv with the config's gp hyperparameters";
-  }
-
-  const floe::report::ScienceResult res = floe::report::compute_science(*gp, in.world.box, options);
-  std::optional<floe::report::ScienceTruth> truth;
-  std::optional<floe::report::TruthMetrics> metrics;
-  if (in.have_world && !no_truth) {
-    truth = floe::report::truth_from_field(floe::world::ChlaField(in.world.chla_blobs), in.world.box, res.grid);
-    metrics = floe::report::compare_with_truth(res, *truth);
-  }
-
-  floe::core::JsonWriter w(true);
-  w.begin_object();
-  w.field("run", dir.string());
-  w.field("model_source", source);
-  floe::report::write_science_json(w, res, metrics ? &*metrics : nullptr);
-  w.end_object();
-  std::ofstream f(out);
-  f << w.str() << "\n";
-  if (!f) throw std::runtime_error(out.string() + ": cannot write");
-  floe::report::write_science_csvs(out_dir.string(), res, truth ? &*truth : nullptr);
-
-  const auto& e = res.estimates;
-  std::printf("model: %zu samples, sigma %.4g, l [%.4g, %.4g, %.4g] m, sigma_n %.4g (%s)\n", res.samples,
-              res.hyper.signal_std, res.hyper.lengthscales[0], res.hyper.lengthscales[1], res.hyper.lengthscales[2],
-              res.hyper.noise_std, source.c_str());
-  std::printf("volume >= %.3g mg/m^3: %.4g m^3 [%.4g, %.4g] (90 %%)\n", options.level, e.volume_mean_m3, e.volume_lo_m3,
-              e.volume_hi_m3);
-  std::printf("inventory: %.6g +- %.3g mg\n", e.inventory_mg, e.inventory_sd_mg);
-  std::printf("peak: %.4g mg/m^3 at [%.1f, %.1f, %.2f] m (draws: radius90 %.2f m)\n", e.peak_value, e.peak_position[0],
-              e.peak_position[1], e.peak_position[2], e.peak_draw_radius_90_m);
-  if (metrics)
-    std::printf("truth: coverage95 box %.3f hotspot %.3f, MSSE %.3g, confidently wrong %.4f, IoU %.3f, peak error %.2f m, "
-                "volume %+.1f %%, inventory %+.2f %% (z %.2f)\n",
-                metrics->coverage95_box, metrics->coverage95_hotspot, metrics->msse, metrics->confidently_wrong,
-                metrics->iou, metrics->peak_location_error_m, 100 * metrics->volume_error_rel,
-                100 * metrics->inventory_error_rel, metrics->inventory_z);
-  std::printf("wrote %s, %s, %s\n", out.string().c_str(), (out_dir / "science_map.csv").string().c_str(),
-              (out_dir / "science_column.csv").string().c_str());
+  floe::app::write_science_products(dir.string(), options, level_value, out_opt.value_or(""), !no_truth, true);
   return 0;
 }
 

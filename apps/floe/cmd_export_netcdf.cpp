@@ -1,0 +1,84 @@
+// CF-1.8 NetCDF data products of a run folder (scripts/floe_netcdf.py):
+// samples.nc and navigation.nc (featureType = trajectory) and map.nc (the
+// final GP map: mean, sd, exceedance probability, column map, on its grid).
+// The map comes from the survey products (science_run.hpp), computed first
+// when the folder has none.
+//
+// export_netcdf() is the entry `floe export RUN_DIR --netcdf` calls; until
+// that command exists, `floe netcdf RUN_DIR` reaches it.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "command.hpp"
+#include "export_netcdf.hpp"
+#include "floe/core/args.hpp"
+#include "science_run.hpp"
+
+namespace floe::app {
+
+int export_netcdf(const std::string& run_dir, const std::string& origin, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(run_dir))
+    throw floe::core::UsageError(run_dir + ": expected a run folder, got no such directory");
+  double lat = NAN, lon = NAN;
+  char rest = 0;
+  if (std::sscanf(origin.c_str(), "%lf,%lf%c", &lat, &lon, &rest) != 2 || !(lat > -90 && lat < 90) ||
+      !(lon >= -180 && lon <= 180))
+    throw floe::core::UsageError("--origin: expected LAT,LON in decimal degrees (latitude in (-90, 90), longitude in "
+                                 "[-180, 180]), got '" + origin + "'");
+  for (const char* f : {"samples.csv", "trajectory.csv", "run.json"})
+    if (!fs::exists(fs::path(run_dir) / f))
+      throw floe::core::InputError(run_dir + ": expected " + f + " (floe report --summary-only writes it), got none");
+  if (!fs::exists(fs::path(run_dir) / "science_map.csv") || !fs::exists(fs::path(run_dir) / "science.json"))
+    write_science_products(run_dir, floe::report::ScienceOptions{}, std::nullopt, "", true, false);
+  std::vector<std::string> argv{FLOE_PYTHON, FLOE_NETCDF_SCRIPT, run_dir, "--origin", origin};
+  if (!out_dir.empty()) {
+    argv.push_back("--out");
+    argv.push_back(out_dir);
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> c;
+    for (auto& a : argv) c.push_back(a.data());
+    c.push_back(nullptr);
+    execv(c[0], c.data());
+    std::cerr << "floe netcdf: cannot run " << argv[0] << " (install python3-netcdf4: sudo scripts/setup)\n";
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+}
+
+}  // namespace floe::app
+
+namespace {
+
+int run_netcdf(const std::vector<std::string>& argv) {
+  floe::core::Args args(argv, "floe netcdf RUN_DIR [--origin LAT,LON] [--out DIR]");
+  if (args.help_requested()) {
+    std::cout << "usage: " << args.usage() << "\n\n"
+              << "CF-1.8 NetCDF files of a run folder, into DIR (default RUN_DIR/netcdf):\n"
+              << "  samples.nc     Chla samples, featureType trajectory (time, lat, lon, depth positive down,\n"
+              << "                 chla: mass_concentration_of_chlorophyll_a_in_sea_water, mg m-3)\n"
+              << "  navigation.nc  the vehicle's track, featureType trajectory (attitude, surge speed)\n"
+              << "  map.nc         the final GP map on its grid: chla_mean, chla_sd, p_exceed (hotspot level),\n"
+              << "                 depth-integrated chla_column(_sd), lat/lon, an azimuthal-equidistant grid mapping\n"
+              << "The map is science_map.csv of `floe science` (computed with its defaults when absent).\n"
+              << "  --origin LAT,LON  geographic origin of the NED frame in decimal degrees (default 0,0)\n";
+    return 0;
+  }
+  const std::string origin = args.option("--origin").value_or("0,0");
+  const std::string out = args.option("--out").value_or("");
+  const auto runs = args.positionals(1, 1);
+  return floe::app::export_netcdf(runs[0], origin, out);
+}
+
+}  // namespace
+
+FLOE_COMMAND("netcdf", "CF-1.8 NetCDF products of a run folder (samples, navigation, GP map)", run_netcdf);
