@@ -150,16 +150,22 @@ def add_trajectory_id(ds, run_dir):
     v[...] = os.path.basename(os.path.abspath(run_dir))
 
 
+def trajectory_file(path, run_dir, origin, start, title, table):
+    """An open CF trajectory file (one trajectory, dimension obs) with time and position of `table` (t, x, y, z)."""
+    ds = netCDF4.Dataset(path, "w", format="NETCDF4")
+    common_attributes(ds, run_dir, origin, title)
+    ds.featureType = "trajectory"
+    ds.createDimension("obs", len(table["t"]))
+    add_trajectory_id(ds, run_dir)
+    add_time(ds, "obs", table["t"], start)
+    add_position(ds, "obs", origin, table["x"], table["y"], table["z"])
+    return ds
+
+
 def write_samples(run_dir, out, origin, start):
     s = read_csv(os.path.join(run_dir, "samples.csv"), ["t", "seq", "x", "y", "z", "value"])
     path = os.path.join(out, "samples.nc")
-    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        common_attributes(ds, run_dir, origin, "floe Chla samples")
-        ds.featureType = "trajectory"
-        ds.createDimension("obs", len(s["t"]))
-        add_trajectory_id(ds, run_dir)
-        add_time(ds, "obs", s["t"], start)
-        add_position(ds, "obs", origin, s["x"], s["y"], s["z"])
+    with trajectory_file(path, run_dir, origin, start, "floe Chla samples", s) as ds:
         v = ds.createVariable("chla", "f8", ("obs",))
         v.standard_name = CHLA
         v.long_name = "chlorophyll-a concentration measured by the vehicle"
@@ -182,13 +188,7 @@ def write_samples(run_dir, out, origin, start):
 def write_navigation(run_dir, out, origin, start):
     n = read_csv(os.path.join(run_dir, "trajectory.csv"), ["t", "x", "y", "z", "phi", "theta", "psi", "u"])
     path = os.path.join(out, "navigation.nc")
-    with netCDF4.Dataset(path, "w", format="NETCDF4") as ds:
-        common_attributes(ds, run_dir, origin, "floe vehicle navigation")
-        ds.featureType = "trajectory"
-        ds.createDimension("obs", len(n["t"]))
-        add_trajectory_id(ds, run_dir)
-        add_time(ds, "obs", n["t"], start)
-        add_position(ds, "obs", origin, n["x"], n["y"], n["z"])
+    with trajectory_file(path, run_dir, origin, start, "floe vehicle navigation", n) as ds:
         for name, col, text, units, scale in (
                 ("roll", "phi", "vehicle roll angle, starboard down positive", "degree", 180 / math.pi),
                 ("pitch", "theta", "vehicle pitch angle, nose up positive", "degree", 180 / math.pi),

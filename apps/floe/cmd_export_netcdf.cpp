@@ -6,14 +6,13 @@
 //
 // export_netcdf() is the entry `floe export RUN_DIR --netcdf` calls; until
 // that command exists, `floe netcdf RUN_DIR` reaches it.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
+#include "child_process.hpp"
 #include "command.hpp"
 #include "export_netcdf.hpp"
 #include "floe/core/args.hpp"
@@ -41,18 +40,7 @@ int export_netcdf(const std::string& run_dir, const std::string& origin, const s
     argv.push_back("--out");
     argv.push_back(out_dir);
   }
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> c;
-    for (auto& a : argv) c.push_back(a.data());
-    c.push_back(nullptr);
-    execv(c[0], c.data());
-    std::cerr << "floe netcdf: cannot run " << argv[0] << " (install python3-netcdf4: sudo scripts/setup)\n";
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return run_and_wait(std::move(argv), "install python3-netcdf4: sudo scripts/setup");
 }
 
 }  // namespace floe::app
