@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "../cli_fixture.hpp"
 #include "floe/core/config.hpp"
 #include "floe/core/csv.hpp"
 #include "floe/gp/gaussian_process.hpp"
@@ -16,40 +17,8 @@
 namespace floe::gp {
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-class GpCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    char tmpl[] = "/tmp/floe_gp_cli_XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-    if (!std::ifstream(bin())) GTEST_SKIP() << bin() << " is not built";
-  }
-  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
-
-  static std::string bin() { return std::string(FLOE_BIN_DIR) + "/floe"; }
-  std::string write(const std::string& name, const std::string& text) const {
-    const std::string path = dir_ + "/" + name;
-    std::ofstream(path) << text;
-    return path;
-  }
-  static std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  Result run(const std::string& arguments) const {
-    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
-    const int status = std::system((bin() + " " + arguments + " >" + out + " 2>" + err).c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-  }
-  std::string dir_;
-};
+using Result = floe::test::CliResult;
+using GpCli = floe::test::CliFixture;
 
 const char* kModel = R"({"signal_std": 0.175, "lengthscales": [125.0, 125.0, 6.3], "noise_std": 0.001,
   "prior_mean": {"type": "gaussian", "amplitude": 1.0, "center": [150.0, 150.0, 10.0], "lengthscales": [125.0, 125.0, 6.3]},

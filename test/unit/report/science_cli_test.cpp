@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "../cli_fixture.hpp"
 #include "floe/core/config.hpp"
 #include "floe/core/csv.hpp"
 #include "floe/gp/config.hpp"
@@ -17,10 +18,8 @@
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
+using floe::test::CliResult;
+using Result = CliResult;
 
 const char* kConfig = R"(seed: 3
 world:
@@ -36,14 +35,12 @@ report:
   hotspot_level: 0.8
 )";
 
-class ScienceCli : public ::testing::Test {
+class ScienceCli : public floe::test::CliFixture {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/floe_science_cli_XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl), nullptr);
-    dir_ = tmpl;
-    if (!std::ifstream(bin())) GTEST_SKIP() << bin() << " is not built";
-    std::ofstream(dir_ + "/config.yaml") << kConfig;
+    CliFixture::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
+    write("config.yaml", kConfig);
     std::ofstream s(dir_ + "/samples.csv");
     s << "t,seq,x,y,z,value,true_value\n";
     int seq = 0;
@@ -55,25 +52,11 @@ class ScienceCli : public ::testing::Test {
           ++seq;
         }
   }
-  void TearDown() override { std::system(("rm -rf '" + dir_ + "'").c_str()); }
-
-  static std::string bin() { return std::string(FLOE_BIN_DIR) + "/floe"; }
-  static std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  Result run(const std::string& arguments) const {
-    const std::string out = dir_ + "/stdout", err = dir_ + "/stderr";
-    const int status = std::system((bin() + " science " + arguments + " >" + out + " 2>" + err).c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-  }
-  std::string dir_;
+  CliResult science(const std::string& arguments) const { return run("science " + arguments); }
 };
 
 TEST_F(ScienceCli, WritesTheBlockAndGridsOfTheLibrary) {
-  const Result r = run(dir_ + " --grid 12,8,5 --draws 200 --seed 4");
+  const Result r = science(dir_ + " --grid 12,8,5 --draws 200 --seed 4");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto doc = floe::core::ConfigDocument::load_file(dir_ + "/science.json");
   const YAML::Node s = doc.root()["science"];
@@ -117,15 +100,15 @@ TEST_F(ScienceCli, WritesTheBlockAndGridsOfTheLibrary) {
 }
 
 TEST_F(ScienceCli, BadArgumentsExitTwoWithOneLine) {
-  Result r = run(dir_ + " --grid 12,8");
+  Result r = science(dir_ + " --grid 12,8");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--grid"), std::string::npos) << r.err;
-  r = run(dir_ + " --draws 3");
+  r = science(dir_ + " --draws 3");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("draws"), std::string::npos) << r.err;
-  r = run(dir_ + "/nothing-here");
+  r = science(dir_ + "/nothing-here");
   EXPECT_EQ(r.code, 2);
-  r = run(dir_ + " --level high");
+  r = science(dir_ + " --level high");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--level"), std::string::npos) << r.err;
 }
