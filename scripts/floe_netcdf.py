@@ -120,6 +120,16 @@ def add_time(ds, dim, t, start):
     v[:] = t
 
 
+def add_depth(ds, dims, long_name, data):
+    v = ds.createVariable("depth", "f8", dims)
+    v.standard_name = "depth"
+    v.long_name = long_name
+    v.units = "m"
+    v.positive = "down"
+    v.axis = "Z"
+    v[:] = data
+
+
 def add_position(ds, dim, origin, north, east, depth):
     lat, lon = to_geographic(origin, north, east)
     for name, std, units, data in (("lat", "latitude", "degrees_north", lat), ("lon", "longitude", "degrees_east", lon)):
@@ -128,13 +138,7 @@ def add_position(ds, dim, origin, north, east, depth):
         v.long_name = std
         v.units = units
         v[:] = data
-    v = ds.createVariable("depth", "f8", (dim,))
-    v.standard_name = "depth"
-    v.long_name = "depth below the sea surface"
-    v.units = "m"
-    v.positive = "down"
-    v.axis = "Z"
-    v[:] = depth
+    add_depth(ds, (dim,), "depth below the sea surface", depth)
     for name, text, data in (("north", "distance north of the origin", north), ("east", "distance east of the origin", east)):
         v = ds.createVariable(name, "f8", (dim,))
         v.long_name = text
@@ -240,13 +244,7 @@ def write_map(run_dir, out, origin):
         ds.createDimension("depth", nz)
         ds.createDimension("y", nx)  # north: floe's x
         ds.createDimension("x", ny)  # east: floe's y
-        v = ds.createVariable("depth", "f8", ("depth",))
-        v.standard_name = "depth"
-        v.long_name = "depth of the cell centre below the sea surface"
-        v.units = "m"
-        v.positive = "down"
-        v.axis = "Z"
-        v[:] = zs
+        add_depth(ds, ("depth",), "depth of the cell centre below the sea surface", zs)
         # The NED frame as a CF grid mapping: an azimuthal equidistant projection
         # centred on the origin (on a 300 m box it equals the tangent plane that
         # gives lat/lon to well under a millimetre).

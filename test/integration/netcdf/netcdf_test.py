@@ -20,19 +20,7 @@ BIN = os.environ["FLOE_BIN_DIR"] + "/floe"
 SRC = os.environ["FLOE_SOURCE_DIR"]
 ORIGIN = (71.25, -156.5)
 
-CONFIG = """seed: 3
-world:
-  box: {x: [0, 60], y: [0, 40], z: [0, 10]}
-  chla:
-    blobs:
-      - {center: [30, 20, 5], lengthscales: [15, 15, 3], amplitude: 1.5}
-gp:
-  hyperparameters: {signal_std: 0.5, lengthscales: [12, 12, 2.5], noise_std: 0.01}
-  prior_mean: {type: constant, value: 0}
-  filter: {box: {x: [0, 60], y: [0, 40], z: [0, 10]}, value_range: [-1, 100]}
-report:
-  hotspot_level: 0.8
-"""
+CONFIG = os.path.join(SRC, "test", "data", "science_run", "config.yaml")  # shared with science_cli_test
 
 
 def fail(msg):
@@ -50,8 +38,7 @@ def bump(x, y, z):
 
 
 def make_run(d):
-    with open(os.path.join(d, "config.yaml"), "w") as f:
-        f.write(CONFIG)
+    shutil.copy(CONFIG, os.path.join(d, "config.yaml"))
     with open(os.path.join(d, "run.json"), "w") as f:
         f.write('{"start": "2026-03-01T12:00:00Z", "seed": 3}\n')
     # A lawnmower at 2 m/s: navigation at 1 Hz, a sample every 5 s.

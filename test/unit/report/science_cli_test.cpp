@@ -21,26 +21,15 @@ namespace {
 using floe::test::CliResult;
 using Result = CliResult;
 
-const char* kConfig = R"(seed: 3
-world:
-  box: {x: [0, 60], y: [0, 40], z: [0, 10]}
-  chla:
-    blobs:
-      - {center: [30, 20, 5], lengthscales: [15, 15, 3], amplitude: 1.5}
-gp:
-  hyperparameters: {signal_std: 0.5, lengthscales: [12, 12, 2.5], noise_std: 0.01}
-  prior_mean: {type: constant, value: 0}
-  filter: {box: {x: [0, 60], y: [0, 40], z: [0, 10]}, value_range: [-1, 100]}
-report:
-  hotspot_level: 0.8
-)";
+const std::string kConfigPath = std::string(FLOE_SOURCE_DIR) + "/test/data/science_run/config.yaml";
+
 
 class ScienceCli : public floe::test::CliFixture {
  protected:
   void SetUp() override {
     CliFixture::SetUp();
     if (IsSkipped() || HasFatalFailure()) return;
-    write("config.yaml", kConfig);
+    write("config.yaml", slurp(kConfigPath));
     std::ofstream s(dir_ + "/samples.csv");
     s << "t,seq,x,y,z,value,true_value\n";
     int seq = 0;
@@ -70,7 +59,7 @@ TEST_F(ScienceCli, WritesTheBlockAndGridsOfTheLibrary) {
 
   // The same model through the library gives the same numbers.
   floe::gp::GpConfig cfg;
-  floe::gp::load_gp_config(floe::core::ConfigDocument::from_string(kConfig, "c").section("gp"), cfg);
+  floe::gp::load_gp_config(floe::core::ConfigDocument::load_file(kConfigPath).section("gp"), cfg);
   floe::gp::GaussianProcess gp = floe::gp::make_gp(cfg);
   const auto t = floe::core::read_numeric_csv(dir_ + "/samples.csv", {"x", "y", "z", "value"});
   std::uint64_t id = 1;
