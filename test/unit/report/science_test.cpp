@@ -413,3 +413,40 @@ TEST(Science, BadOptionsNameTheField) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Science, WithoutSamplesTheAnswersAreThePriors) {
+  Hyperparameters h;
+  h.signal_std = 0.3;
+  h.lengthscales = Eigen::Vector3d(10, 8, 2);
+  PriorMean prior;
+  prior.kind = PriorMean::Kind::Gaussian;
+  prior.amplitude = 0.9;
+  prior.center = Eigen::Vector3d(20, 15, 3);
+  prior.lengthscales = Eigen::Vector3d(12, 10, 2.5);
+  const GaussianProcess gp(h, prior);
+  ScienceOptions o;
+  o.level = 0.5;
+  o.cells = Eigen::Vector3i(8, 6, 3);
+  o.draws = 50;
+  const MissionBox box = small_box();
+  const auto res = floe::report::compute_science(gp, box, o);
+  EXPECT_EQ(res.samples, 0u);
+  EXPECT_NEAR(res.estimates.inventory_mg, floe::report::prior_mean_integral(prior, box), 1e-9);
+  // Var = sigma^2 prod_a int int exp(-(s - t)^2 / (2 l_a^2)), here by Gauss-Legendre.
+  double var = h.signal_std * h.signal_std;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> x, w;
+    gauss_legendre(40, box.min[a], box.max[a], x, w);
+    double s = 0;
+    for (std::size_t p = 0; p < x.size(); ++p)
+      for (std::size_t q = 0; q < x.size(); ++q)
+        s += w[p] * w[q] * std::exp(-0.5 * std::pow((x[p] - x[q]) / h.lengthscales[a], 2));
+    var *= s;
+  }
+  EXPECT_NEAR(res.estimates.inventory_sd_mg, std::sqrt(var), 1e-8 * std::sqrt(var));
+  for (std::size_t c = 0; c < res.sd.size(); ++c) ASSERT_NEAR(res.sd[c], h.signal_std, 1e-12);
+}
+
+}  // namespace
