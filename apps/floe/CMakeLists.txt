@@ -36,3 +36,7 @@ if(NOT FLOE_PYTHON)
   find_program(FLOE_PYTHON python3)
 endif()
 target_compile_definitions(floe PRIVATE FLOE_PYTHON="${FLOE_PYTHON}" FLOE_REPORT_SCRIPT="${FLOE_SOURCE_DIR}/scripts/floe_report.py")
+
+# floe campaign: each mission runs under scripts/netns-run; the report draws with scripts/campaign-figures.
+target_compile_definitions(floe PRIVATE FLOE_NETNS_RUN="${FLOE_SOURCE_DIR}/scripts/netns-run"
+  FLOE_CAMPAIGN_FIGURES="${FLOE_SOURCE_DIR}/scripts/campaign-figures")

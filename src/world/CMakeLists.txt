@@ -1,5 +1,6 @@
 add_library(floe_world
   box.cpp
+  campaign.cpp
   chla.cpp
   fractal.cpp
   ice.cpp

@@ -7,4 +7,5 @@ floe_add_unit_test(world_unit_tests
     sensors_test.cpp
     safety_test.cpp
     world_config_test.cpp
+    campaign_test.cpp
   LIBS floe_world)

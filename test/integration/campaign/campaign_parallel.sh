@@ -1,0 +1,83 @@
+#!/usr/bin/env bash
+# A 4-mission campaign of 20 s missions on GNU parallel: stopped (SIGTERM)
+# after two missions completed, `floe campaign run` on the same folder runs
+# only the rest and keeps the completed ones untouched; the report's rows hold
+# each mission's summary.json; a mission's config passes `floe check` and its
+# replay gives the same summary; bad input gets exit 2 before anything runs.
+source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
+command -v parallel >/dev/null || fail "GNU parallel missing (scripts/setup installs it)"
+sed "s|@SRC@|$SRC|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
+C="$WORK/c"
+completed() { grep -l '"verdict": "completed"' "$C"/runs/*/run.json 2>/dev/null | wc -l; }
+
+# Bad input: one line, exit 2, nothing created.
+printf 'base: %s/config/under_ice.yaml\nridges: {count: {integer: [0, 9]}}\n' "$SRC" > "$WORK/bad.yaml"
+set +e; "$FLOE" campaign run "$WORK/bad.yaml" --out "$WORK/bad" 2>"$WORK/bad.err"; code=$?; set -e
+[ $code -eq 2 ] || fail "bad spec: exit $code"
+[ "$(wc -l < "$WORK/bad.err")" -eq 1 ] && grep -q "bad.yaml: ridges.count: expected" "$WORK/bad.err" || fail "bad spec: $(cat "$WORK/bad.err")"
+[ ! -e "$WORK/bad" ] || fail "bad spec: the folder was created"
+
+# Run, and stop it once two missions completed.
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --jobs 1 2>"$WORK/run1.err" &
+pid=$!
+t=0
+while [ "$(completed)" -lt 2 ]; do
+  sleep 0.2; t=$((t + 1))
+  [ $t -lt 1500 ] || { kill $pid; fail "two missions did not complete within 300 s: $(tail -3 "$WORK/run1.err")"; }
+  kill -0 $pid 2>/dev/null || fail "the campaign ended early: $(tail -3 "$WORK/run1.err")"
+done
+kill -TERM $pid
+set +e; wait $pid; code=$?; set -e
+[ $code -eq 143 ] || fail "stopped campaign: exit $code, expected 143"
+done_before=$(completed)
+[ "$done_before" -ge 2 ] && [ "$done_before" -lt 4 ] || fail "after the stop: $done_before completed"
+for f in $(grep -l '"verdict": "completed"' "$C"/runs/*/run.json); do md5sum "$f"; done > "$WORK/kept.md5"
+note "stopped with $done_before of 4 completed"
+grep -q "missions/h" "$WORK/run1.err" || fail "no progress line: $(cat "$WORK/run1.err")"
+
+# Resume: only the rest runs.
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --jobs 2 2>"$WORK/run2.err" || fail "resume: $(tail -3 "$WORK/run2.err")"
+grep -q "4 missions: $done_before already completed, $((4 - done_before)) to run" "$WORK/run2.err" \
+  || fail "resume: $(head -1 "$WORK/run2.err")"
+[ "$(wc -l < "$C/jobs.txt")" -eq $((4 - done_before)) ] || fail "resume ran $(wc -l < "$C/jobs.txt") missions"
+md5sum -c --quiet "$WORK/kept.md5" || fail "a completed mission was run again"
+[ "$(completed)" -eq 4 ] || fail "after the resume: $(completed) completed"
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$C" 2>"$WORK/run3.err" || fail "third run"
+grep -q "4 already completed, 0 to run" "$WORK/run3.err" || fail "third run: $(cat "$WORK/run3.err")"
+# Another seed in the same folder is refused.
+set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --seed 10 2>"$WORK/run4.err"; code=$?; set -e
+[ $code -eq 2 ] || fail "another seed in the same folder: exit $code"
+"$FLOE" campaign status "$C" | grep "4 missions: 4 completed, 0 failed" >/dev/null || fail "status: $("$FLOE" campaign status "$C")"
+
+# Report: rows = summaries; figures.
+"$FLOE" campaign report "$C" > "$WORK/report.out" || fail "report"
+python3 "$SRC/test/integration/campaign/compare_rows.py" "$C" || fail "report rows"
+python3 - "$C/campaign.json" <<'PY' || fail "campaign.json"
+import json, sys
+d = json.load(open(sys.argv[1]))
+a = d["all"]
+assert a["missions"] == 4 and a["completed"] == 4, a
+c = a["rates"]["collision"]
+assert c["of"] == 4 and 0 <= c["wilson95"][0] <= c["rate"] <= c["wilson95"][1] <= 1, c
+assert c["upper95_clopper_pearson"] >= c["rate"], c
+assert d["worlds"]["drawn"] == 4 and set(d["worlds"]["rejected_by_rule"]) == {"start_outside_box", "start_in_ridge_margin", "start_above_clearance", "no_safe_path"}
+assert "samples.mean_chla" in a["science"] and "safety.min_ridge_value" in a["worst"]
+PY
+if python3 -c "import matplotlib" 2>/dev/null; then
+  for f in safety_distributions science_adaptive_vs_lawnmower safety_map; do
+    [ -s "$C/figures/$f.png" ] || fail "figure $f missing"
+  done
+fi
+
+# A mission's config is a normal launch config: floe check, and its replay gives the same summary.
+run=$(ls -d "$C"/runs/0002-*)
+"$FLOE" check "$run/config.yaml" >/dev/null || fail "floe check $run/config.yaml"
+"$SRC/scripts/netns-run" "$FLOE" launch "$run/config.yaml" --out "$WORK/replay" --no-progress --no-report 2>/dev/null \
+  || fail "replay"
+python3 - "$run/summary.json" "$WORK/replay/summary.json" <<'PY' || fail "the replay differs"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+for k in ("safety", "samples", "gp"):
+    assert a[k] == b[k], (k, a[k], b[k])
+PY
+note "replay of $(basename "$run") identical; $(tail -1 "$WORK/report.out")"

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The Slurm engine on a one-node cluster brought up inside the test (root,
+# no systemd): munged as user munge and slurmctld + slurmd as root, every
+# socket, key, state, spool, pid and log file in the test's temp folder, on
+# ports of their own; the daemons are always stopped on exit. A 2-mission
+# campaign through a job array gives the same rows (all but the wall-clock
+# columns) as the same campaign on GNU parallel. Exit 77 (skipped) when not
+# root or the packages are missing.
+source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
+[ "$(id -u)" -eq 0 ] || { echo "skipped: needs root to start munged and slurmd"; exit 77; }
+for p in munged slurmctld slurmd sbatch squeue parallel; do
+  command -v $p >/dev/null || { echo "skipped: $p missing (scripts/setup installs munge, slurm-wlm, parallel)"; exit 77; }
+done
+chmod 711 "$WORK"   # munged runs as user munge and must reach its socket folder below
+trap '"$SRC/scripts/campaign-slurm-cluster" stop "$WORK/cluster"; rm -rf "$WORK"' EXIT
+"$SRC/scripts/campaign-slurm-cluster" start "$WORK/cluster" || fail "the cluster did not come up: $(tail -5 "$WORK/cluster"/*.log 2>/dev/null)"
+export SLURM_CONF="$WORK/cluster/slurm.conf"
+
+sed "s|@SRC@|$SRC|; s|^runs: 4|runs: 2|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/slurm" --engine slurm --jobs 2 2>"$WORK/slurm.err" \
+  || fail "slurm campaign: $(tail -5 "$WORK/slurm.err")"
+grep -q "submitted Slurm job array" "$WORK/slurm.err" || fail "no job array: $(cat "$WORK/slurm.err")"
+ls "$WORK"/slurm/slurm/*_1.out >/dev/null || fail "no output of array task 1"
+"$FLOE" campaign status "$WORK/slurm" | grep "2 missions: 2 completed" >/dev/null || fail "status: $("$FLOE" campaign status "$WORK/slurm")"
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/parallel" --engine parallel --jobs 2 2>"$WORK/parallel.err" \
+  || fail "parallel campaign: $(tail -5 "$WORK/parallel.err")"
+"$FLOE" campaign report "$WORK/slurm" --no-figures >/dev/null
+"$FLOE" campaign report "$WORK/parallel" --no-figures >/dev/null
+python3 "$SRC/test/integration/campaign/compare_rows.py" "$WORK/slurm" || fail "slurm rows vs summaries"
+python3 "$SRC/test/integration/campaign/compare_rows.py" "$WORK/slurm" "$WORK/parallel" || fail "slurm rows differ from parallel rows"
