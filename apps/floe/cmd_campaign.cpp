@@ -77,19 +77,7 @@ std::string netns_run() {
   return FLOE_NETNS_RUN;
 }
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "";
-  char buf[32];
-  if (v == std::floor(v) && std::fabs(v) < 1e15) {  // whole numbers without an exponent
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-    return buf;
-  }
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
+std::string num(double v) { return std::isfinite(v) ? floe::world::shortest_decimal(v) : std::string(); }
 
 std::string mission_id(int index, const std::string& planner) {
   char buf[32];
@@ -454,7 +442,27 @@ int run_campaign(const std::vector<std::string>& argv) {
   eo.retries = retries_opt ? std::atoi(retries_opt->c_str()) : spec.retries;
   if (eo.retries < 0) throw UsageError("--retries: expected an integer >= 0, got '" + *retries_opt + "'");
 
+  // A --set must not replace what the spec draws: the rules were checked on the drawn values.
+  std::vector<std::string> drawn{"seed", "planner.kind"};
+  if (spec.h0) drawn.push_back("world.ice.h0");
+  if (spec.r0) drawn.push_back("world.ice.r0");
+  if (spec.rr) drawn.push_back("world.ice.rr");
+  if (spec.ridges) drawn.push_back("world.ridges");
+  if (spec.chla) drawn.push_back("world.chla.blobs");
+  if (spec.start_position) drawn.push_back("vehicle.initial.position");
+  if (spec.start_heading_deg) drawn.push_back("vehicle.initial.attitude_deg");
+  for (const auto& [key, d] : spec.sensors) drawn.push_back(key);
+  for (const auto& s : sets) {
+    const std::string key = s.substr(0, s.find('='));
+    for (const auto& d : drawn)
+      if (key == d || key.rfind(d + ".", 0) == 0 || d.rfind(key + ".", 0) == 0)
+        throw UsageError("--set " + s + ": expected a key that " + spec_file + " does not draw, got one that sets '" + d +
+                         "' (change the spec instead)");
+  }
   const floe::world::CampaignBase base = floe::world::load_campaign_base(spec.base_config, sets);
+  if ((spec.h0 || spec.r0 || spec.rr) && base.world.ice_source != floe::world::IceSource::Fractal)
+    throw UsageError(spec_file + ": ice: expected a base config with world.ice.source fractal (" + spec.base_config +
+                     "), got another source");
   const fs::path dir(*out);
   const std::string spec_text = read_text(spec_file);
   const std::string base_text = base.doc.dump();

@@ -137,8 +137,9 @@ double yaml_double(const YAML::Node& root, std::initializer_list<const char*> pa
   return v;
 }
 
-// The shortest decimal text that reads back as exactly v.
-std::string shortest(double v) {
+}  // namespace
+
+std::string shortest_decimal(double v) {
   char buf[32];
   if (v == std::floor(v) && std::fabs(v) < 1e15) {  // whole numbers without an exponent
     std::snprintf(buf, sizeof buf, "%.0f", v);
@@ -151,7 +152,9 @@ std::string shortest(double v) {
   return buf;
 }
 
-YAML::Node num_node(double v) { return YAML::Node(shortest(v)); }
+namespace {
+
+YAML::Node num_node(double v) { return YAML::Node(shortest_decimal(v)); }
 
 }  // namespace
 
@@ -217,12 +220,10 @@ CampaignSpec parse_campaign_spec(const std::string& yaml_text, const std::string
   }
   {
     ConfigReader ice = r.optional_section("ice");
-    s.h0 = optional_distribution(ice, "h0");
-    s.r0 = optional_distribution(ice, "r0");
-    s.rr = optional_distribution(ice, "rr");
-    for (const char* k : {"h0", "r0", "rr"}) {
-      auto* d = std::string(k) == "h0" ? &s.h0 : std::string(k) == "r0" ? &s.r0 : &s.rr;
-      if (*d) require_min(ice, k, **d, 0.0, false, "a distribution of numbers >= 0");
+    const std::pair<const char*, std::optional<Distribution>*> keys[] = {{"h0", &s.h0}, {"r0", &s.r0}, {"rr", &s.rr}};
+    for (const auto& [key, d] : keys) {
+      *d = optional_distribution(ice, key);
+      if (*d) require_min(ice, key, **d, 0.0, false, "a distribution of numbers >= 0");
     }
     ice.finish();
   }

@@ -204,6 +204,10 @@ std::string campaign_run_config(const CampaignSpec& spec, const CampaignBase& ba
 // to `max_ridges` / `max_blobs` (missing ones are NaN).
 std::vector<std::pair<std::string, double>> world_parameters(const CampaignWorld& w, int max_ridges, int max_blobs);
 
+// The shortest decimal text that reads back as exactly v (whole numbers
+// without an exponent): how drawn values are written into configs.
+std::string shortest_decimal(double v);
+
 // 95 % intervals for a proportion of k successes in n trials (n > 0):
 // the Wilson score interval (two-sided), and the exact Clopper-Pearson
 // one-sided upper bound: the p with P(X <= k | n, p) = 0.05 (for k = 0,

@@ -16,6 +16,8 @@ set +e; "$FLOE" campaign run "$WORK/bad.yaml" --out "$WORK/bad" 2>"$WORK/bad.err
 [ $code -eq 2 ] || fail "bad spec: exit $code"
 [ "$(wc -l < "$WORK/bad.err")" -eq 1 ] && grep -q "bad.yaml: ridges.count: expected" "$WORK/bad.err" || fail "bad spec: $(cat "$WORK/bad.err")"
 [ ! -e "$WORK/bad" ] || fail "bad spec: the folder was created"
+set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/bad" --set world.ridges=[] 2>"$WORK/bad.err"; code=$?; set -e
+[ $code -eq 2 ] && grep -q "does not draw" "$WORK/bad.err" || fail "--set of a drawn key: exit $code, $(cat "$WORK/bad.err")"
 
 # Run, and stop it once two missions completed.
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --jobs 1 2>"$WORK/run1.err" &
