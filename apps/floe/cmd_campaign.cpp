@@ -123,11 +123,18 @@ struct Counts {
   int total = 0, completed = 0, failed = 0, running = 0, pending = 0;
 };
 
-Counts count(const fs::path& dir, const std::vector<Mission>& missions) {
+// `completed` (optional) remembers the missions seen completed, whose
+// run.json no longer changes, so that a progress poll reads only the others.
+Counts count(const fs::path& dir, const std::vector<Mission>& missions, std::set<std::string>* completed = nullptr) {
   Counts c;
   for (const auto& m : missions) {
     ++c.total;
+    if (completed && completed->count(m.id)) {
+      ++c.completed;
+      continue;
+    }
     const MissionState s = mission_state(dir / "runs" / m.id);
+    if (completed && s.completed) completed->insert(m.id);
     if (s.completed)
       ++c.completed;
     else if (s.finished)
@@ -248,11 +255,12 @@ void watch(const fs::path& dir, const std::vector<Mission>& missions, int done_b
   std::string last;
   auto last_print = start - std::chrono::hours(1);
   bool stopping = false;
+  std::set<std::string> completed;
   while (true) {
     const bool end = finished();
     const auto now = std::chrono::steady_clock::now();
     const double elapsed = std::chrono::duration<double>(now - start).count();
-    const std::string line = progress_line(count(dir, missions), done_before, elapsed);
+    const std::string line = progress_line(count(dir, missions, &completed), done_before, elapsed);
     if (!o.quiet && (end || (tty ? line != last : (line != last && now - last_print > std::chrono::seconds(10))))) {
       if (tty)
         std::cerr << "\r\033[K" << line << (end ? "\n" : "") << std::flush;
@@ -267,7 +275,7 @@ void watch(const fs::path& dir, const std::vector<Mission>& missions, int done_b
       std::cerr << "\n[campaign] stopping (" << strsignal(g_signal) << ")\n";
       stop();
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
   }
 }
 
@@ -961,6 +969,7 @@ int run_report(const std::vector<std::string>& argv) {
     first = false;
   }
   std::cout << "; " << (dir / "campaign.csv").string() << ", campaign.json, failures.txt\n";
+  if (listed) std::cout << "failed, unsafe and near-miss missions, each with its replay command:\n" << fails.str();
 
   if (figures) {
     const std::string py = FLOE_PYTHON;
