@@ -3,7 +3,8 @@
 # no systemd): munged as user munge and slurmctld + slurmd as root, every
 # socket, key, state, spool, pid and log file in the test's temp folder, on
 # ports of their own; the daemons are always stopped on exit. A 2-mission
-# campaign through a job array gives the same rows (all but the wall-clock
+# campaign through job arrays (MaxArraySize 1: one chunk per mission) gives
+# the same rows (all but the wall-clock
 # columns) as the same campaign on GNU parallel. Exit 77 (skipped) when not
 # root or the packages are missing.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
@@ -13,14 +14,15 @@ for p in munged slurmctld slurmd sbatch squeue parallel; do
 done
 chmod 711 "$WORK"   # munged runs as user munge and must reach its socket folder below
 trap '"$SRC/scripts/campaign-slurm-cluster" stop "$WORK/cluster"; rm -rf "$WORK"' EXIT
-"$SRC/scripts/campaign-slurm-cluster" start "$WORK/cluster" || fail "the cluster did not come up: $(tail -5 "$WORK/cluster"/*.log 2>/dev/null)"
+# MaxArraySize=1 (array index 0 only): each mission is its own chunk, so the chunk offsets are exercised.
+FLOE_SLURM_MAX_ARRAY_SIZE=1 "$SRC/scripts/campaign-slurm-cluster" start "$WORK/cluster" || fail "the cluster did not come up: $(tail -5 "$WORK/cluster"/*.log 2>/dev/null)"
 export SLURM_CONF="$WORK/cluster/slurm.conf"
 
 sed "s|@SRC@|$SRC|; s|^runs: 4|runs: 2|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/slurm" --engine slurm --jobs 2 2>"$WORK/slurm.err" \
   || fail "slurm campaign: $(tail -5 "$WORK/slurm.err")"
-grep -q "submitted Slurm job array" "$WORK/slurm.err" || fail "no job array: $(cat "$WORK/slurm.err")"
-ls "$WORK"/slurm/slurm/*_1.out >/dev/null || fail "no output of array task 1"
+[ "$(grep -c "submitted Slurm job array" "$WORK/slurm.err")" -eq 2 ] || fail "expected 2 chunks: $(cat "$WORK/slurm.err")"
+[ "$(ls "$WORK"/slurm/slurm/*_0.out | wc -l)" -eq 2 ] || fail "expected the outputs of two arrays' task 0"
 "$FLOE" campaign status "$WORK/slurm" | grep "2 missions: 2 completed" >/dev/null || fail "status: $("$FLOE" campaign status "$WORK/slurm")"
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/parallel" --engine parallel --jobs 2 2>"$WORK/parallel.err" \
   || fail "parallel campaign: $(tail -5 "$WORK/parallel.err")"
