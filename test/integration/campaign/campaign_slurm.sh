@@ -4,8 +4,8 @@
 # socket, key, state, spool, pid and log file in the test's temp folder, on
 # ports of their own; the daemons are always stopped on exit. A 2-mission
 # campaign through job arrays (MaxArraySize 1: one chunk per mission) gives
-# the same rows (all but the wall-clock
-# columns) as the same campaign on GNU parallel. Exit 77 (skipped) when not
+# the same rows (all but the wall-clock columns) as the same campaign on GNU
+# parallel. Exit 77 (skipped) when not
 # root or the packages are missing.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 [ "$(id -u)" -eq 0 ] || { echo "skipped: needs root to start munged and slurmd"; exit 77; }
