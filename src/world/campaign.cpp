@@ -322,9 +322,15 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
   b.ridge_margin_m = yaml_double(root, {"planner", "ridge_margin"}, 12.0, f);
   b.min_clearance_m = yaml_double(root, {"planner", "min_clearance"}, 5.0, f) +
                       yaml_double(root, {"planner", "clearance_margin"}, 1.0, f);
-  const YAML::Node z = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["z"] : YAML::Node();
-  if (z && (!core::convert_node(z, b.depth_bounds) || !(b.depth_bounds[0] <= b.depth_bounds[1])))
-    fail_at(f, "planner.bounds.z", "[lo, hi] with lo <= hi", z);
+  const char* axes[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    const YAML::Node n = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"][axes[i]] : YAML::Node();
+    std::array<double, 2> r{b.planner_bounds.min[i], b.planner_bounds.max[i]};
+    if (n && (!core::convert_node(n, r) || !(r[0] <= r[1])))
+      fail_at(f, std::string("planner.bounds.") + axes[i], "[lo, hi] with lo <= hi", n);
+    b.planner_bounds.min[i] = r[0];
+    b.planner_bounds.max[i] = r[1];
+  }
   return b;
 }
 
@@ -333,9 +339,10 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
 Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const World& world,
                       const Eigen::Vector3d& start, double* reachable_fraction) {
   Rejection out;
-  if (!world.box.contains(start)) {
+  if (!world.box.contains(start) || !base.planner_bounds.contains(start)) {
     out.rule = "start_outside_box";
-    out.detail = "start [" + fmt(start.x()) + ", " + fmt(start.y()) + ", " + fmt(start.z()) + "] m";
+    out.detail = "start [" + fmt(start.x()) + ", " + fmt(start.y()) + ", " + fmt(start.z()) + "] m outside the " +
+                 (world.box.contains(start) ? "planner bounds" : "mission box");
     return out;
   }
   std::vector<Ridge> inflated = world.ridges;
@@ -357,8 +364,8 @@ Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const 
 
   // no_safe_path: flood fill over free cells from the start's cell.
   const double g = spec.grid_spacing_m;
-  const double zlo = std::max(world.box.min.z(), base.depth_bounds[0]);
-  const double zhi = std::min(world.box.max.z(), base.depth_bounds[1]);
+  const double zlo = std::max(world.box.min.z(), base.planner_bounds.min.z());
+  const double zhi = std::min(world.box.max.z(), base.planner_bounds.max.z());
   const int nx = static_cast<int>(std::floor(world.box.size().x() / g)) + 1;
   const int ny = static_cast<int>(std::floor(world.box.size().y() / g)) + 1;
   const int nz = zhi >= zlo ? static_cast<int>(std::floor(zhi - zlo)) + 1 : 0;
@@ -373,7 +380,7 @@ Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const 
       const double floor_z = world.ice.draft(top.x(), top.y()) + base.min_clearance_m;
       for (int k = 0; k < nz; ++k) {
         const Eigen::Vector3d p = at(i, j, k);
-        if (p.z() < floor_z) continue;
+        if (p.z() < floor_z || !base.planner_bounds.contains(p)) continue;
         bool ok = true;
         for (const auto& r : inflated) ok = ok && r.value(p, 0.0) >= 1.0;
         free[idx(i, j, k)] = ok;

@@ -57,14 +57,15 @@
 //
 // Rejection rules (world::kRejectionRules), checked in this order on the
 // drawn world with the base config's planner settings (planner.ridge_margin,
-// planner.min_clearance + planner.clearance_margin, planner.bounds.z):
-//   start_outside_box    the start is not inside the mission box
+// planner.min_clearance + planner.clearance_margin, planner.bounds):
+//   start_outside_box    the start is not inside the mission box and the
+//                        planner bounds (no first plan exists outside them)
 //   start_in_ridge_margin the start is inside a ridge inflated by ridge_margin
 //                        (the planners' constraint set, so no first plan exists)
 //   start_above_clearance the start is shallower than draft + min_clearance
 //                        + clearance_margin under the drawn canopy
 //   no_safe_path         on a grid (grid_spacing horizontally, 1 m vertically,
-//                        depths within planner.bounds.z and the box) of cells
+//                        within the planner bounds and the box) of cells
 //                        that satisfy both constraints above, the cells
 //                        6-connected to the start's cell cover less than
 //                        min_reachable_fraction of the box's horizontal area
@@ -154,7 +155,7 @@ struct CampaignBase {
   double start_heading_deg = 0.0;
   double ridge_margin_m = 12.0;      // planner.ridge_margin
   double min_clearance_m = 6.0;      // planner.min_clearance + planner.clearance_margin
-  std::array<double, 2> depth_bounds{0.0, 30.0};  // planner.bounds.z
+  MissionBox planner_bounds;          // planner.bounds.{x, y, z} (default [0, 300]² x [0, 30])
 };
 // ConfigError when the base's world block or the planner keys read are bad.
 CampaignBase load_campaign_base(const std::string& path, const std::vector<std::string>& sets);

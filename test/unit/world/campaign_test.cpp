@@ -145,6 +145,12 @@ rules: {max_attempts: 7}
     const CampaignWorld w = sample_world(spec, load_campaign_base(spec.base_config, {}), 0, 1);
     ASSERT_EQ(w.rejections.size(), 2u);
     EXPECT_EQ(w.rejections[0].rule, "start_outside_box");
+    // Inside the box, outside the planner bounds (the base's, after --set).
+    const CampaignWorld v = sample_world(spec_from("rules: {max_attempts: 1}\n"),
+                                         load_campaign_base(spec.base_config, {"planner.bounds.x=[50, 300]"}), 0, 1);
+    ASSERT_EQ(v.rejections.size(), 1u);
+    EXPECT_EQ(v.rejections[0].rule, "start_outside_box");
+    EXPECT_NE(v.rejections[0].detail.find("outside the planner bounds"), std::string::npos) << v.rejections[0].detail;
   }
   // A ridge wall from the surface to below the box, across the whole box at x = 80:
   // the start's side is under 30 % of the area.
