@@ -531,7 +531,7 @@ int run_campaign(const std::vector<std::string>& argv) {
       validated = true;
     }
     for (const char* f : {"run.json", "summary.json"}) fs::remove(run / f);
-    todo.push_back(run.string());
+    todo.push_back(fs::absolute(run).lexically_normal().string());  // absolute: also valid on --sshloginfile hosts
   }
 
   // plan.json
