@@ -247,7 +247,8 @@ struct EngineOptions {
   bool quiet = false;
 };
 
-// Polls the missions until `done()` says the engine has finished, showing progress.
+// Polls the missions until `finished()` says the engine has ended, showing progress;
+// on SIGINT/SIGTERM calls `stop()` once and keeps watching until the engine ends.
 void watch(const fs::path& dir, const std::vector<Mission>& missions, int done_before, const EngineOptions& o,
            const std::function<bool()>& finished, const std::function<void()>& stop) {
   const auto start = std::chrono::steady_clock::now();
@@ -280,8 +281,6 @@ void watch(const fs::path& dir, const std::vector<Mission>& missions, int done_b
 }
 
 int run_parallel(const fs::path& dir, const std::vector<Mission>& all, int done_before, const EngineOptions& o) {
-  if (!on_path("parallel"))
-    throw UsageError("--engine parallel: expected GNU parallel on PATH, got none (Debian package 'parallel'; scripts/setup)");
   std::vector<std::string> argv{"parallel", "--joblog", "+" + (dir / "joblog").string(), "--jobs", std::to_string(o.jobs),
                                 "--timeout", num(o.timeout_s), "--retries", std::to_string(o.retries + 1),
                                 // a stopped mission gets 5 s to stop its processes and write run.json
@@ -325,7 +324,6 @@ long slurm_max_array_size() {
 }
 
 int run_slurm(const fs::path& dir, const std::vector<Mission>& all, int n_todo, int done_before, const EngineOptions& o) {
-  if (!on_path("sbatch")) throw UsageError("--engine slurm: expected sbatch on PATH, got none (Debian package 'slurm-wlm')");
   const fs::path sdir = dir / "slurm";
   fs::create_directories(sdir);
   const fs::path script = sdir / "mission.sh";
@@ -429,6 +427,10 @@ int run_campaign(const std::vector<std::string>& argv) {
   if (eo.engine != "parallel" && eo.engine != "slurm")
     throw UsageError("--engine: expected parallel or slurm, got '" + eo.engine + "'");
   if (eo.jobs < 1) throw UsageError("--jobs: expected an integer >= 1, got " + std::to_string(eo.jobs));
+  if (!draw_only && eo.engine == "parallel" && !on_path("parallel"))
+    throw UsageError("--engine parallel: expected GNU parallel on PATH, got none (Debian package 'parallel'; scripts/setup)");
+  if (!draw_only && eo.engine == "slurm" && !on_path("sbatch"))
+    throw UsageError("--engine slurm: expected sbatch on PATH, got none (Debian package 'slurm-wlm')");
 
   const floe::world::CampaignSpec spec = floe::world::load_campaign_spec(spec_file);
   int runs = spec.runs;
