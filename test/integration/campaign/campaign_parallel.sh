@@ -3,7 +3,9 @@
 # after two missions completed, `floe campaign run` on the same folder runs
 # only the rest and keeps the completed ones untouched; the report's rows hold
 # each mission's summary.json; a mission's config passes `floe check` and its
-# replay gives the same summary; bad input gets exit 2 before anything runs.
+# replay gives the same summary; bad input gets exit 2 before anything runs;
+# on edited results the report classes failed, unsafe and near-miss missions
+# with their replay commands and the right intervals.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 command -v parallel >/dev/null || fail "GNU parallel missing (scripts/setup installs it)"
 sed "s|@SRC@|$SRC|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
@@ -83,3 +85,35 @@ for k in ("safety", "samples", "gp"):
     assert a[k] == b[k], (k, a[k], b[k])
 PY
 note "replay of $(basename "$run") identical; $(tail -1 "$WORK/report.out")"
+
+# Classes, rates and the replay list, on edited copies of the results: one
+# mission with a ridge collision, one near miss (ridge value 1.1 < 1.2), one
+# aborted run; the aborted one is what a resume would run again.
+python3 - "$C" <<'PY'
+import json, sys
+c = sys.argv[1]
+def edit(mission, f, fn):
+    p = "%s/runs/%s/%s" % (c, mission, f)
+    d = json.load(open(p)); fn(d); json.dump(d, open(p, "w"))
+edit("0000-adaptive", "summary.json", lambda d: d["safety"].update(collisions=1, ridge_collisions=1, min_ridge_value=0.93))
+edit("0001-adaptive", "summary.json", lambda d: d["safety"].update(min_ridge_value=1.1))
+edit("0003-adaptive", "run.json", lambda d: d.update(verdict="aborted: process 'stp' exited with code 1", exit_code=1))
+PY
+"$FLOE" campaign report "$C" --no-figures > "$WORK/report2.out" || fail "report of the edited campaign"
+grep "4 missions: 1 ok, 1 near_miss, 1 unsafe, 1 failed, 0 pending" "$WORK/report2.out" >/dev/null || fail "classes: $(head -1 "$WORK/report2.out")"
+[ "$(grep -c ' launch .*/runs/000[013]-adaptive/config.yaml --out replay-' "$C/failures.txt")" -eq 3 ] || fail "failures.txt: $(cat "$C/failures.txt")"
+grep -q "^0000-adaptive  unsafe: 1 collisions" "$C/failures.txt" || fail "failures.txt: $(cat "$C/failures.txt")"
+grep -q "^0001-adaptive  near_miss: min ridge value 1.1" "$C/failures.txt" || fail "failures.txt: $(cat "$C/failures.txt")"
+python3 - "$C/campaign.json" <<'PY' || fail "campaign.json of the edited campaign"
+import json, sys
+a = json.load(open(sys.argv[1]))["all"]
+c = a["rates"]["collision"]
+assert (c["runs"], c["of"]) == (1, 4), c
+assert abs(c["wilson95"][0] - 0.04559) < 1e-4 and abs(c["wilson95"][1] - 0.69936) < 1e-4, c   # Wilson, 1 of 4
+assert abs(c["upper95_clopper_pearson"] - 0.75140) < 1e-4, c                                   # 1 - (P(X<=1)=0.05)
+assert a["rates"]["aborted"]["runs"] == 1 and a["rates"]["near_miss"]["runs"] == 1, a["rates"]
+assert a["worst"]["safety.min_ridge_value"] == {"value": 0.93, "mission": "0000-adaptive"}, a["worst"]
+PY
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --draw-only 2>"$WORK/run5.err"
+grep -q "3 already completed, 1 to run" "$WORK/run5.err" || fail "after an abort: $(cat "$WORK/run5.err")"
+grep -q "0003-adaptive" "$C/jobs.txt" || fail "the aborted mission is not in jobs.txt"
