@@ -379,6 +379,78 @@ int run_slurm(const fs::path& dir, const std::vector<Mission>& all, int n_todo, 
 
 // ---- run ---------------------------------------------------------------------
 
+// DIR/plan.json: what `run` resumes against and `report` reads (every world drawn, every rejection).
+void write_plan(const fs::path& dir, const std::string& spec_file, const std::string& spec_text,
+                const floe::world::CampaignSpec& spec, const std::string& base_text, std::uint64_t seed, int runs,
+                const std::vector<std::string>& sets, const std::vector<floe::world::CampaignWorld>& worlds,
+                const std::vector<Mission>& missions) {
+  floe::core::JsonWriter w(true);
+  w.begin_object();
+  w.field("spec", fs::absolute(spec_file).lexically_normal().string());
+  w.field("spec_text", spec_text);
+  w.field("base", fs::absolute(spec.base_config).lexically_normal().string());
+  w.field("base_text", base_text);
+  w.field("seed", std::to_string(seed));
+  w.field("runs", runs);
+  w.key("sets").begin_array();
+  for (const auto& s : sets) w.value(s);
+  w.end_array();
+  w.key("planners").begin_array();
+  for (const auto& p : spec.planners) w.value(p);
+  w.end_array();
+  w.key("near_miss").begin_object();
+  w.field("ridge_value", spec.near_miss_ridge_value).field("clearance_m", spec.near_miss_clearance_m);
+  w.end_object();
+  std::map<std::string, long> by_rule;
+  for (const auto& r : floe::world::kRejectionRules) by_rule[r] = 0;
+  long rejected_attempts = 0, rejected_runs = 0;
+  for (const auto& wd : worlds) {
+    rejected_attempts += static_cast<long>(wd.rejections.size());
+    rejected_runs += wd.accepted ? 0 : 1;
+    for (const auto& r : wd.rejections) ++by_rule[r.rule];
+  }
+  w.key("rejections").begin_object();
+  w.field("attempts", rejected_attempts).field("runs_without_world", rejected_runs);
+  w.key("by_rule").begin_object();
+  for (const auto& [k, v] : by_rule) w.field(k, v);
+  w.end_object();
+  w.end_object();
+  int max_ridges = 0, max_blobs = 0;
+  for (const auto& wd : worlds) {
+    max_ridges = std::max(max_ridges, static_cast<int>(wd.world.ridges.size()));
+    max_blobs = std::max(max_blobs, static_cast<int>(wd.world.chla_blobs.size()));
+  }
+  w.field("max_ridges", max_ridges).field("max_blobs", max_blobs);
+  w.key("worlds").begin_array();
+  for (const auto& wd : worlds) {
+    w.begin_object();
+    w.field("index", wd.index).field("accepted", wd.accepted).field("attempt", wd.attempt);
+    w.field("seed", static_cast<std::int64_t>(wd.run_seed));
+    w.key("rejections").begin_array();
+    for (const auto& r : wd.rejections) {
+      w.begin_object();
+      w.field("attempt", r.attempt).field("rule", r.rule).field("detail", r.detail);
+      w.end_object();
+    }
+    w.end_array();
+    w.key("parameters").begin_object();
+    for (const auto& [k, v] : floe::world::world_parameters(wd, max_ridges, max_blobs)) w.field(k, v);
+    w.end_object();
+    w.end_object();
+  }
+  w.end_array();
+  w.key("missions").begin_array();
+  for (const auto& m : missions) {
+    w.begin_object();
+    w.field("id", m.id).field("index", m.index).field("planner", m.planner);
+    w.end_object();
+  }
+  w.end_array();
+  w.end_object();
+  write_text(dir / "plan.json", w.str() + "\n");
+}
+
+
 const char* kRunUsage =
     "floe campaign run SPEC.yaml --out DIR [--runs N] [--seed S] [--jobs J] [--engine parallel|slurm] "
     "[--set key.path=value ...] [--timeout SEC] [--retries K] [--sshloginfile FILE] [--slurm-arg ARG ...] "
@@ -536,73 +608,7 @@ int run_campaign(const std::vector<std::string>& argv) {
     todo.push_back(fs::absolute(run).lexically_normal().string());  // absolute: also valid on --sshloginfile hosts
   }
 
-  // plan.json
-  {
-    floe::core::JsonWriter w(true);
-    w.begin_object();
-    w.field("spec", fs::absolute(spec_file).lexically_normal().string());
-    w.field("spec_text", spec_text);
-    w.field("base", fs::absolute(spec.base_config).lexically_normal().string());
-    w.field("base_text", base_text);
-    w.field("seed", std::to_string(seed));
-    w.field("runs", runs);
-    w.key("sets").begin_array();
-    for (const auto& s : sets) w.value(s);
-    w.end_array();
-    w.key("planners").begin_array();
-    for (const auto& p : spec.planners) w.value(p);
-    w.end_array();
-    w.key("near_miss").begin_object();
-    w.field("ridge_value", spec.near_miss_ridge_value).field("clearance_m", spec.near_miss_clearance_m);
-    w.end_object();
-    std::map<std::string, long> by_rule;
-    for (const auto& r : floe::world::kRejectionRules) by_rule[r] = 0;
-    long rejected_attempts = 0, rejected_runs = 0;
-    for (const auto& wd : worlds) {
-      rejected_attempts += static_cast<long>(wd.rejections.size());
-      rejected_runs += wd.accepted ? 0 : 1;
-      for (const auto& r : wd.rejections) ++by_rule[r.rule];
-    }
-    w.key("rejections").begin_object();
-    w.field("attempts", rejected_attempts).field("runs_without_world", rejected_runs);
-    w.key("by_rule").begin_object();
-    for (const auto& [k, v] : by_rule) w.field(k, v);
-    w.end_object();
-    w.end_object();
-    int max_ridges = 0, max_blobs = 0;
-    for (const auto& wd : worlds) {
-      max_ridges = std::max(max_ridges, static_cast<int>(wd.world.ridges.size()));
-      max_blobs = std::max(max_blobs, static_cast<int>(wd.world.chla_blobs.size()));
-    }
-    w.field("max_ridges", max_ridges).field("max_blobs", max_blobs);
-    w.key("worlds").begin_array();
-    for (const auto& wd : worlds) {
-      w.begin_object();
-      w.field("index", wd.index).field("accepted", wd.accepted).field("attempt", wd.attempt);
-      w.field("seed", static_cast<std::int64_t>(wd.run_seed));
-      w.key("rejections").begin_array();
-      for (const auto& r : wd.rejections) {
-        w.begin_object();
-        w.field("attempt", r.attempt).field("rule", r.rule).field("detail", r.detail);
-        w.end_object();
-      }
-      w.end_array();
-      w.key("parameters").begin_object();
-      for (const auto& [k, v] : floe::world::world_parameters(wd, max_ridges, max_blobs)) w.field(k, v);
-      w.end_object();
-      w.end_object();
-    }
-    w.end_array();
-    w.key("missions").begin_array();
-    for (const auto& m : missions) {
-      w.begin_object();
-      w.field("id", m.id).field("index", m.index).field("planner", m.planner);
-      w.end_object();
-    }
-    w.end_array();
-    w.end_object();
-    write_text(dir / "plan.json", w.str() + "\n");
-  }
+  write_plan(dir, spec_file, spec_text, spec, base_text, seed, runs, sets, worlds, missions);
   std::string jobs;
   for (const auto& t : todo) jobs += t + "\n";
   write_text(dir / "jobs.txt", jobs);
