@@ -117,3 +117,6 @@ PY
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --draw-only 2>"$WORK/run5.err"
 grep -q "3 already completed, 1 to run" "$WORK/run5.err" || fail "after an abort: $(cat "$WORK/run5.err")"
 grep -q "0003-adaptive" "$C/jobs.txt" || fail "the aborted mission is not in jobs.txt"
+"$FLOE" campaign status "$C" > "$WORK/status.out"
+grep "4 missions: 3 completed, 1 failed" "$WORK/status.out" >/dev/null && grep "failed  0003-adaptive: aborted: process 'stp'" "$WORK/status.out" >/dev/null \
+  || fail "status after an abort: $(cat "$WORK/status.out")"
