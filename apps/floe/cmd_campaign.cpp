@@ -604,7 +604,8 @@ int run_campaign(const std::vector<std::string>& argv) {
       if (code != 0) return code;
       validated = true;
     }
-    for (const char* f : {"run.json", "summary.json"}) fs::remove(run / f);
+    if (!draw_only)  // the engine starts it afresh; --draw-only keeps the failed results
+      for (const char* f : {"run.json", "summary.json"}) fs::remove(run / f);
     todo.push_back(fs::absolute(run).lexically_normal().string());  // absolute: also valid on --sshloginfile hosts
   }
 
