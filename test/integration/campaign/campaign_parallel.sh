@@ -67,7 +67,7 @@ assert c["upper95_clopper_pearson"] >= c["rate"], c
 assert d["worlds"]["drawn"] == 4 and set(d["worlds"]["rejected_by_rule"]) == {"start_outside_box", "start_in_ridge_margin", "start_above_clearance", "no_safe_path"}
 assert "samples.mean_chla" in a["science"] and "safety.min_ridge_value" in a["worst"]
 PY
-if python3 -c "import matplotlib" 2>/dev/null; then
+if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
   for f in safety_distributions science_adaptive_vs_lawnmower safety_map; do
     [ -s "$C/figures/$f.png" ] || fail "figure $f missing"
   done
