@@ -14,6 +14,10 @@ for p in munged slurmctld slurmd sbatch squeue parallel; do
 done
 chmod 711 "$WORK"   # munged runs as user munge and must reach its socket folder below
 trap '"$SRC/scripts/campaign-slurm-cluster" stop "$WORK/cluster"; rm -rf "$WORK"' EXIT
+trap 'exit 143' TERM INT
+# Should this script be killed outright (ctest's timeout), a watchdog stops the daemons.
+( while kill -0 $$ 2>/dev/null; do sleep 1; done; "$SRC/scripts/campaign-slurm-cluster" stop "$WORK/cluster"; rm -rf "$WORK" ) \
+  </dev/null >/dev/null 2>&1 &
 # MaxArraySize=1 (array index 0 only): each mission is its own chunk, so the chunk offsets are exercised.
 FLOE_SLURM_MAX_ARRAY_SIZE=1 "$SRC/scripts/campaign-slurm-cluster" start "$WORK/cluster" || fail "the cluster did not come up: $(tail -5 "$WORK/cluster"/*.log 2>/dev/null)"
 export SLURM_CONF="$WORK/cluster/slurm.conf"
