@@ -323,15 +323,31 @@ long slurm_max_array_size() {
   return 1001;
 }
 
+// The Slurm job ids of every submission of the campaign in DIR, comma-separated ("" when none).
+std::string slurm_job_ids(const fs::path& dir) {
+  std::string ids, line;
+  std::ifstream in(dir / "slurm" / "job_ids");
+  while (std::getline(in, line))
+    if (!line.empty()) ids += (ids.empty() ? "" : ",") + line;
+  return ids;
+}
+
 int run_slurm(const fs::path& dir, const std::vector<Mission>& all, int n_todo, int done_before, const EngineOptions& o) {
   const fs::path sdir = dir / "slurm";
   fs::create_directories(sdir);
   const fs::path script = sdir / "mission.sh";
+  // Each submission reads its own copy of the mission list, so a later `run` rewriting
+  // jobs.txt cannot change what queued tasks run.
+  int k = 1;
+  while (fs::exists(sdir / ("jobs-" + std::to_string(k) + ".txt"))) ++k;
+  const fs::path list = sdir / ("jobs-" + std::to_string(k) + ".txt");
+  fs::copy_file(dir / "jobs.txt", list);
   std::ostringstream sh;
   sh << "#!/bin/sh\n"
-     << "# One campaign mission per Slurm array task: line SLURM_ARRAY_TASK_ID + FLOE_CAMPAIGN_OFFSET + 1 of jobs.txt.\n"
+     << "# One campaign mission per Slurm array task: line SLURM_ARRAY_TASK_ID + FLOE_CAMPAIGN_OFFSET + 1 of\n"
+     << "# FLOE_CAMPAIGN_JOBS (a copy of jobs.txt per submission).\n"
      << "line=$((SLURM_ARRAY_TASK_ID + FLOE_CAMPAIGN_OFFSET + 1))\n"
-     << "run=$(sed -n \"${line}p\" " << shell_quote((dir / "jobs.txt").string()) << ")\n"
+     << "run=$(sed -n \"${line}p\" \"$FLOE_CAMPAIGN_JOBS\")\n"
      << "[ -n \"$run\" ] || { echo \"no mission on line $line\" >&2; exit 2; }\n"
      << "exec timeout --kill-after=30 " << num(o.timeout_s) << " " << mission_command("\"$run\"") << "\n";
   write_text(script, sh.str());
@@ -345,7 +361,7 @@ int run_slurm(const fs::path& dir, const std::vector<Mission>& all, int n_todo, 
                                   "--array", "0-" + std::to_string(n - 1) + "%" + std::to_string(o.jobs),
                                   "--time", std::to_string(minutes), "--output", (sdir / "%A_%a.out").string(),
                                   "--chdir", fs::current_path().string(),
-                                  "--export", "ALL,FLOE_CAMPAIGN_OFFSET=" + std::to_string(offset)};
+                                  "--export", "ALL,FLOE_CAMPAIGN_OFFSET=" + std::to_string(offset) + ",FLOE_CAMPAIGN_JOBS=" + list.string()};
     argv.insert(argv.end(), o.slurm_args.begin(), o.slurm_args.end());
     argv.push_back(script.string());
     const auto [code, out] = capture(argv);
@@ -562,6 +578,14 @@ int run_campaign(const std::vector<std::string>& argv) {
                        "(to resume) or a new folder, got a folder of another campaign");
   }
 
+  // Missions of an earlier Slurm submission still queued or running would be run twice.
+  if (const std::string ids = slurm_job_ids(dir); !draw_only && !ids.empty() && on_path("squeue")) {
+    const auto [code, out] = capture({"squeue", "--noheader", "--array", "--jobs", ids, "--format", "%i"});
+    if (code == 0 && out.find_first_not_of(" \n") != std::string::npos)
+      throw UsageError(dir.string() + ": expected no queued Slurm task of this campaign, got some of jobs " + ids +
+                       " (wait for them: floe campaign status " + dir.string() + ", or scancel them)");
+  }
+
   // Draw every world (pure per index) and write the configs.
   std::vector<floe::world::CampaignWorld> worlds;
   std::vector<Mission> missions;
@@ -658,11 +682,8 @@ int run_status(const std::vector<std::string>& argv) {
     const MissionState s = mission_state(dir / "runs" / m.id);
     if (s.finished && !s.completed) std::cout << "  failed  " << m.id << ": " << s.verdict << "\n";
   }
-  if (fs::exists(dir / "slurm" / "job_ids") && on_path("squeue")) {
-    std::string ids, line;
-    std::ifstream in(dir / "slurm" / "job_ids");
-    while (std::getline(in, line))
-      if (!line.empty()) ids += (ids.empty() ? "" : ",") + line;
+  if (const std::string ids = slurm_job_ids(dir); !ids.empty() && on_path("squeue")) {
+    std::string line;
     const auto [code, out] = capture({"squeue", "--noheader", "--array", "--jobs", ids, "--format", "%T"});
     std::map<std::string, int> states;
     std::stringstream ss(out);

@@ -5,7 +5,8 @@
 # ports of their own; the daemons are always stopped on exit. A 2-mission
 # campaign through job arrays (MaxArraySize 1: one chunk per mission) gives
 # the same rows (all but the wall-clock columns) as the same campaign on GNU
-# parallel. Exit 77 (skipped) when not
+# parallel; held tasks show in `floe campaign status` and block a second
+# `run` on the folder. Exit 77 (skipped) when not
 # root or the packages are missing.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 [ "$(id -u)" -eq 0 ] || { echo "skipped: needs root to start munged and slurmd"; exit 77; }
@@ -23,6 +24,15 @@ FLOE_SLURM_MAX_ARRAY_SIZE=1 "$SRC/scripts/campaign-slurm-cluster" start "$WORK/c
 export SLURM_CONF="$WORK/cluster/slurm.conf"
 
 sed "s|@SRC@|$SRC|; s|^runs: 4|runs: 2|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
+
+# Submitted held (--no-wait): status shows the queued tasks, and a second run on the folder is refused.
+"$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/held" --engine slurm --no-wait --slurm-arg=--hold 2>"$WORK/held.err" \
+  || fail "held submission: $(cat "$WORK/held.err")"
+"$FLOE" campaign status "$WORK/held" > "$WORK/held.status"
+grep "PENDING" "$WORK/held.status" >/dev/null || fail "status of held tasks: $(cat "$WORK/held.status")"
+set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/held" --engine slurm 2>"$WORK/held2.err"; code=$?; set -e
+[ $code -eq 2 ] && grep -q "expected no queued Slurm task" "$WORK/held2.err" || fail "run over queued tasks: exit $code, $(cat "$WORK/held2.err")"
+scancel $(cat "$WORK/held/slurm/job_ids")
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/slurm" --engine slurm --jobs 2 2>"$WORK/slurm.err" \
   || fail "slurm campaign: $(tail -5 "$WORK/slurm.err")"
 [ "$(grep -c "submitted Slurm job array" "$WORK/slurm.err")" -eq 2 ] || fail "expected 2 chunks: $(cat "$WORK/slurm.err")"
