@@ -8,6 +8,8 @@
 //   DIR/joblog                    GNU parallel's job log (appended by every run)
 //   DIR/slurm/                    the Slurm job script, job ids and task outputs
 //   DIR/campaign.csv, campaign.json, failures.txt, figures/   (floe campaign report)
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -577,6 +579,12 @@ int run_campaign(const std::vector<std::string>& argv) {
       throw UsageError(dir.string() + ": expected the campaign folder of this spec, base config, seed and --set "
                        "(to resume) or a new folder, got a folder of another campaign");
   }
+
+  // One `run` at a time on a folder (the lock goes with the process).
+  fs::create_directories(dir);
+  const int lock_fd = open((dir / "campaign.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0 || flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
+    throw UsageError(dir.string() + ": expected a campaign folder no other `floe campaign run` is using, got one in use");
 
   // Missions of an earlier Slurm submission still queued or running would be run twice.
   if (const std::string ids = slurm_job_ids(dir); !draw_only && !ids.empty() && on_path("squeue")) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A 4-mission campaign of 20 s missions on GNU parallel: stopped (SIGTERM)
-# after two missions completed, `floe campaign run` on the same folder runs
+# A 4-mission campaign of 20 s missions on GNU parallel: a second run on the
+# busy folder is refused; stopped (SIGTERM) after two missions completed, `floe campaign run` on the same folder runs
 # only the rest and keeps the completed ones untouched; the report's rows hold
 # each mission's summary.json; a mission's config passes `floe check` and its
 # replay gives the same summary; bad input gets exit 2 before anything runs;
@@ -24,12 +24,18 @@ set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/bad" --set world.rid
 # Run, and stop it once two missions completed.
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --jobs 1 2>"$WORK/run1.err" &
 pid=$!
-t=0
-while [ "$(completed)" -lt 2 ]; do
-  sleep 0.2; t=$((t + 1))
-  [ $t -lt 1500 ] || { kill $pid; fail "two missions did not complete within 300 s: $(tail -3 "$WORK/run1.err")"; }
-  kill -0 $pid 2>/dev/null || fail "the campaign ended early: $(tail -3 "$WORK/run1.err")"
-done
+wait_completed() {
+  local t=0
+  while [ "$(completed)" -lt "$1" ]; do
+    sleep 0.2; t=$((t + 1))
+    [ $t -lt 1500 ] || { kill $pid; fail "$1 missions did not complete within 300 s: $(tail -3 "$WORK/run1.err")"; }
+    kill -0 $pid 2>/dev/null || fail "the campaign ended early: $(tail -3 "$WORK/run1.err")"
+  done
+}
+wait_completed 1
+set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" 2>"$WORK/concurrent.err"; code=$?; set -e
+[ $code -eq 2 ] && grep -q "got one in use" "$WORK/concurrent.err" || fail "a second run on a busy folder: exit $code, $(cat "$WORK/concurrent.err")"
+wait_completed 2
 kill -TERM $pid
 set +e; wait $pid; code=$?; set -e
 [ $code -eq 143 ] || fail "stopped campaign: exit $code, expected 143"
