@@ -21,6 +21,11 @@ set +e; "$FLOE" campaign run "$WORK/bad.yaml" --out "$WORK/bad" 2>"$WORK/bad.err
 set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$WORK/bad" --set world.ridges=[] 2>"$WORK/bad.err"; code=$?; set -e
 [ $code -eq 2 ] && grep -q "does not draw" "$WORK/bad.err" || fail "--set of a drawn key: exit $code, $(cat "$WORK/bad.err")"
 
+# A folder another run holds (its lock taken here with flock(1)) is refused.
+mkdir -p "$C"
+set +e; flock "$C/campaign.lock" "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" 2>"$WORK/concurrent.err"; code=$?; set -e
+[ $code -eq 2 ] && grep -q "got one in use" "$WORK/concurrent.err" || fail "a run on a busy folder: exit $code, $(cat "$WORK/concurrent.err")"
+
 # Run, and stop it once two missions completed.
 "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" --jobs 1 2>"$WORK/run1.err" &
 pid=$!
@@ -32,9 +37,6 @@ wait_completed() {
     kill -0 $pid 2>/dev/null || fail "the campaign ended early: $(tail -3 "$WORK/run1.err")"
   done
 }
-wait_completed 1
-set +e; "$FLOE" campaign run "$WORK/spec.yaml" --out "$C" 2>"$WORK/concurrent.err"; code=$?; set -e
-[ $code -eq 2 ] && grep -q "got one in use" "$WORK/concurrent.err" || fail "a second run on a busy folder: exit $code, $(cat "$WORK/concurrent.err")"
 wait_completed 2
 kill -TERM $pid
 set +e; wait $pid; code=$?; set -e
