@@ -278,7 +278,8 @@ void watch(const fs::path& dir, const std::vector<Mission>& missions, int done_b
       std::cerr << "\n[campaign] stopping (" << strsignal(g_signal) << ")\n";
       stop();
     }
-    std::this_thread::sleep_for(std::chrono::seconds(1));
+    for (int i = 0; i < 10 && (stopping || !g_signal); ++i)  // a signal is acted on within 0.1 s
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 }
 

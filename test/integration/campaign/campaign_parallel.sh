@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A 4-mission campaign of 20 s missions on GNU parallel: a second run on the
+# A 4-mission campaign of 40 s missions on GNU parallel: a second run on the
 # busy folder is refused; stopped (SIGTERM) after two missions completed, `floe campaign run` on the same folder runs
 # only the rest and keeps the completed ones untouched; the report's rows hold
 # each mission's summary.json; a mission's config passes `floe check` and its
