@@ -117,49 +117,33 @@ TEST(Campaign, DistributionsHaveTheirMeans) {
 }
 
 TEST(Campaign, RejectionsAreCountedByRuleAndNeverAltered) {
-  // The start sits inside the (inflated) ridge of every draw.
-  {
-    const CampaignSpec spec = spec_from(R"(
-ridges: {count: 1, center: [25, 25, 0], semi_axes: [40, 5, 10]}
-rules: {max_attempts: 7}
-)");
-    const CampaignBase base = load_campaign_base(spec.base_config, {});
-    const CampaignWorld w = sample_world(spec, base, 0, 1);
+  // Draws run index 0 of a spec whose every draw breaks one rule: all
+  // `attempts` draws are rejected, in order, by `rule`; returns the first detail.
+  auto rejected_by = [](const std::string& body, int attempts, const std::string& rule,
+                        const std::vector<std::string>& sets = {}) {
+    const CampaignSpec spec = spec_from(body + "rules: {max_attempts: " + std::to_string(attempts) + "}\n");
+    const CampaignWorld w = sample_world(spec, load_campaign_base(spec.base_config, sets), 0, 1);
     EXPECT_FALSE(w.accepted);
-    ASSERT_EQ(w.rejections.size(), 7u);
-    for (int i = 0; i < 7; ++i) {
-      EXPECT_EQ(w.rejections[static_cast<std::size_t>(i)].attempt, i);
-      EXPECT_EQ(w.rejections[static_cast<std::size_t>(i)].rule, "start_in_ridge_margin");
+    EXPECT_EQ(w.rejections.size(), static_cast<std::size_t>(attempts));
+    for (std::size_t i = 0; i < w.rejections.size(); ++i) {
+      EXPECT_EQ(w.rejections[i].attempt, static_cast<int>(i));
+      EXPECT_EQ(w.rejections[i].rule, rule) << body;
     }
-  }
-  // Start shallower than the clearance under a 2 m canopy (h0 = 2, r0 = rr = 0: flat at 2 m).
-  {
-    const CampaignSpec spec = spec_from("ice: {h0: 2, r0: 0, rr: 0}\nstart: {position: [20, 20, 7.5]}\nrules: {max_attempts: 3}\n");
-    const CampaignWorld w = sample_world(spec, load_campaign_base(spec.base_config, {}), 0, 1);
-    ASSERT_EQ(w.rejections.size(), 3u);
-    EXPECT_EQ(w.rejections[0].rule, "start_above_clearance");
-    EXPECT_NE(w.rejections[0].detail.find("5.5 m below the ice, needs 6"), std::string::npos) << w.rejections[0].detail;
-  }
-  {
-    const CampaignSpec spec = spec_from("start: {position: [-5, 20, 12]}\nrules: {max_attempts: 2}\n");
-    const CampaignWorld w = sample_world(spec, load_campaign_base(spec.base_config, {}), 0, 1);
-    ASSERT_EQ(w.rejections.size(), 2u);
-    EXPECT_EQ(w.rejections[0].rule, "start_outside_box");
-    // Inside the box, outside the planner bounds (the base's, after --set).
-    const CampaignWorld v = sample_world(spec_from("rules: {max_attempts: 1}\n"),
-                                         load_campaign_base(spec.base_config, {"planner.bounds.x=[50, 300]"}), 0, 1);
-    ASSERT_EQ(v.rejections.size(), 1u);
-    EXPECT_EQ(v.rejections[0].rule, "start_outside_box");
-    EXPECT_NE(v.rejections[0].detail.find("outside the planner bounds"), std::string::npos) << v.rejections[0].detail;
-  }
-  // A ridge wall from the surface to below the box, across the whole box at x = 80:
-  // the start's side is under 30 % of the area.
-  {
-    const CampaignSpec spec = spec_from("ridges: {count: 1, center: [80, 150, 0], semi_axes: [5, 400, 40]}\nrules: {max_attempts: 2}\n");
-    const CampaignWorld w = sample_world(spec, load_campaign_base(spec.base_config, {}), 0, 1);
-    ASSERT_EQ(w.rejections.size(), 2u);
-    EXPECT_EQ(w.rejections[0].rule, "no_safe_path");
-  }
+    return w.rejections.empty() ? std::string() : w.rejections[0].detail;
+  };
+  // The start sits inside the (inflated) ridge.
+  rejected_by("ridges: {count: 1, center: [25, 25, 0], semi_axes: [40, 5, 10]}\n", 7, "start_in_ridge_margin");
+  // Shallower than the clearance under a 2 m canopy (h0 = 2, r0 = rr = 0: flat at 2 m).
+  EXPECT_NE(rejected_by("ice: {h0: 2, r0: 0, rr: 0}\nstart: {position: [20, 20, 7.5]}\n", 3, "start_above_clearance")
+                .find("5.5 m below the ice, needs 6"),
+            std::string::npos);
+  rejected_by("start: {position: [-5, 20, 12]}\n", 2, "start_outside_box");
+  // Inside the box, outside the planner bounds (the base's, after --set).
+  EXPECT_NE(rejected_by("", 1, "start_outside_box", {"planner.bounds.x=[50, 300]"}).find("outside the planner bounds"),
+            std::string::npos);
+  // A ridge wall from the surface to below the box, across the whole box at
+  // x = 80: the start's side is under 30 % of the area.
+  rejected_by("ridges: {count: 1, center: [80, 150, 0], semi_axes: [5, 400, 40]}\n", 2, "no_safe_path");
   // Mixed: a ridge centre drawn near the start rejects some draws (under a
   // flat 1 m canopy, so that no other rule does); the accepted world is one
   // of the drawn ones, never moved.
