@@ -1,8 +1,8 @@
 # Randomized worlds around the paper's case study (config/under_ice.yaml):
 # every key and distribution is documented in include/floe/world/campaign.hpp
 # and config/README.md ("Campaign specs").
-#   build/bin/floe campaign run config/campaigns/under_ice.yaml --out campaigns/under_ice --jobs 2
-#   build/bin/floe campaign report campaigns/under_ice
+#   build/bin/floe campaign run config/campaigns/under_ice.yaml --out runs/campaign-under_ice --jobs 2
+#   build/bin/floe campaign report runs/campaign-under_ice
 base: ../under_ice.yaml
 runs: 200
 seed: 1
