@@ -46,3 +46,7 @@ target_compile_definitions(floe PRIVATE
   FLOE_FOXGLOVE_SCRIPTS="${FLOE_SOURCE_DIR}/scripts/floe_foxglove"
   FLOE_FOXGLOVE_GEN_DIR="${FLOE_FOXGLOVE_GEN_DIR}")
 add_dependencies(floe floe_msgs_foxglove)
+
+# floe campaign: each mission runs under scripts/netns-run; the report draws with scripts/campaign-figures.
+target_compile_definitions(floe PRIVATE FLOE_NETNS_RUN="${FLOE_SOURCE_DIR}/scripts/netns-run"
+  FLOE_CAMPAIGN_FIGURES="${FLOE_SOURCE_DIR}/scripts/campaign-figures")
