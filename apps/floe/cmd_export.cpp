@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "export_netcdf.hpp"
 #include "floe/core/args.hpp"
 #include "foxglove_tools.hpp"
 
@@ -74,7 +75,7 @@ int export_mcap(const std::string& run_dir, const std::string& out) {
 namespace {
 
 int run_export(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe export RUN_DIR --mcap [--out F.mcap]");
+  floe::core::Args args(argv, "floe export RUN_DIR [--mcap] [--netcdf [--origin LAT,LON]] [--out PATH]");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "--mcap  the whole run (RUN_DIR/run.lcmlog) as an MCAP file for Foxglove, default\n"
@@ -83,27 +84,40 @@ int run_export(const std::vector<std::string>& argv) {
               << "        LTP/STP plans, ice underside, ridges, mission box, Chla samples, GP map slice,\n"
               << "        events); message times are mission times; zstd chunks, index and summary.\n"
               << "        floe launch writes it at the end of every run (--no-mcap skips it).\n"
-              << "--out   the output file (only with a single format).\n"
+              << "--netcdf  CF-1.8 NetCDF products into RUN_DIR/netcdf: samples.nc and navigation.nc\n"
+              << "        (featureType trajectory: time, lat/lon from --origin, depth positive down, chla as\n"
+              << "        mass_concentration_of_chlorophyll_a_in_sea_water in mg m-3) and map.nc (the final GP\n"
+              << "        map: mean, sd, probability of exceeding the hotspot level, depth-integrated column).\n"
+              << "        floe launch writes them at the end of every run (--no-netcdf skips them).\n"
+              << "--origin LAT,LON  geographic origin of the NED frame (decimal degrees, default 0,0)\n"
+              << "--out   the output file (--mcap) or folder (--netcdf), only with a single format.\n"
               << "Needs the project virtual environment (scripts/setup). Exit 2 when RUN_DIR is not a run\n"
               << "folder or the environment is missing.\n";
     return 0;
   }
   const bool mcap = args.flag("--mcap");
+  const bool netcdf = args.flag("--netcdf");
+  const auto origin = args.option("--origin");
   const auto out = args.option("--out").value_or("");
   const auto run_dir = args.positionals(1, 1)[0];
-  const int formats = mcap ? 1 : 0;
-  if (formats == 0) throw floe::core::UsageError("expected a format (--mcap)\nusage: " + args.usage());
+  const int formats = (mcap ? 1 : 0) + (netcdf ? 1 : 0);
+  if (formats == 0) throw floe::core::UsageError("expected a format (--mcap, --netcdf)\nusage: " + args.usage());
+  if (origin && !netcdf) throw floe::core::UsageError("--origin: only with --netcdf");
   if (!out.empty() && formats > 1) throw floe::core::UsageError("--out needs a single format");
-  if (!fs::is_regular_file(fs::path(run_dir) / "run.lcmlog"))
-    throw floe::core::UsageError(run_dir + ": expected a run folder with run.lcmlog, got none");
   int rc = 0;
   if (mcap) {
+    if (!fs::is_regular_file(fs::path(run_dir) / "run.lcmlog"))
+      throw floe::core::UsageError(run_dir + ": expected a run folder with run.lcmlog, got none");
     floe::app::require_foxglove_venv("--mcap");
     rc = floe::app::export_mcap(run_dir, out);
+  }
+  if (netcdf) {
+    const int n = floe::app::export_netcdf(run_dir, origin.value_or("0,0"), out);
+    if (rc == 0) rc = n;
   }
   return rc;
 }
 
 }  // namespace
 
-FLOE_COMMAND("export", "a run folder as MCAP for Foxglove (floe export RUN_DIR --mcap)", run_export);
+FLOE_COMMAND("export", "a run folder as MCAP for Foxglove (--mcap) or CF NetCDF products (--netcdf)", run_export);

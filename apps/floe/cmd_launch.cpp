@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "export_netcdf.hpp"
 #include "floe/core/args.hpp"
 #include "floe/runtime/launcher.hpp"
 #include "foxglove_tools.hpp"
@@ -22,16 +23,28 @@ void export_run_mcap(const std::string& dir) {
   }
 }
 
+// The post-run NetCDF products: reported on failure, never fatal.
+void export_run_netcdf(const std::string& dir) {
+  try {
+    const int rc = floe::app::export_netcdf(dir, "0,0", "");
+    if (rc != 0) std::cerr << "[launch] the NetCDF export of " << dir << " failed (exit " << rc << ")\n";
+  } catch (const std::exception& e) {
+    std::cerr << "[launch] no NetCDF products: " << e.what() << "\n";
+  }
+}
+
 int run_launch(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe launch CONFIG.yaml [--set key.path=value ...] [--out DIR] [--no-progress] [--no-report] [--no-mcap] [--recorder builtin|lcm-logger]");
+  floe::core::Args args(argv, "floe launch CONFIG.yaml [--set key.path=value ...] [--out DIR] [--no-progress] [--no-report] [--no-mcap] [--no-netcdf] [--recorder builtin|lcm-logger]");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "Starts the process set of CONFIG.yaml in order, records all LCM traffic into DIR/run.lcmlog,\n"
               << "shows a progress line and stops everything at the end of the mission or on Ctrl-C.\n"
               << "DIR (default runs/<config>-<date>-<time>) always gets run.json, summary.json and the\n"
               << "processes' logs, also when the run aborts, and DIR/run.mcap for Foxglove (floe export --mcap;\n"
-              << "--no-mcap skips it, a failure there is reported and does not change the exit code).\n"
-              << "Exit code 0 only when the run ended normally;\n"
+              << "--no-mcap skips it) and DIR/netcdf/*.nc (floe export --netcdf; --no-netcdf skips them); a\n"
+              << "failure there is reported and does not change the exit code.\n"
+              << "Exit code 0 when the run ended normally, 3 when it reached its end with faults (named in\n"
+              << "run.json), 1 when it aborted;\n"
               << "2 for configuration errors (nothing is started).\n";
     return 0;
   }
@@ -42,14 +55,16 @@ int run_launch(const std::vector<std::string>& argv) {
   o.observer = std::make_shared<floe::app::MissionProgress>();
   const bool report = !args.flag("--no-report");
   const bool mcap = !args.flag("--no-mcap");
+  const bool netcdf = !args.flag("--no-netcdf") && report;  // the map needs the summary's survey products
   const auto recorder = args.option("--recorder").value_or("builtin");
   if (recorder != "builtin" && recorder != "lcm-logger")
     throw floe::core::UsageError("--recorder: expected builtin or lcm-logger, got '" + recorder + "'");
   o.use_lcm_logger = recorder == "lcm-logger";
   o.config_file = args.positionals(1, 1)[0];
-  return floe::runtime::launch(o, [report, mcap](const std::string& dir) {
+  return floe::runtime::launch(o, [report, mcap, netcdf](const std::string& dir) {
     floe::app::finish_run_folder(dir, report);
     if (mcap) export_run_mcap(dir);
+    if (netcdf) export_run_netcdf(dir);
   });
 }
 

@@ -1,5 +1,6 @@
 // The survey products of a run folder (floe science), for the commands that
-// need them (floe science, floe netcdf; later summary.json and floe export).
+// need them (floe science, floe export --netcdf; summary.json computes the same
+// products in report/gp_metrics.cpp).
 #pragma once
 
 #include <optional>

@@ -1,5 +1,7 @@
 #include "floe/report/gp_metrics.hpp"
 
+#include "floe/report/science.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -101,6 +103,17 @@ void write_gp_metrics(floe::core::JsonWriter& w, const std::vector<floe_msgs::gp
   w.field("replay_out_of_sync", out_of_sync);
   w.field("series", std::string("gp_rmse.csv (at every snapshot, 10 x 10 x 2 m grid)"));
   w.end_object();
+  if (replica.ready()) {
+    // The survey products of the final model (science.hpp), and the same
+    // quantities against the simulated truth; maps in science_*.csv.
+    ScienceOptions so;
+    so.level = hotspot_level;
+    const ScienceResult science = compute_science(replica.model(), box, so);
+    const ScienceTruth reference = truth_from_field(truth, box, science.grid);
+    const TruthMetrics against = compare_with_truth(science, reference);
+    write_science_json(w, science, &against);
+    write_science_csvs(run_dir, science, &reference);
+  }
 }
 
 }  // namespace floe::report

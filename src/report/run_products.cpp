@@ -17,12 +17,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <vector>
 
 #include "floe/core/config.hpp"
 #include "floe/core/json.hpp"
+#include "floe/report/actuators.hpp"
 #include "floe/report/gp_metrics.hpp"
 #include "floe/runtime/gp_link.hpp"
 #include "floe/runtime/log.hpp"
@@ -264,11 +266,27 @@ struct TrackingFigures {
   std::vector<double> err3, errz, err3_settled, errz_settled;  // |e| and |e_z| (m), all and after settling
   double max_shallower = NAN;  // max of z_ref - z_true (m): what the planners' clearance margin must cover
   std::int64_t active_since = -1;
-  int stern_changes = 0, rudder_changes = 0;
-  double active_time_s = 0;
+  std::vector<ActuatorSample> commands;  // the active commands (fin activity, report/actuators.hpp)
 };
 
-// trajectory.csv: truth joined with the command of the same tick.
+// The command stamped nearest to `utime`, within kCommandMatchUs: in
+// lockstep the one of the same tick, in realtime (where stamps differ) the
+// closest one; end() when none is that close.
+constexpr std::int64_t kCommandMatchUs = 100000;
+std::map<std::int64_t, floe_msgs::actuator_command_t>::const_iterator nearest_command(
+    const std::map<std::int64_t, floe_msgs::actuator_command_t>& commands, std::int64_t utime) {
+  auto after = commands.lower_bound(utime);
+  auto best = commands.end();
+  if (after != commands.end()) best = after;
+  if (after != commands.begin()) {
+    auto before = std::prev(after);
+    if (best == commands.end() || utime - before->first < best->first - utime) best = before;
+  }
+  if (best == commands.end() || std::llabs(best->first - utime) > kCommandMatchUs) return commands.end();
+  return best;
+}
+
+// trajectory.csv: truth joined with the command nearest in time (of the same tick in lockstep).
 TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const ProductOptions& opt) {
   TrackingFigures f;
   std::vector<double>& err3 = f.err3;
@@ -277,10 +295,6 @@ TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const
   std::vector<double>& errz_settled = f.errz_settled;
   double& max_shallower = f.max_shallower;
   std::int64_t& active_since = f.active_since;
-  int& stern_changes = f.stern_changes;
-  int& rudder_changes = f.rudder_changes;
-  double last_stern_sign = 0, last_rudder_sign = 0;
-  double& active_time_s = f.active_time_s;
   {
     std::ofstream out(dir / "trajectory.csv");
     out << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,rpm,cmd_rudder,cmd_stern,cmd_rpm,"
@@ -295,7 +309,7 @@ TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const
       for (double v : s.eta) out << "," << num(v);
       for (double v : s.nu) out << "," << num(v);
       out << "," << num(s.rudder_rad) << "," << num(s.stern_rad) << "," << num(s.rpm);
-      const auto it = L.commands.find(s.utime);
+      const auto it = nearest_command(L.commands, s.utime);
       if (it == L.commands.end() || !it->second.active) {
         out << ",,,,,,,,,,,,,0\n";
         continue;
@@ -317,14 +331,7 @@ TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const
         err3_settled.push_back(n3);
         errz_settled.push_back(std::fabs(e[2]));
       }
-      // Fin chattering: sign changes of the commanded deflections (ignoring tiny ones).
-      const double ss = std::fabs(c.stern_rad) < 1e-4 ? 0.0 : (c.stern_rad > 0 ? 1.0 : -1.0);
-      if (ss != 0 && last_stern_sign != 0 && ss != last_stern_sign) ++stern_changes;
-      if (ss != 0) last_stern_sign = ss;
-      const double rs = std::fabs(c.rudder_rad) < 1e-4 ? 0.0 : (c.rudder_rad > 0 ? 1.0 : -1.0);
-      if (rs != 0 && last_rudder_sign != 0 && rs != last_rudder_sign) ++rudder_changes;
-      if (rs != 0) last_rudder_sign = rs;
-      active_time_s = seconds(s.utime - active_since);
+      f.commands.push_back(ActuatorSample{seconds(s.utime), c.rudder_rad, c.stern_rad, c.rpm});
     }
   }
   return f;
@@ -407,8 +414,7 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
   const floe::world::WorldConfig& world_cfg = folder.world;
   const bool have_world = folder.have_world;
   const floe::gp::GpConfig& gp_cfg = folder.gp;
-  const auto& [err3, errz, err3_settled, errz_settled, max_shallower, active_since, stern_changes, rudder_changes,
-               active_time_s] = tracking;
+  const auto& [err3, errz, err3_settled, errz_settled, max_shallower, active_since, commands] = tracking;
   const auto& [values, first_hot, hot] = sampled;
   floe::core::JsonWriter w(true);
   w.begin_object();
@@ -440,6 +446,18 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
     w.field("ridge_collisions", s.ridge_collisions);
     w.field("collisions", s.ice_collisions + s.ridge_collisions);
     w.field("box_exits", s.box_exits);
+    w.field("time_outside_box_s", s.time_outside_box_s);
+    if (have_world) {
+      // How far the true vehicle got outside the box, and below its floor (m).
+      double outside = 0.0, below = 0.0;
+      for (const auto& t : L.truth) {
+        const Eigen::Vector3d p(t.eta[0], t.eta[1], t.eta[2]);
+        outside = std::max(outside, world_cfg.box.distance_outside(p));
+        below = std::max(below, p.z() - world_cfg.box.max.z());
+      }
+      w.field("max_outside_box_m", outside);
+      w.field("deepest_below_box_m", below);
+    }
     w.field("time_in_warning_s", s.time_in_warning_s);
     w.field("time_in_collision_s", s.time_in_collision_s);
     w.end_object();
@@ -461,10 +479,17 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
     w.field("settled_rms_m", rms(err3_settled)).field("settled_max_m", mx(err3_settled));
     w.field("settled_rms_depth_m", rms(errz_settled)).field("settled_max_depth_m", mx(errz_settled));
     w.end_object();
+    // Commanded fin activity while the controller was active (report/actuators.hpp:
+    // sign changes outside a 0.05 deg deadband, time at the limits).
+    const ActuatorLimits limits;
+    const ActuatorMetrics a = actuator_metrics(commands, limits);
     w.key("actuators").begin_object();
-    const double minutes = std::max(active_time_s, 1e-9) / 60.0;
-    w.field("stern_sign_changes", stern_changes).field("stern_sign_changes_per_min", stern_changes / minutes);
-    w.field("rudder_sign_changes", rudder_changes).field("rudder_sign_changes_per_min", rudder_changes / minutes);
+    w.field("deadband_deg", floe::core::rad_to_deg(limits.deadband));
+    w.field("stern_sign_changes", a.stern.sign_changes).field("stern_sign_changes_per_min", a.stern.sign_changes_per_min);
+    w.field("rudder_sign_changes", a.rudder.sign_changes).field("rudder_sign_changes_per_min", a.rudder.sign_changes_per_min);
+    w.field("stern_saturated_share", a.stern.saturated_share).field("rudder_saturated_share", a.rudder.saturated_share);
+    w.field("stern_rms_deg", floe::core::rad_to_deg(a.stern.rms)).field("rudder_rms_deg", floe::core::rad_to_deg(a.rudder.rms));
+    w.field("rpm_mean", a.rpm_mean).field("rpm_saturated_share", a.rpm_saturated_share);
     w.end_object();
   }
   {
@@ -547,6 +572,38 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
     w.end_object();
   }
   w.end_object();
+  {
+    // Faults: every FAULT event (a death or hang named by the launcher, an
+    // injected fault, the failsafe or the watchdog engaging), and the time the
+    // control flew the failsafe (from "failsafe engaged" to "hand-back complete",
+    // or to the end of the log).
+    w.key("faults").begin_object();
+    std::int64_t count = 0, engagements = 0;
+    double in_failsafe = 0.0, engaged_at = -1.0;
+    w.key("list").begin_array();
+    for (const auto& e : L.events) {
+      if (e.kind == floe_msgs::mission_event_t::FAULT) {
+        ++count;
+        w.begin_object();
+        w.field("t", seconds(e.utime)).field("source", e.source).field("text", e.text);
+        w.end_object();
+      }
+      if (e.source != "control") continue;
+      if (e.text.find("failsafe engaged") != std::string::npos && engaged_at < 0) {
+        engaged_at = seconds(e.utime);
+        ++engagements;
+      } else if (e.text.find("hand-back complete") != std::string::npos && engaged_at >= 0) {
+        in_failsafe += seconds(e.utime) - engaged_at;
+        engaged_at = -1.0;
+      }
+    }
+    if (engaged_at >= 0) in_failsafe += seconds(L.last_utime) - engaged_at;
+    w.end_array();
+    w.field("count", count);
+    w.field("failsafe_engagements", engagements);
+    w.field("time_in_failsafe_s", in_failsafe);
+    w.end_object();
+  }
   w.key("events").begin_array();
   for (const auto& e : L.events) {
     w.begin_object();

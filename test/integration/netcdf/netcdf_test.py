@@ -1,4 +1,4 @@
-"""floe netcdf on a synthetic run folder (no mission needed).
+"""floe export --netcdf on a synthetic run folder (no mission needed).
 
   netcdf_test.py products   files opened back (netCDF4, xarray): CF attributes,
                             coordinates, values equal to the run's CSVs
@@ -73,7 +73,7 @@ def run(args):
 
 def products(d):
     run(["science", d, "--grid", "12,8,5", "--draws", "100"])
-    run(["netcdf", d, "--origin", "%g,%g" % ORIGIN])
+    run(["export", d, "--netcdf", "--origin", "%g,%g" % ORIGIN])
     out = os.path.join(d, "netcdf")
     import netCDF4
     import xarray as xr
@@ -131,7 +131,7 @@ def products(d):
     check(abs(float(peak["y"][0]) - 30) <= 5 and abs(float(peak["x"][0]) - 20) <= 5, "map peak near (30, 20)")
 
     # Bad input: one line, exit 2.
-    p = subprocess.run([BIN, "netcdf", d, "--origin", "north"], capture_output=True, text=True)
+    p = subprocess.run([BIN, "export", d, "--netcdf", "--origin", "north"], capture_output=True, text=True)
     check(p.returncode == 2 and "--origin" in p.stderr and p.stderr.count("\n") == 1, "bad --origin: " + p.stderr)
     print("netcdf products: ok")
 
@@ -142,7 +142,7 @@ def cf(d):
         print("SKIP: %s is not installed (scripts/setup installs it from scripts/requirements.txt)" % checker)
         sys.exit(77)
     run(["science", d, "--grid", "12,8,5", "--draws", "100"])
-    run(["netcdf", d, "--origin", "%g,%g" % ORIGIN])
+    run(["export", d, "--netcdf", "--origin", "%g,%g" % ORIGIN])
     for name in ("samples.nc", "navigation.nc", "map.nc"):
         path = os.path.join(d, "netcdf", name)
         p = subprocess.run([checker, "--test=cf:1.8", "--criteria=normal", path], capture_output=True, text=True)

@@ -4,8 +4,8 @@
 // The map comes from the survey products (science_run.hpp), computed first
 // when the folder has none.
 //
-// export_netcdf() is the entry `floe export RUN_DIR --netcdf` calls; until
-// that command exists, `floe netcdf RUN_DIR` reaches it.
+// export_netcdf() is what `floe export RUN_DIR --netcdf` and the end of
+// `floe launch` call.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -44,29 +44,3 @@ int export_netcdf(const std::string& run_dir, const std::string& origin, const s
 }
 
 }  // namespace floe::app
-
-namespace {
-
-int run_netcdf(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe netcdf RUN_DIR [--origin LAT,LON] [--out DIR]");
-  if (args.help_requested()) {
-    std::cout << "usage: " << args.usage() << "\n\n"
-              << "CF-1.8 NetCDF files of a run folder, into DIR (default RUN_DIR/netcdf):\n"
-              << "  samples.nc     Chla samples, featureType trajectory (time, lat, lon, depth positive down,\n"
-              << "                 chla: mass_concentration_of_chlorophyll_a_in_sea_water, mg m-3)\n"
-              << "  navigation.nc  the vehicle's track, featureType trajectory (attitude, surge speed)\n"
-              << "  map.nc         the final GP map on its grid: chla_mean, chla_sd, p_exceed (hotspot level),\n"
-              << "                 depth-integrated chla_column(_sd), lat/lon, an azimuthal-equidistant grid mapping\n"
-              << "The map is science_map.csv of `floe science` (computed with its defaults when absent).\n"
-              << "  --origin LAT,LON  geographic origin of the NED frame in decimal degrees (default 0,0)\n";
-    return 0;
-  }
-  const std::string origin = args.option("--origin").value_or("0,0");
-  const std::string out = args.option("--out").value_or("");
-  const auto runs = args.positionals(1, 1);
-  return floe::app::export_netcdf(runs[0], origin, out);
-}
-
-}  // namespace
-
-FLOE_COMMAND("netcdf", "CF-1.8 NetCDF products of a run folder (samples, navigation, GP map)", run_netcdf);
