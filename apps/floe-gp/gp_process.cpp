@@ -4,8 +4,11 @@
 //   gp: {...}   # runtime::load_gp_block: the model (gp/config.hpp) and the
 //               # process keys rate, snapshot_period, map_period, map_grid, fit_apply_delay
 //
-// At its rate it adds the samples that arrived (in sequence order: data
-// hygiene and the duplicate/budget policies are the library's) and publishes
+// At its rate it adds the samples that arrived (in sequence order, runtime::
+// SampleSequencer: a gap - a lost sample, or everything before the first
+// sample a restarted floe-gp sees - is asked for again on CHLA_REQUEST and
+// filled by floe-sim, so a restart rebuilds the same model; data hygiene and
+// the duplicate/budget policies are the library's) and publishes
 // a DELTA on GP_MODEL; every snapshot_period (and after new hyperparameters)
 // a SNAPSHOT (runtime/gp_link.hpp). Every map_period it publishes the
 // posterior mean and variance on a grid (GP_MAP). With gp.fit.enabled it
@@ -13,6 +16,7 @@
 // a copy of the model, never blocking the updates; the result is applied at
 // start + fit_apply_delay (lockstep waits for it there, so runs stay
 // deterministic; realtime applies it as soon as it is ready after that).
+#include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/gp_map_t.hpp>
 #include <floe_msgs/gp_model_t.hpp>
@@ -44,7 +48,10 @@ class GpProcess : public Process {
     floe::runtime::load_gp_block(r, config_, settings_);
     const auto& clock = run_config().clock;
     publisher_ = std::make_unique<floe::runtime::GpPublisher>(floe::gp::make_gp(config_));
-    subscribe(channels::kChlaSample, [this](const floe_msgs::chla_sample_t& m) { inbox_[m.seq] = m; });
+    subscribe(channels::kChlaSample, [this](const floe_msgs::chla_sample_t& m) {
+      sequencer_.offer(m, utime_to_seconds(now()));
+    });
+    chla_request_out_ = publishes(channels::kChlaRequest);
     gp_model_out_ = publishes(channels::kGpModel);
     gp_map_out_ = publishes(channels::kGpMap);
     // Snapshot first: at t = 0 it is the replicas' starting point.
@@ -70,13 +77,24 @@ class GpProcess : public Process {
  private:
   void update(std::int64_t t) {
     maybe_apply_fit(t);
-    for (const auto& [seq, s] : inbox_) {
-      const auto result = publisher_->add(static_cast<std::uint64_t>(seq),
+    const double ts = utime_to_seconds(t);
+    for (const auto& s : sequencer_.take(ts)) {
+      const auto result = publisher_->add(static_cast<std::uint64_t>(s.seq),
                                           Eigen::Vector3d(s.position[0], s.position[1], s.position[2]), s.value);
       if (result != floe::gp::AddResult::Added && result != floe::gp::AddResult::Merged)
-        warn("sample " + std::to_string(seq) + ": " + floe::gp::to_string(result));
+        warn("sample " + std::to_string(s.seq) + ": " + floe::gp::to_string(result));
     }
-    inbox_.clear();
+    if (const auto missing = sequencer_.request(ts)) {
+      // A gap in the sequence (a lost sample, or a restart: everything before the first one seen).
+      floe_msgs::chla_request_t m{};
+      m.utime = t;
+      m.requester = name();
+      m.from_seq = missing->first;
+      m.to_seq = missing->second;
+      chla_request_out_.publish(m);
+      warn("samples " + std::to_string(missing->first) + " to " + std::to_string(missing->second - 1) +
+           " missing: asked floe-sim for them again");
+    }
     if (publisher_->snapshot_due())
       gp_model_out_.publish(publisher_->make_snapshot(t));
     else if (publisher_->has_pending_delta())
@@ -138,11 +156,12 @@ class GpProcess : public Process {
   floe::gp::GpConfig config_;
   floe::runtime::GpProcessSettings settings_;
   std::unique_ptr<floe::runtime::GpPublisher> publisher_;
-  std::map<std::int64_t, floe_msgs::chla_sample_t> inbox_;  // by seq: added in sample order
+  floe::runtime::SampleSequencer sequencer_;  // samples added in sequence order, gaps asked for again
   std::future<floe::gp::FitResult> fit_;
   std::int64_t fit_apply_at_ = 0;
   floe::runtime::Publisher<floe_msgs::gp_model_t> gp_model_out_;
   floe::runtime::Publisher<floe_msgs::gp_map_t> gp_map_out_;
+  floe::runtime::Publisher<floe_msgs::chla_request_t> chla_request_out_;
 };
 
 }  // namespace

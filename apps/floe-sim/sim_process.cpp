@@ -14,6 +14,7 @@
 // latest command stamped before t: zero-order hold from the tick it was
 // computed in). Sensors sample the true state at their own rates.
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/ice_altitude_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
@@ -24,6 +25,8 @@
 #include <limits>
 #include <memory>
 #include <set>
+#include <utility>
+#include <vector>
 #include <optional>
 
 #include "floe/runtime/convert.hpp"
@@ -87,6 +90,9 @@ class SimProcess : public Process {
       if (!watchdog_->command_received(utime_to_seconds(m.utime), c, utime_to_seconds(now())))
         warn("actuator command refused (not finite, out of order or stamped ahead of now)");
     });
+    subscribe(channels::kChlaRequest, [this](const floe_msgs::chla_request_t& m) {
+      chla_requests_.emplace_back(m.from_seq, m.to_seq);
+    });
     vehicle_state_out_ = publishes(channels::kVehicleState);
     vehicle_truth_out_ = publishes(channels::kVehicleTruth);
     chla_sample_out_ = publishes(channels::kChlaSample);
@@ -133,6 +139,14 @@ class SimProcess : public Process {
 
   void step(std::int64_t t) {
     advance(t);
+    // Samples asked for again (a restarted or gapped floe-gp): as first sent.
+    for (const auto& [from, to] : chla_requests_) {
+      const std::int64_t end = to < 0 ? static_cast<std::int64_t>(chla_sent_.size())
+                                      : std::min<std::int64_t>(to, static_cast<std::int64_t>(chla_sent_.size()));
+      for (std::int64_t k = std::max<std::int64_t>(0, from); k < end; ++k)
+        chla_sample_out_.publish(chla_sent_[static_cast<std::size_t>(k)]);
+    }
+    chla_requests_.clear();
     const auto& x = integrator_->state();
     const floe::core::MotionState true_state = truth();
     floe_msgs::vehicle_state_t m{};
@@ -170,6 +184,7 @@ class SimProcess : public Process {
       m.value = *fault == floe::runtime::SensorFaultMode::Nan ? std::numeric_limits<double>::quiet_NaN() : last_chla_;
     }
     last_chla_ = m.value;
+    chla_sent_.push_back(m);
     chla_sample_out_.publish(m);
   }
 
@@ -268,6 +283,8 @@ class SimProcess : public Process {
   std::unique_ptr<floe::vehicle::ActuatorWatchdog> watchdog_;
   double last_chla_ = 0.0;                              // the last published sample value (faults.sensor freeze)
   std::optional<floe_msgs::ice_altitude_t> last_dvl_;   // the last published DVL reading
+  std::vector<floe_msgs::chla_sample_t> chla_sent_;      // every sample, by seq (sent again on request)
+  std::vector<std::pair<std::int64_t, std::int64_t>> chla_requests_;  // [from, to) asked for
   std::set<const floe::runtime::SensorFault*> sensor_fault_announced_;
   std::int64_t chla_seq_ = 0;
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_state_out_;

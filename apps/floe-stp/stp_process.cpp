@@ -25,6 +25,7 @@
 #include <memory>
 #include <optional>
 
+#include "floe/core/input_age.hpp"
 #include "floe/planning/config.hpp"
 #include "floe/planning/model.hpp"
 #include "floe/planning/planners.hpp"
@@ -49,7 +50,15 @@ class StpProcess : public Process {
     floe::planning::load_stp_config(r, config);  // every key of the block
     const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
     const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
-    tracker_ = std::make_unique<floe::planning::StpTracker>(options, config.tracker(), config.planner);
+    floe::planning::StpTrackerSettings tracker = config.tracker();
+    if (config.ltp_max_age <= 0.0) {
+      // The LTP's own rate (its block, or its default) fixes how old its plan may get.
+      floe::planning::LtpConfig ltp;
+      auto lr = document().optional_section("ltp");
+      lr.optional("rate", ltp.rate, floe::core::positive());
+      tracker.ltp_max_age = floe::core::default_max_age(ltp.rate);
+    }
+    tracker_ = std::make_unique<floe::planning::StpTracker>(options, tracker, config.planner);
 
     subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });
     subscribe(channels::kIceAltitude, [this](const floe_msgs::ice_altitude_t& m) {
@@ -73,6 +82,15 @@ class StpProcess : public Process {
     const floe::planning::StpCycle cycle =
         tracker_->step(ts, vehicle, floe::runtime::make_constraints(settings_, ice_, ridges_));
     const floe::planning::StpStepResult& result = cycle.result;
+    if (tracker_->ltp_stale() != ltp_stale_) {
+      ltp_stale_ = tracker_->ltp_stale();
+      publish_event(ltp_stale_ ? floe_msgs::mission_event_t::FAULT : floe_msgs::mission_event_t::INFO,
+                    ltp_stale_ ? floe_msgs::mission_event_t::SEV_WARNING : floe_msgs::mission_event_t::SEV_INFO,
+                    ltp_stale_ ? "stp: the LTP plan in force is older than " +
+                                     std::to_string(tracker_->settings().ltp_max_age) +
+                                     " s: tracking the safe fallback"
+                               : "stp: a fresh LTP plan is in force again");
+    }
     if (cycle.lead.pulled && (tracker_->lead_pulls() == 1 || tracker_->lead_pulls() % 100 == 0))
       warn("planner state pulled back toward the vehicle " + std::to_string(tracker_->lead_pulls()) +
            " times so far (" + std::to_string(tracker_->lead_held_off()) + " of them held farther than max_lead " +
@@ -127,6 +145,7 @@ class StpProcess : public Process {
   std::optional<floe_msgs::ice_altitude_t> ice_;
   std::optional<floe_msgs::ridge_detections_t> ridges_;
   std::int64_t seq_ = 0;
+  bool ltp_stale_ = false;  // the LTP plan in force is past stp.ltp_max_age
   floe::runtime::Publisher<floe_msgs::planner_reference_t> planner_reference_out_;
   floe::runtime::Publisher<floe_msgs::plan_t> stp_plan_out_;
 };

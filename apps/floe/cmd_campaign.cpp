@@ -112,7 +112,9 @@ MissionState mission_state(const fs::path& run) {
     const YAML::Node n = YAML::LoadFile(rj.string());
     s.verdict = n["verdict"] ? n["verdict"].as<std::string>() : "";
     s.finished = static_cast<bool>(n["exit_code"]);
-    s.completed = s.finished && s.verdict == "completed";
+    // Reached its end (faults, if any, are named in its summary), and its
+    // products are written: the launcher writes run.json before the summary.
+    s.completed = s.finished && s.verdict.rfind("completed", 0) == 0 && fs::exists(run / "summary.json", ec);
     if (n["wall_time_s"]) s.wall_time_s = n["wall_time_s"].as<double>();
   } catch (const std::exception&) {
     s.verdict = "unreadable run.json";

@@ -87,6 +87,7 @@ StpTrackerSettings StpConfig::tracker() const {
   t.dt = 1.0 / rate;
   t.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
   t.max_lead = max_lead;
+  if (ltp_max_age > 0.0) t.ltp_max_age = ltp_max_age;
   return t;
 }
 
@@ -95,6 +96,7 @@ void load_stp_config(ConfigReader r, StpConfig& c) {
   r.optional("steps", c.steps, floe::core::int_in_range(1, 1000));
   r.optional("tracking", c.tracking);
   r.optional("max_lead", c.max_lead, floe::core::in_range(0.5, 1000.0));
+  r.optional("ltp_max_age", c.ltp_max_age, floe::core::in_range(0.0, 1e6));
   load_solver_options(r.optional_section("solver"), c.solver);
   load_stp_planner_settings(r, c.planner);  // finishes the block
 }

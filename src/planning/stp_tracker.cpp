@@ -1,5 +1,7 @@
 #include "floe/planning/stp_tracker.hpp"
 
+#include "floe/planning/fallback.hpp"
+
 #include <algorithm>
 #include <utility>
 
@@ -12,7 +14,11 @@ void StpTracker::add_ltp_plan(Plan plan, double valid_from) { pending_.emplace_b
 
 StpReference StpTracker::reference(double t, const Constraints& constraints) const {
   StpReference ref;
-  if (ltp_) {
+  if (ltp_ && ltp_stale_ && state_) {
+    ref.inputs = safe_fallback_inputs(*state_, constraints, settings_.steps, settings_.dt);
+    ref.dt = settings_.dt;
+    ref.offset = 0.0;
+  } else if (ltp_) {
     ref.inputs = ltp_->inputs;
     ref.dt = ltp_->dt;
     ref.offset = std::max(0.0, t - ltp_->t0);
@@ -36,6 +42,7 @@ StpCycle StpTracker::step(double t, const State& vehicle, const Constraints& con
   else if (t > t_prev_)
     *state_ = rk4_step(*state_, input_, t - t_prev_);
 
+  ltp_stale_ = ltp_ && t - ltp_->t0 > settings_.ltp_max_age;
   StpCycle cycle;
   StpProblem problem;
   problem.constraints = constraints;

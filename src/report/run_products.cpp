@@ -20,6 +20,7 @@
 #include <iterator>
 #include <map>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "floe/core/config.hpp"
@@ -130,6 +131,7 @@ std::string csv_text(std::string s) {
 struct RunLog {
   std::vector<floe_msgs::vehicle_state_t> truth;
   std::map<std::int64_t, floe_msgs::actuator_command_t> commands;
+  std::set<std::int64_t> sample_seqs;
   std::vector<floe_msgs::planner_reference_t> references;
   std::vector<floe_msgs::chla_sample_t> samples;
   std::vector<floe_msgs::mission_event_t> events;
@@ -168,7 +170,7 @@ RunLog read_run_log(const std::string& path) {
       }
     } else if (c == ch::kChlaSample.name) {
       floe_msgs::chla_sample_t m;
-      if (decode_record(r, m)) L.samples.push_back(m);
+      if (decode_record(r, m) && L.sample_seqs.insert(m.seq).second) L.samples.push_back(m);  // once: sent again on request
     } else if (c == ch::kMissionEvent.name) {
       floe_msgs::mission_event_t m;
       if (!decode_record(r, m)) return;
@@ -618,7 +620,10 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
     w.end_array();
   }
   w.end_object();
-  std::ofstream(dir / "summary.json") << w.str() << "\n";
+  // Written whole or not at all (a reader never sees half a summary).
+  const fs::path tmp = dir / "summary.json.tmp";
+  std::ofstream(tmp) << w.str() << "\n";
+  fs::rename(tmp, dir / "summary.json");
 }
 
 void write_products(const fs::path& dir, const ProductOptions& opt, const FolderConfig& folder, Problems problems) {

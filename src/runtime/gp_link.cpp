@@ -177,4 +177,43 @@ bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
   return true;
 }
 
+
+void SampleSequencer::offer(const floe_msgs::chla_sample_t& sample, double t) {
+  if (sample.seq < next_ || held_.count(sample.seq)) {
+    ++duplicates_;
+    return;
+  }
+  held_.emplace(sample.seq, sample);
+  if (gap_since_ < 0 && held_.begin()->first > next_) gap_since_ = t;
+}
+
+std::vector<floe_msgs::chla_sample_t> SampleSequencer::take(double t) {
+  std::vector<floe_msgs::chla_sample_t> out;
+  while (true) {
+    while (!held_.empty() && held_.begin()->first == next_) {
+      out.push_back(held_.begin()->second);
+      held_.erase(held_.begin());
+      ++next_;
+    }
+    if (held_.empty()) {
+      gap_since_ = -1.0;
+      break;
+    }
+    if (gap_since_ < 0) gap_since_ = t;
+    if (t - gap_since_ < give_up_s_) break;
+    lost_ += held_.begin()->first - next_;  // the gap stays open too long: skip it
+    next_ = held_.begin()->first;
+    gap_since_ = -1.0;
+  }
+  return out;
+}
+
+std::optional<std::pair<std::int64_t, std::int64_t>> SampleSequencer::request(double t) {
+  if (held_.empty() || held_.begin()->first == next_) return std::nullopt;
+  if (t - last_request_ < retry_s_) return std::nullopt;
+  last_request_ = t;
+  ++requests_;
+  return std::make_pair(next_, held_.begin()->first);
+}
+
 }  // namespace floe::runtime

@@ -409,6 +409,10 @@ void Supervisor::on_tick(const lcm::ReceiveBuffer*, const std::string&, const fl
 void Supervisor::on_event(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::mission_event_t* e) {
   mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(e->utime));
   if (e->kind == floe_msgs::mission_event_t::END_OF_MISSION) mission_ended_ = true;
+  // A fault a process reports (the failsafe or the watchdog engaging, a sensor
+  // fault, a stale input) is a fault of the run as much as the launcher's own.
+  if (e->kind == floe_msgs::mission_event_t::FAULT && e->source != "launch")
+    faults_.push_back(Fault{utime_to_seconds(e->utime), e->source, e->text});
   if (e->severity >= floe_msgs::mission_event_t::SEV_WARNING && e->source != "launch") {  // its own are printed
     if (tty_ && options_.progress) std::cerr << "\r\033[K";
     std::cerr << "[" << e->source << "] t=" << utime_to_seconds(e->utime) << " s: " << e->text << std::endl;

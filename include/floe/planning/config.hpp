@@ -55,6 +55,7 @@ struct StpConfig {
   int steps = 10;                      // N_stp, 1..1000
   std::array<double, 3> tracking{1.0, 1.0, 1.0};  // diag Gamma
   double max_lead = 4.0;               // m, 0.5..1000: the lead rule's sphere
+  double ltp_max_age = 0.0;            // s, >= 0: an LTP plan older than this is stale; 0: derived from the LTP's rate
   StpPlannerSettings planner{1e-6, true, true, {}};  // feasibility_tol, certify_reference, ice_recovery (on in
                                                      // the process), fallback
   SolverOptions solver;                // solver: {...}

@@ -12,7 +12,10 @@
 //     toward the vehicle when it leads by more than max_lead (m), no farther
 //     than keeps the rest of the plan in force feasible;
 //  4. the STP (eq. 6) is solved from eta_check tracking the LTP plan in force
-//     (before the first LTP plan: straight ahead at the lowest speed), by
+//     (before the first LTP plan: straight ahead at the lowest speed; once the
+//     plan in force is older than ltp_max_age - a hung or silent LTP - the
+//     safe fallback sequence from eta_check, fallback.hpp, never the plan
+//     tracked past its age), by
 //     StpPlanner, which keeps the rest of its last feasible solution or the
 //     safe fallback in force when a solve fails;
 //  5. the first input of the plan in force becomes nu_stp, the rest of it the
@@ -24,6 +27,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <optional>
 
 #include "floe/planning/planners.hpp"
@@ -35,6 +39,9 @@ struct StpTrackerSettings {
   double dt = 0.2;                              // s, T_stp (the step length is the period)
   Eigen::Vector3d tracking{1.0, 1.0, 1.0};      // diag Gamma
   double max_lead = 4.0;                        // m, the lead rule's sphere radius
+  // s: an LTP plan this long after its start (t0) is stale; the process sets
+  // it from the LTP's rate (core/input_age.hpp default_max_age). Infinite: never.
+  double ltp_max_age = std::numeric_limits<double>::infinity();
 };
 
 struct StpCycle {
@@ -60,6 +67,8 @@ class StpTracker {
   std::int64_t lead_pulls() const { return lead_pulls_; }
   std::int64_t lead_held_off() const { return lead_held_off_; }
   std::int64_t ice_recoveries() const { return ice_recoveries_; }
+  // True while the LTP plan in force is past ltp_max_age (the STP tracks the safe fallback).
+  bool ltp_stale() const { return ltp_stale_; }
 
  private:
   StpReference reference(double t, const Constraints& constraints) const;
@@ -75,6 +84,7 @@ class StpTracker {
   std::int64_t lead_pulls_ = 0;
   std::int64_t lead_held_off_ = 0;
   std::int64_t ice_recoveries_ = 0;
+  bool ltp_stale_ = false;
 };
 
 }  // namespace floe::planning

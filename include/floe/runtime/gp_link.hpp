@@ -19,6 +19,9 @@
 // Sizes: snapshot 44 n + ~150 bytes (n <= budget.max_samples), delta 44 bytes
 // per add + 8 per removal.
 #pragma once
+#include <utility>
+#include <map>
+#include <floe_msgs/chla_sample_t.hpp>
 
 #include <floe_msgs/gp_model_t.hpp>
 
@@ -108,5 +111,37 @@ std::int64_t model_checksum(const floe::gp::GaussianProcess& gp);
 
 floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m);
 floe::gp::PriorMean prior_of(const floe_msgs::gp_model_t& m);
+
+
+// Chla samples in sequence order (floe-gp): hands out the contiguous run from
+// the next expected sequence number, holds later samples while a gap is open,
+// and names the range to ask floe-sim for again (CHLA_REQUEST) - at once, then
+// every retry_s while it stays open. A gap still open after give_up_s is
+// skipped (its samples are counted lost), so one lost sample never blocks the
+// model. A restarted floe-gp starts at 0: its first sample opens the gap of
+// everything before it, which floe-sim sends again, so the model is rebuilt
+// from the same ordered samples. Duplicates (samples sent again) are dropped.
+class SampleSequencer {
+ public:
+  SampleSequencer(double retry_s = 2.0, double give_up_s = 30.0) : retry_s_(retry_s), give_up_s_(give_up_s) {}
+  // A received sample (seq >= 0), at mission time t (s).
+  void offer(const floe_msgs::chla_sample_t& sample, double t);
+  // The samples that are next in sequence, in order.
+  std::vector<floe_msgs::chla_sample_t> take(double t);
+  // The range [from, to) to request now, if any.
+  std::optional<std::pair<std::int64_t, std::int64_t>> request(double t);
+  std::int64_t next_seq() const { return next_; }
+  std::int64_t duplicates() const { return duplicates_; }
+  std::int64_t lost() const { return lost_; }
+  std::int64_t requests() const { return requests_; }
+
+ private:
+  double retry_s_, give_up_s_;
+  std::map<std::int64_t, floe_msgs::chla_sample_t> held_;  // seq >= next_
+  std::int64_t next_ = 0;
+  double gap_since_ = -1.0;     // mission s when the current gap was first seen
+  double last_request_ = -1e18;
+  std::int64_t duplicates_ = 0, lost_ = 0, requests_ = 0;
+};
 
 }  // namespace floe::runtime

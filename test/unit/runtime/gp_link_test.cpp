@@ -104,3 +104,61 @@ TEST(GpLink, NewHyperparametersRequireASnapshot) {
   EXPECT_EQ(replica.model().hyperparameters().lengthscales, h.lengthscales);
   EXPECT_TRUE(bit_identical(master.model(), replica.model()));
 }
+
+namespace {
+floe_msgs::chla_sample_t sample(std::int64_t seq) {
+  floe_msgs::chla_sample_t s{};
+  s.utime = seq * 5000000;
+  s.seq = seq;
+  s.value = 0.1 * static_cast<double>(seq);
+  return s;
+}
+std::vector<std::int64_t> seqs(const std::vector<floe_msgs::chla_sample_t>& v) {
+  std::vector<std::int64_t> out;
+  for (const auto& s : v) out.push_back(s.seq);
+  return out;
+}
+}  // namespace
+
+TEST(SampleSequencer, HandsOutSamplesInOrderAndAsksForAGapAtOnce) {
+  floe::runtime::SampleSequencer q(2.0, 30.0);
+  q.offer(sample(0), 0.0);
+  q.offer(sample(1), 5.0);
+  EXPECT_EQ(seqs(q.take(5.0)), (std::vector<std::int64_t>{0, 1}));
+  EXPECT_FALSE(q.request(5.0));
+  q.offer(sample(3), 15.0);  // 2 was lost
+  EXPECT_TRUE(q.take(15.0).empty()) << "3 waits for 2";
+  const auto r = q.request(15.0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(*r, (std::pair<std::int64_t, std::int64_t>{2, 3}));
+  EXPECT_FALSE(q.request(16.0)) << "asked less than retry_s ago";
+  EXPECT_TRUE(q.request(17.5)) << "asked again";
+  q.offer(sample(2), 18.0);
+  q.offer(sample(3), 18.0);  // sent again as well
+  EXPECT_EQ(seqs(q.take(18.0)), (std::vector<std::int64_t>{2, 3}));
+  EXPECT_EQ(q.duplicates(), 1);
+  EXPECT_EQ(q.lost(), 0);
+}
+
+TEST(SampleSequencer, ARestartAsksForEverythingBeforeItsFirstSample) {
+  floe::runtime::SampleSequencer q;
+  q.offer(sample(20), 100.0);
+  const auto r = q.request(100.0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(*r, (std::pair<std::int64_t, std::int64_t>{0, 20}));
+  for (std::int64_t k = 0; k < 20; ++k) q.offer(sample(k), 101.0);
+  const auto all = q.take(101.0);
+  ASSERT_EQ(all.size(), 21u);
+  for (std::int64_t k = 0; k <= 20; ++k) EXPECT_EQ(all[static_cast<std::size_t>(k)].seq, k);
+}
+
+TEST(SampleSequencer, SkipsAGapThatStaysOpenTooLong) {
+  floe::runtime::SampleSequencer q(2.0, 30.0);
+  q.offer(sample(0), 0.0);
+  q.take(0.0);
+  q.offer(sample(2), 10.0);
+  EXPECT_TRUE(q.take(39.0).empty());
+  EXPECT_EQ(seqs(q.take(40.5)), (std::vector<std::int64_t>{2}));
+  EXPECT_EQ(q.lost(), 1);
+  EXPECT_EQ(q.next_seq(), 3);
+}

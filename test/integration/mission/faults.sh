@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The paper mission under injected faults (faults: block), each case asserting
+# what the fault table of the README says must hold: no collision, no
+# clearance warning, the fault named in run.json and summary.json, and a
+# verdict that is never a plain "completed" (exit 3: completed with faults).
+#   stp_stopped   realtime (time warp 4): floe-stp stopped 15 s of wall time
+#                 (60 s of mission time); floe-control flies the failsafe and
+#                 hands back when the STP continues.
+#   ltp_stopped   realtime (time warp 4): floe-ltp stopped 15 s; the STP tracks
+#                 the safe fallback once the plan in force is past its age.
+#   control_killed  lockstep: floe-control killed at 60 s, on_exit restart.
+#   gp_killed     lockstep: floe-gp killed at 100 s, on_exit restart: the
+#                 restarted floe-gp asks floe-sim for every sample again and
+#                 ends with every sample accounted for.
+#   dvl_nan       lockstep: the DVL returns NaN for 30 s.
+#   chla_nan      lockstep: the Chla sensor returns NaN for 30 s; the samples
+#                 are refused by the GP and counted.
+source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
+cfg="$SRC/config/under_ice.yaml"
+case=${1:?stp_stopped|ltp_stopped|control_killed|gp_killed|dvl_nan|chla_nan}
+launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
+  local name=$1; shift
+  local code=0
+  "$FLOE" launch "$cfg" --out "$WORK/$name" --no-progress --no-mcap --no-netcdf "$@" 2>"$WORK/$name.err" || code=$?
+  [ "$code" = 3 ] || fail "$name: launch exited $code, expected 3 ($(grep '^\[launch\]' "$WORK/$name.err" | tail -3))"
+}
+check() {  # check RUN EXPR MESSAGE
+  python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)" "$WORK/$1/summary.json" \
+    || fail "$1: $3"
+}
+safe() {  # the monitor's safety figures
+  check "$1" 'd["safety"]["collisions"] == 0' "collisions $(json "$WORK/$1/summary.json" 'd["safety"]')"
+  check "$1" 'd["safety"]["clearance_warnings"] == 0' "clearance warnings $(json "$WORK/$1/summary.json" 'd["safety"]')"
+  check "$1" 'd["safety"]["max_outside_box_m"] < 1.0' "left the box by $(json "$WORK/$1/summary.json" 'd["safety"]["max_outside_box_m"]') m"
+  json "$WORK/$1/run.json" 'd["verdict"]' | grep -q "^completed with" || fail "$1: verdict $(json "$WORK/$1/run.json" 'd["verdict"]')"
+}
+has_event() {  # has_event RUN TEXT
+  check "$1" "any('$2' in e['text'] for e in d['events'])" "no event with '$2'"
+}
+realtime=(--set clock.mode=realtime --set clock.time_warp=4 --set clock.end_time=200)
+case $case in
+  stp_stopped)
+    launch stp "${realtime[@]}" --set processes.stp.heartbeat_timeout=60 \
+      --set 'faults.stop=[{process: stp, at: 40, duration: 15}]'
+    safe stp
+    check stp 'd["faults"]["failsafe_engagements"] >= 1' "the failsafe never engaged: $(json "$WORK/stp/summary.json" 'd["faults"]')"
+    check stp 'd["faults"]["time_in_failsafe_s"] > 20' "time in failsafe $(json "$WORK/stp/summary.json" 'd["faults"]["time_in_failsafe_s"]') s"
+    has_event stp "hand-back complete"
+    has_event stp "injected: stopped"
+    note "stp stopped: $(json "$WORK/stp/summary.json" '"failsafe %.1f s, min clearance %.2f m, min ridge %.2f" % (d["faults"]["time_in_failsafe_s"], d["safety"]["min_ice_clearance_m"], d["safety"]["min_ridge_value"])')"
+    ;;
+  ltp_stopped)
+    launch ltp "${realtime[@]}" --set processes.ltp.heartbeat_timeout=60 \
+      --set 'faults.stop=[{process: ltp, at: 40, duration: 15}]'
+    safe ltp
+    has_event ltp "tracking the safe fallback"
+    has_event ltp "a fresh LTP plan is in force again"
+    note "ltp stopped: $(json "$WORK/ltp/summary.json" '"min clearance %.2f m, min ridge %.2f, box exits %d" % (d["safety"]["min_ice_clearance_m"], d["safety"]["min_ridge_value"], d["safety"]["box_exits"])')"
+    ;;
+  control_killed)
+    launch control --set clock.end_time=150 --set processes.control.on_exit=restart \
+      --set 'faults.kill=[{process: control, at: 60}]'
+    safe control
+    [ "$(json "$WORK/control/run.json" 'd["processes"]["control"]["restarts"]')" = 1 ] || fail "control was not restarted"
+    check control 'any(f["source"] == "launch" and "control" in f["text"] for f in d["faults"]["list"])' "the kill is not named"
+    ;;
+  gp_killed)
+    launch gp --set clock.end_time=200 --set processes.gp.on_exit=restart --set 'faults.kill=[{process: gp, at: 100}]'
+    safe gp
+    [ "$(json "$WORK/gp/run.json" 'd["processes"]["gp"]["restarts"]')" = 1 ] || fail "gp was not restarted"
+    # The restarted model holds the samples from before the kill too (without them: about half).
+    check gp 'd["gp"]["samples_in_model"] >= 0.95 * d["samples"]["count"]' \
+      "samples lost: $(json "$WORK/gp/summary.json" '(d["gp"]["samples_in_model"], d["samples"]["count"])')"
+    grep -q "asked floe-sim for them again" "$WORK/gp/gp.log" || fail "the restarted floe-gp did not ask for the samples"
+    ;;
+  dvl_nan)
+    launch dvl --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: nan}]'
+    safe dvl
+    has_event dvl "dvl returns NaN"
+    ;;
+  chla_nan)
+    launch chla --set clock.end_time=150 --set 'faults.sensor=[{sensor: chla, at: 60, duration: 30, mode: nan}]'
+    safe chla
+    n=$(grep -c "sample [0-9]*: rejected_nonfinite" "$WORK/chla/gp.log" || true)
+    [ "$n" -ge 5 ] || fail "chla: $n NaN samples refused and counted by floe-gp, expected >= 5"
+    ;;
+  *) fail "unknown case $case" ;;
+esac
