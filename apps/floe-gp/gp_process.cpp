@@ -52,6 +52,7 @@ class GpProcess : public Process {
       sequencer_.offer(m, utime_to_seconds(now()));
     });
     chla_request_out_ = publishes(channels::kChlaRequest);
+    subscribe(channels::kGpRequest, [this](const floe_msgs::gp_request_t&) { snapshot_requested_ = true; });
     gp_model_out_ = publishes(channels::kGpModel);
     gp_map_out_ = publishes(channels::kGpMap);
     // Snapshot first: at t = 0 it is the replicas' starting point.
@@ -95,9 +96,10 @@ class GpProcess : public Process {
       warn("samples " + std::to_string(missing->first) + " to " + std::to_string(missing->second - 1) +
            " missing: asked floe-sim for them again");
     }
-    if (publisher_->snapshot_due())
+    if (publisher_->snapshot_due() || snapshot_requested_) {  // a replica that missed a message asked for one
+      snapshot_requested_ = false;
       gp_model_out_.publish(publisher_->make_snapshot(t));
-    else if (publisher_->has_pending_delta())
+    } else if (publisher_->has_pending_delta())
       gp_model_out_.publish(publisher_->make_delta(t));
   }
 
@@ -162,6 +164,7 @@ class GpProcess : public Process {
   floe::runtime::Publisher<floe_msgs::gp_model_t> gp_model_out_;
   floe::runtime::Publisher<floe_msgs::gp_map_t> gp_map_out_;
   floe::runtime::Publisher<floe_msgs::chla_request_t> chla_request_out_;
+  bool snapshot_requested_ = false;
 };
 
 }  // namespace

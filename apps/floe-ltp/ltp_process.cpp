@@ -95,13 +95,33 @@ class LtpProcess : public Process {
         warn("fault injection: GP_MODEL message " + std::to_string(gp_messages_ - 1) + " dropped");
         return;
       }
-      if (!replica_->apply(m)) warn("gp replica: " + replica_->last_problem());
+      if (!replica_->apply(m)) {
+        warn("gp replica: " + replica_->last_problem() + "; asking floe-gp for a snapshot");
+        snapshot_wanted_ = true;
+      }
     });
     ltp_plan_out_ = publishes(channels::kLtpPlan);
     add_task("ltp", config.rate, period, [this](std::int64_t t) { plan(t); });
+    // A replica that missed a message asks for a snapshot at once (at the STP's
+    // rate), so the LTP plans on the prior for less than one of its periods.
+    gp_request_out_ = publishes(channels::kGpRequest);
+    const std::int64_t tick = run_config().clock.tick_us();
+    const std::int64_t sync_period = lockstep() ? ((200000 + tick - 1) / tick) * tick : 200000;  // 0.2 s on the tick grid
+    add_task("gp_sync", 1e6 / static_cast<double>(sync_period), sync_period,
+             [this](std::int64_t t) { request_snapshot(t); });
   }
 
  private:
+  void request_snapshot(std::int64_t t) {
+    if (!snapshot_wanted_) return;
+    snapshot_wanted_ = false;
+    floe_msgs::gp_request_t m{};
+    m.utime = t;
+    m.requester = name();
+    m.have_version = replica_->ready() ? static_cast<std::int64_t>(replica_->model().version()) : -1;
+    gp_request_out_.publish(m);
+  }
+
   void plan(std::int64_t t) {
     const double ts = utime_to_seconds(t);
     const auto eta = floe::planning::ltp_start_state(ts, planner_state_, vehicle_);
@@ -151,6 +171,8 @@ class LtpProcess : public Process {
   std::int64_t gp_messages_ = 0;
   std::int64_t seq_ = 0;
   floe::runtime::Publisher<floe_msgs::plan_t> ltp_plan_out_;
+  bool snapshot_wanted_ = false;
+  floe::runtime::Publisher<floe_msgs::gp_request_t> gp_request_out_;
 };
 
 }  // namespace

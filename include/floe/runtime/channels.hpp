@@ -11,6 +11,7 @@
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/gp_map_t.hpp>
 #include <floe_msgs/gp_model_t.hpp>
+#include <floe_msgs/gp_request_t.hpp>
 #include <floe_msgs/ice_altitude_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
 #include <floe_msgs/plan_t.hpp>
@@ -49,6 +50,7 @@ inline constexpr Channel<floe_msgs::actuator_command_t> kActuatorCommand{"ACTUAT
 // floe-gp
 inline constexpr Channel<floe_msgs::gp_model_t> kGpModel{"GP_MODEL"};  // deltas at 5 Hz, snapshots
 inline constexpr Channel<floe_msgs::gp_map_t> kGpMap{"GP_MAP"};        // every map_period
+inline constexpr Channel<floe_msgs::gp_request_t> kGpRequest{"GP_REQUEST"};  // a replica asks for a snapshot
 // floe-ltp, floe-stp
 inline constexpr Channel<floe_msgs::plan_t> kLtpPlan{"LTP_PLAN"};                                  // 0.5 Hz
 inline constexpr Channel<floe_msgs::plan_t> kStpPlan{"STP_PLAN"};                                  // 5 Hz

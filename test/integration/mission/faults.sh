@@ -8,6 +8,8 @@
 #                 hands back when the STP continues.
 #   ltp_stopped   realtime (time warp 4): floe-ltp stopped 15 s; the STP tracks
 #                 the safe fallback once the plan in force is past its age.
+#   control_stopped realtime (time warp 4): floe-control stopped 15 s; floe-sim's
+#                 actuator watchdog centres the fins and stops the propeller.
 #   control_killed  lockstep: floe-control killed at 60 s, on_exit restart.
 #   gp_killed     lockstep: floe-gp killed at 100 s, on_exit restart: the
 #                 restarted floe-gp asks floe-sim for every sample again and
@@ -17,7 +19,7 @@
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
-case=${1:?stp_stopped|ltp_stopped|control_killed|gp_killed|dvl_nan|chla_nan}
+case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|dvl_nan|chla_nan}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift
   local code=0
@@ -56,6 +58,13 @@ case $case in
     has_event ltp "tracking the safe fallback"
     has_event ltp "a fresh LTP plan is in force again"
     note "ltp stopped: $(json "$WORK/ltp/summary.json" '"min clearance %.2f m, min ridge %.2f, box exits %d" % (d["safety"]["min_ice_clearance_m"], d["safety"]["min_ridge_value"], d["safety"]["box_exits"])')"
+    ;;
+  control_stopped)
+    launch control "${realtime[@]}" --set processes.control.heartbeat_timeout=60 \
+      --set 'faults.stop=[{process: control, at: 40, duration: 15}]'
+    safe control
+    has_event control "actuator watchdog engaged"
+    has_event control "actuator watchdog released"
     ;;
   control_killed)
     launch control --set clock.end_time=150 --set processes.control.on_exit=restart \
