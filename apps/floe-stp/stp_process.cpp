@@ -22,6 +22,7 @@
 #include <floe_msgs/vehicle_state_t.hpp>
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <optional>
 
@@ -91,10 +92,16 @@ class StpProcess : public Process {
                                      " s: tracking the safe fallback"
                                : "stp: a fresh LTP plan is in force again");
     }
-    if (cycle.lead.pulled && (tracker_->lead_pulls() == 1 || tracker_->lead_pulls() % 100 == 0))
-      warn("planner state pulled back toward the vehicle " + std::to_string(tracker_->lead_pulls()) +
-           " times so far (" + std::to_string(tracker_->lead_held_off()) + " of them held farther than max_lead " +
-           std::to_string(tracker_->settings().max_lead) + " m to keep the plan in force feasible)");
+    // The lead rule says when it engages and when it releases (its counts are
+    // in the summary's lead_rule block), on the process log, not as a warning.
+    if (cycle.lead.pulled != lead_engaged_) {
+      lead_engaged_ = cycle.lead.pulled;
+      if (lead_engaged_) lead_engaged_at_ = ts;
+      std::cout << name() << ": t=" << ts << " s: lead rule "
+                << (lead_engaged_ ? "engaged (the vehicle lags the planner state by more than max_lead)"
+                                  : "released after " + std::to_string(ts - lead_engaged_at_) + " s")
+                << "; " << tracker_->lead_pulls() << " cycles pulled back so far\n";
+    }
     if (result.ice_recovery_m > 0.0 && result.source == floe::planning::PlanSource::Solve &&
         (tracker_->ice_recoveries() == 1 || tracker_->ice_recoveries() % 50 == 0))
       warn(result.message + " (" + std::to_string(tracker_->ice_recoveries()) + " recovery solves so far)");
@@ -146,6 +153,8 @@ class StpProcess : public Process {
   std::optional<floe_msgs::ridge_detections_t> ridges_;
   std::int64_t seq_ = 0;
   bool ltp_stale_ = false;  // the LTP plan in force is past stp.ltp_max_age
+  bool lead_engaged_ = false;
+  double lead_engaged_at_ = 0.0;
   floe::runtime::Publisher<floe_msgs::planner_reference_t> planner_reference_out_;
   floe::runtime::Publisher<floe_msgs::plan_t> stp_plan_out_;
 };

@@ -218,6 +218,7 @@ struct FolderConfig {
   bool have_world = false;
   floe::gp::GpConfig gp;
   std::uint64_t seed = 1;
+  double max_lead_m = 4.0;  // stp.max_lead: the lead rule's sphere
 };
 
 // What could not be read or written while making the products: each line
@@ -241,6 +242,10 @@ FolderConfig read_folder_config(const fs::path& dir, Problems& problems) {
       f.have_world = true;
     }
     if (doc.reader().has("seed")) f.seed = doc.root()["seed"].as<std::uint64_t>();
+    if (doc.reader().has("stp")) {
+      const YAML::Node lead = doc.root()["stp"]["max_lead"];
+      if (lead) f.max_lead_m = lead.as<double>();
+    }
     if (doc.reader().has("gp")) {
       floe::runtime::GpProcessSettings unused;
       floe::runtime::load_gp_block(doc.section("gp"), f.gp, unused);
@@ -525,6 +530,23 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
       w.key("reference_sources").begin_object();
       static const char* names[] = {"stp_solution", "stp_previous", "safe_fallback", "scripted", "hold"};
       for (const auto& [s, n] : L.reference_sources) w.field(s >= 0 && s < 5 ? names[s] : "unknown", n);
+      w.end_object();
+      // The STP's lead rule (planner_reference_t.lead_distance >= max_lead: the
+      // planner state was pulled back toward the vehicle that cycle).
+      std::int64_t engaged = 0, held_off = 0, engagements = 0;
+      bool was = false;
+      for (const auto& r : L.references) {
+        const bool on = r.lead_distance >= folder.max_lead_m - 1e-9;
+        engaged += on;
+        held_off += r.lead_distance > folder.max_lead_m + 1e-6;
+        engagements += on && !was;
+        was = on;
+      }
+      w.key("lead_rule").begin_object();
+      w.field("max_lead_m", folder.max_lead_m);
+      w.field("cycles", static_cast<std::int64_t>(L.references.size()));
+      w.field("engaged_cycles", engaged).field("held_off_cycles", held_off).field("engagements", engagements);
+      w.field("engaged_share", L.references.empty() ? 0.0 : static_cast<double>(engaged) / L.references.size());
       w.end_object();
     }
   }

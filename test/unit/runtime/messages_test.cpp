@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
+#include <floe_msgs/gp_request_t.hpp>
 #include <floe_msgs/demo_payload_t.hpp>
 #include <floe_msgs/gp_map_t.hpp>
 #include <floe_msgs/gp_model_t.hpp>
@@ -46,6 +48,8 @@ void fill(floe_msgs::actuator_command_t& m) {
   m.desired_heading = 0.7; m.active = true;
   for (int i = 0; i < 3; ++i) { m.position_error[i] = v(i); m.reference_position[i] = v(i + 3); m.reference_velocity[i] = v(i + 6); }
 }
+void fill(floe_msgs::chla_request_t& m) { m.requester = "gp"; m.from_seq = 3; m.to_seq = 9; }
+void fill(floe_msgs::gp_request_t& m) { m.requester = "ltp"; m.have_version = 41; }
 void fill(floe_msgs::chla_sample_t& m) { m.seq = 5; for (int i = 0; i < 3; ++i) m.position[i] = v(i); m.value = 0.87; }
 void fill(floe_msgs::ice_altitude_t& m) { m.valid = true; m.altitude = 8.5; m.vehicle_depth = 11; m.max_range = 100; }
 void fill(floe_msgs::ridge_detections_t& m) {
@@ -136,6 +140,8 @@ TEST(Messages, EveryTypeRoundTripsOverMemq) {
   round_trip<floe_msgs::vehicle_state_t>();
   round_trip<floe_msgs::actuator_command_t>();
   round_trip<floe_msgs::chla_sample_t>();
+  round_trip<floe_msgs::chla_request_t>();
+  round_trip<floe_msgs::gp_request_t>();
   round_trip<floe_msgs::ice_altitude_t>();
   round_trip<floe_msgs::ridge_detections_t>();
   round_trip<floe_msgs::planner_reference_t>();
