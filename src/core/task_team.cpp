@@ -1,7 +1,6 @@
 #include "floe/core/task_team.hpp"
 
 #include <algorithm>
-#include <memory>
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -13,74 +12,139 @@
 namespace floe::core {
 
 namespace {
-// Pauses a helper spins before it sleeps: 2^15 pauses is 0.1-1.5 ms (a
-// pause is ~41 ns on the KVM machine floe is measured on), longer than the
-// gap between the GP calls of one Ipopt iteration.
-constexpr int kSpinsBeforeSleep = 1 << 15;
+
+// An idle helper checks for a new run kPausesPerRound times a round (a
+// pause is ~40 ns on the machines floe is measured on) and yields the core at
+// the end of every round (sched_yield: back at once when nothing else is
+// runnable on the core, else the other thread runs first), for kSpinRounds
+// rounds (~0.2 ms on a free core), then sleeps. The GP calls of one Ipopt
+// iteration come ~20-150 us apart, so on a free core a helper rarely sleeps;
+// on a busy one the yields hand the core to whoever needs it.
+constexpr int kPausesPerRound = 64;
+constexpr int kSpinRounds = 64;
+
 }  // namespace
 
+void TaskTeam::Job::begin(int parts) {
+  const auto count = static_cast<std::size_t>(parts);
+  if (capacity_ < count) {
+    winner_ = std::make_unique<std::atomic<int>[]>(count);
+    capacity_ = count;
+  }
+  for (std::size_t p = 0; p < count; ++p) winner_[p].store(-1, std::memory_order_relaxed);
+  parts_ = parts;
+  next_.store(0, std::memory_order_relaxed);
+}
+
 TaskTeam::TaskTeam(int helpers) {
-  threads_.reserve(static_cast<std::size_t>(std::max(0, helpers)));
-  for (int i = 0; i < helpers; ++i) threads_.emplace_back([this, i] { helper_loop(i); });
+  const int count = std::max(0, helpers);
+  helper_ = std::make_unique<HelperState[]>(static_cast<std::size_t>(std::max(1, count)));
+  threads_.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) threads_.emplace_back([this, i] { helper_loop(i); });
 }
 
 TaskTeam::~TaskTeam() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stop_.store(true, std::memory_order_release);
+    stop_.store(true, std::memory_order_seq_cst);
   }
   wake_.notify_all();
   for (auto& t : threads_) t.join();
 }
 
-void TaskTeam::run(int parts, const std::function<void(int)>& task) {
-  parts = std::clamp(parts, 1, helpers() + 1);
-  if (parts == 1) {
-    task(0);
-    return;
-  }
-  task_ = &task;
-  parts_ = parts;
-  // Every helper acknowledges every run, even one with no part in it, so that
-  // none still reads task_/parts_ when the next run() writes them.
-  pending_.store(helpers(), std::memory_order_relaxed);
-  {
-    // The lock orders the epoch change against a helper that is about to
-    // sleep (it re-checks the epoch under the same lock).
-    std::lock_guard<std::mutex> lock(mutex_);
-    epoch_.fetch_add(1, std::memory_order_release);
-  }
-  if (sleepers_.load(std::memory_order_acquire) > 0) wake_.notify_all();
-  task(0);
-  for (int spins = 0; pending_.load(std::memory_order_acquire) != 0; ++spins) {
-    if (spins < kSpinsBeforeSleep)
-      FLOE_CPU_RELAX();
-    else
-      std::this_thread::yield();
+std::uint64_t TaskTeam::parts_won_by_helpers() const {
+  std::uint64_t sum = 0;
+  for (int i = 0; i < helpers(); ++i) sum += helper_[static_cast<std::size_t>(i)].won.load(std::memory_order_relaxed);
+  return sum;
+}
+
+void TaskTeam::set_claim_hook(void (*hook)(int thread, int part)) { hook_.store(hook, std::memory_order_release); }
+
+bool TaskTeam::in_use(const Job* job) const {
+  for (int i = 0; i < helpers(); ++i)
+    if (helper_[static_cast<std::size_t>(i)].hazard.load(std::memory_order_seq_cst) == job) return true;
+  return false;
+}
+
+void TaskTeam::claim_and_run(Job& job, int thread) {
+  for (;;) {
+    if (auto* hook = hook_.load(std::memory_order_acquire)) hook(thread, -1);
+    const int part = job.next_.fetch_add(1, std::memory_order_acq_rel);
+    if (part >= job.parts_) return;
+    if (auto* hook = hook_.load(std::memory_order_acquire)) hook(thread, part);
+    job.run_part(part, thread);
+    int none = -1;
+    // Release: the outputs are written before anyone reads this winner.
+    if (job.winner_[static_cast<std::size_t>(part)].compare_exchange_strong(none, thread, std::memory_order_acq_rel) &&
+        thread > 0)
+      helper_[static_cast<std::size_t>(thread - 1)].won.fetch_add(1, std::memory_order_relaxed);
   }
 }
 
+void TaskTeam::run(int parts, const std::shared_ptr<Job>& job) {
+  if (parts <= 0) return;
+  Job& j = *job;
+  // Jobs of earlier runs that no helper uses any more are let go.
+  retired_.erase(std::remove_if(retired_.begin(), retired_.end(), [&](const auto& r) { return !in_use(r.get()); }),
+                 retired_.end());
+  j.begin(parts);
+  if (parts == 1 || helpers() == 0) {
+    claim_and_run(j, 0);
+    return;
+  }
+  // The job first, then the epoch a helper waits on: a helper that sees the
+  // new epoch finds the job. seq_cst against sleepers_: a helper about to
+  // sleep either sees this epoch or is counted (it increments, then checks).
+  current_.store(&j, std::memory_order_seq_cst);
+  epoch_.fetch_add(1, std::memory_order_seq_cst);
+  if (sleepers_.load(std::memory_order_seq_cst) > 0) {
+    // Taking the lock orders the notify after a sleeper's check of epoch_.
+    { std::lock_guard<std::mutex> lock(mutex_); }
+    wake_.notify_all();
+  }
+  claim_and_run(j, 0);
+  // Nothing left to claim: run every part a helper has not finished, the
+  // most recently claimed (the least advanced) first, instead of waiting.
+  for (int p = parts - 1; p >= 0; --p) {
+    if (j.winner_[static_cast<std::size_t>(p)].load(std::memory_order_acquire) >= 0) continue;
+    j.run_part(p, 0);
+    int none = -1;
+    if (j.winner_[static_cast<std::size_t>(p)].compare_exchange_strong(none, 0, std::memory_order_acq_rel))
+      ++overtaken_;
+  }
+  current_.store(nullptr, std::memory_order_seq_cst);
+  // A helper that still runs an overtaken part holds the job (its hazard was
+  // published before it re-read current_, so this check sees it).
+  if (in_use(&j)) retired_.push_back(job);
+}
+
 void TaskTeam::helper_loop(int index) {
+  HelperState& self = helper_[static_cast<std::size_t>(index)];
   std::uint64_t seen = 0;
+  const auto news = [&] {
+    return epoch_.load(std::memory_order_acquire) != seen || stop_.load(std::memory_order_acquire);
+  };
   for (;;) {
-    std::uint64_t now = epoch_.load(std::memory_order_acquire);
-    for (int spins = 0; now == seen && spins < kSpinsBeforeSleep && !stop_.load(std::memory_order_relaxed); ++spins) {
-      FLOE_CPU_RELAX();
-      now = epoch_.load(std::memory_order_acquire);
+    bool ready = false;
+    for (int round = 0; round < kSpinRounds && !ready; ++round) {
+      for (int i = 0; i < kPausesPerRound && !(ready = news()); ++i) FLOE_CPU_RELAX();
+      if (!ready) std::this_thread::yield();
     }
-    if (now == seen) {
+    if (!ready) {
       std::unique_lock<std::mutex> lock(mutex_);
-      sleepers_.fetch_add(1, std::memory_order_acq_rel);
-      wake_.wait(lock, [&] {
-        return stop_.load(std::memory_order_acquire) || epoch_.load(std::memory_order_acquire) != seen;
-      });
-      sleepers_.fetch_sub(1, std::memory_order_acq_rel);
-      now = epoch_.load(std::memory_order_acquire);
+      sleepers_.fetch_add(1, std::memory_order_seq_cst);
+      while (epoch_.load(std::memory_order_seq_cst) == seen && !stop_.load(std::memory_order_seq_cst)) wake_.wait(lock);
+      sleepers_.fetch_sub(1, std::memory_order_relaxed);
     }
     if (stop_.load(std::memory_order_acquire)) return;
-    seen = now;
-    if (index + 1 < parts_) (*task_)(index + 1);
-    pending_.fetch_sub(1, std::memory_order_release);
+    seen = epoch_.load(std::memory_order_acquire);
+    Job* job = current_.load(std::memory_order_seq_cst);
+    if (job == nullptr) continue;  // that run is over already
+    // Hazard first, then re-read: either the caller's end-of-run check sees
+    // the hazard (and keeps the job alive), or this re-read sees the run over.
+    self.hazard.store(job, std::memory_order_seq_cst);
+    if (current_.load(std::memory_order_seq_cst) == job) claim_and_run(*job, index + 1);
+    self.hazard.store(nullptr, std::memory_order_release);
   }
 }
 

@@ -1,25 +1,46 @@
-// A calling thread plus a fixed set of persistent helper threads that split
-// one short, repeated piece of work between them (e.g. the GP predictions of
-// one Ipopt evaluation, ~20-1000 us each, called thousands of times per
+// A calling thread plus a fixed set of persistent helper threads that share
+// one short, repeated piece of work cut into parts (e.g. the GP predictions
+// of one Ipopt evaluation, ~20-3000 us each, called thousands of times per
 // solve). Starting a thread per call would cost more than it saves; a pool
 // with a queue would be more than this needs.
 //
-//   TaskTeam team(1);                         // one helper: two parts at once
-//   team.run(2, [&](int part) { ... });       // part 0 here, part 1 on the helper
+// The rule that keeps a run at worst as slow as the caller alone, however
+// busy the cores are: the caller never waits for a helper.
+//  - Parts are claimed one at a time from a shared counter, by the caller as
+//    well as by the helpers; a helper that is descheduled claims nothing, and
+//    the caller runs the parts nobody has started.
+//  - When no part is left to claim, the caller runs itself every part that a
+//    helper has claimed and not yet finished (the most recently claimed
+//    first), rather than wait for it: a part may run twice, on two threads,
+//    and the first to finish it stands (Job::winner). So each part writes
+//    into outputs of its own thread, and depends on nothing but its index:
+//    the result is then the same bits for any team size, any load and any
+//    winner.
+//  - A helper may still be running an overtaken part when run() returns, so
+//    a Job owns everything its parts read and write (copies of the inputs,
+//    a share of any model), and the team keeps the job alive until that
+//    helper has let go of it. A job can be run again once it is not in use
+//    (use_count() == 1 of the caller's shared_ptr after run()).
 //
-// run() returns once every part has finished. Parts must not throw (a throw
-// on a helper terminates). Between calls a helper spins briefly (the next
-// call usually comes within microseconds), then sleeps on a condition
-// variable, so an idle team costs no CPU. One caller at a time per team: a
-// team belongs to the thread that created it (see `for_this_thread`).
-// No clock is read; which thread computes which part never changes a result
-// as long as each part's work does not depend on the thread it runs on.
+//   struct Squares : floe::core::TaskTeam::Job {
+//     std::vector<double> in, out[2];                    // out per thread
+//     void run_part(int p, int t) override { out[t][p] = in[p] * in[p]; }
+//   };
+//   auto job = std::make_shared<Squares>(...);
+//   team.run(4, job);                                    // then out[job->winner(p)][p]
+//
+// Helpers wait for the next run by spinning for a bounded count (yielding
+// the core at every round to any other runnable thread), as the next run
+// usually comes within microseconds, then sleep on a condition variable: an
+// idle team costs no CPU. The caller never sleeps in run(). No clock is read.
+// Parts must not throw (a throw on a helper terminates). One caller at a time
+// per team: a team belongs to the thread that created it (`for_this_thread`).
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
-#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -28,6 +49,25 @@ namespace floe::core {
 
 class TaskTeam {
  public:
+  // One run's work: run_part(part, thread) computes part `part` on thread
+  // `thread` (0 the caller, i helper i) into that thread's own outputs.
+  class Job {
+   public:
+    virtual ~Job() = default;
+    virtual void run_part(int part, int thread) = 0;
+    // After run(): the thread whose outputs of `part` stand.
+    int winner(int part) const { return winner_[static_cast<std::size_t>(part)].load(std::memory_order_acquire); }
+    int parts() const { return parts_; }
+
+   private:
+    friend class TaskTeam;
+    void begin(int parts);
+    int parts_ = 0;
+    std::size_t capacity_ = 0;
+    alignas(64) std::atomic<int> next_{0};  // next part to claim
+    std::unique_ptr<std::atomic<int>[]> winner_;  // -1 until a thread finished the part
+  };
+
   explicit TaskTeam(int helpers);
   ~TaskTeam();
   TaskTeam(const TaskTeam&) = delete;
@@ -35,24 +75,44 @@ class TaskTeam {
 
   int helpers() const { return static_cast<int>(threads_.size()); }
 
-  // task(0) on the calling thread, task(i) on helper i - 1, for i < parts;
-  // parts is clamped to [1, helpers() + 1].
-  void run(int parts, const std::function<void(int)>& task);
+  // Every part in [0, parts) finished once (see above); parts >= 0.
+  void run(int parts, const std::shared_ptr<Job>& job);
+
+  // Parts finished first by a helper (not by the caller) in all runs, and
+  // parts the caller ran again because a helper had not finished them.
+  std::uint64_t parts_won_by_helpers() const;
+  std::uint64_t parts_overtaken() const { return overtaken_; }
+
+  // Test hook: called with the thread's number (0 the caller, i helper i)
+  // and part -1 before every claim, and with the part claimed right after a
+  // claim (before running it), e.g. to stall a helper before it claims or
+  // while it holds a part, and check that the caller finishes the run.
+  // nullptr: none. May be set at any time.
+  void set_claim_hook(void (*hook)(int thread, int part));
 
   // The calling thread's own team with at least `helpers` helpers (created on
   // first use, kept for the thread's lifetime, grown if a caller asks more).
   static TaskTeam& for_this_thread(int helpers);
 
  private:
+  struct alignas(64) HelperState {
+    std::atomic<Job*> hazard{nullptr};  // the job this helper is using, if any
+    std::atomic<std::uint64_t> won{0};
+  };
+
   void helper_loop(int index);
+  void claim_and_run(Job& job, int thread);
+  bool in_use(const Job* job) const;
 
   std::vector<std::thread> threads_;
-  const std::function<void(int)>* task_ = nullptr;
-  int parts_ = 0;
-  std::atomic<std::uint64_t> epoch_{0};  // incremented per run(); helpers start on a change
-  std::atomic<int> pending_{0};          // helpers yet to finish (or pass on) the current run
+  std::unique_ptr<HelperState[]> helper_;
+  alignas(64) std::atomic<Job*> current_{nullptr};  // the job of the run in progress
+  std::atomic<std::uint64_t> epoch_{0};             // runs started
+  std::vector<std::shared_ptr<Job>> retired_;       // finished runs' jobs a helper still uses
+  std::uint64_t overtaken_ = 0;
+  std::atomic<void (*)(int, int)> hook_{nullptr};
   std::atomic<bool> stop_{false};
-  std::atomic<int> sleepers_{0};
+  std::atomic<int> sleepers_{0};  // helpers asleep (or about to sleep) on wake_
   std::mutex mutex_;
   std::condition_variable wake_;
 };

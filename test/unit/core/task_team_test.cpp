@@ -1,9 +1,13 @@
-// floe::core::TaskTeam: every part runs exactly once per run, on distinct
-// threads, and run() returns only when all have finished.
+// floe::core::TaskTeam: every part finishes once per run and the winner's
+// outputs stand, run() returns without waiting for a stalled helper (the
+// caller runs the parts nobody started, and overtakes a part a helper is
+// stuck in), a job stays alive while a helper still uses it, and the helpers
+// run the parts of a stalled caller.
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <set>
+#include <chrono>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -13,49 +17,196 @@ namespace {
 
 using floe::core::TaskTeam;
 
-TEST(TaskTeam, EveryPartOnceAndAllDoneOnReturn) {
+// out[thread][part] = value(part); counts every run of a part; an optional
+// stall inside a helper's part.
+struct RecordJob final : TaskTeam::Job {
+  explicit RecordJob(int threads, int max_parts)
+      : out(static_cast<std::size_t>(threads), std::vector<long>(static_cast<std::size_t>(max_parts), -1)),
+        runs(static_cast<std::size_t>(max_parts)) {}
+  static long value(int part, long salt) { return 1000 * salt + part * part; }
+  void run_part(int part, int thread) override {
+    if (inside_helper && thread > 0) inside_helper(thread);
+    volatile double x = 0;  // uneven work: the threads finish in varying order
+    for (int i = 0; i < 40 * (part + 1); ++i) x = x + i;
+    out[static_cast<std::size_t>(thread)][static_cast<std::size_t>(part)] = value(part, salt);
+    runs[static_cast<std::size_t>(part)].fetch_add(1);
+  }
+  long result(int part) const {
+    return out[static_cast<std::size_t>(winner(part))][static_cast<std::size_t>(part)];
+  }
+  void reset(long s) {
+    salt = s;
+    for (auto& r : runs) r = 0;
+  }
+  std::vector<std::vector<long>> out;
+  std::vector<std::atomic<int>> runs;
+  long salt = 0;
+  void (*inside_helper)(int thread) = nullptr;
+};
+
+TEST(TaskTeam, EveryPartFinishedAndTheWinnersOutputsStand) {
   TaskTeam team(3);
   EXPECT_EQ(team.helpers(), 3);
-  std::vector<int> hits(4, 0);
+  auto job = std::make_shared<RecordJob>(4, 9);
   for (int round = 0; round < 2000; ++round) {
-    const int parts = 1 + round % 4;
-    std::vector<std::atomic<int>> seen(4);
-    team.run(parts, [&](int part) {
-      // Uneven work, so the caller often finishes first.
-      volatile double x = 0;
-      for (int i = 0; i < 50 * (part + 1); ++i) x = x + i;
-      seen[static_cast<std::size_t>(part)].fetch_add(1);
-    });
-    for (int p = 0; p < 4; ++p) {
-      ASSERT_EQ(seen[static_cast<std::size_t>(p)].load(), p < parts ? 1 : 0) << "round " << round << " part " << p;
-      hits[static_cast<std::size_t>(p)] += seen[static_cast<std::size_t>(p)].load();
+    const int parts = 1 + round % 9;  // fewer and more parts than threads
+    job->reset(round);
+    team.run(parts, job);
+    for (int p = 0; p < parts; ++p) {
+      ASSERT_GE(job->winner(p), 0) << "round " << round << " part " << p;
+      ASSERT_LE(job->winner(p), 3);
+      ASSERT_EQ(job->result(p), RecordJob::value(p, round)) << "round " << round << " part " << p;
+      ASSERT_GE(job->runs[static_cast<std::size_t>(p)].load(), 1);
     }
+    // A part overtaken by the caller may still be running on a helper: the
+    // job is reused only once the team has let go of it.
+    if (job.use_count() > 1) job = std::make_shared<RecordJob>(4, 9);
   }
-  EXPECT_EQ(hits[0], 2000);
-  EXPECT_EQ(hits[3], 500);
+  team.run(0, job);  // no part: nothing runs
 }
 
-TEST(TaskTeam, PartZeroOnTheCallerOthersOnDistinctHelpers) {
+TEST(TaskTeam, NoHelpersRunsEverythingOnTheCaller) {
+  TaskTeam team(0);
+  auto job = std::make_shared<RecordJob>(1, 4);
+  team.run(4, job);
+  for (int p = 0; p < 4; ++p) {
+    EXPECT_EQ(job->winner(p), 0);
+    EXPECT_EQ(job->result(p), RecordJob::value(p, 0));
+  }
+}
+
+// The helpers stop before every claim until released: the caller runs every
+// part and returns without them.
+std::atomic<bool> g_helpers_released{false};
+void stall_helpers(int thread, int part) {
+  if (thread == 0 || part >= 0) return;
+  while (!g_helpers_released.load()) std::this_thread::yield();
+}
+
+TEST(TaskTeam, CallerRunsThePartsAStalledHelperHasNotStarted) {
   TaskTeam team(2);
-  std::vector<std::thread::id> ids(3);
-  team.run(3, [&](int part) { ids[static_cast<std::size_t>(part)] = std::this_thread::get_id(); });
-  EXPECT_EQ(ids[0], std::this_thread::get_id());
-  EXPECT_EQ(std::set<std::thread::id>(ids.begin(), ids.end()).size(), 3u);
-  // More parts than threads are clamped to the threads (run() documents it).
-  std::atomic<int> ran{0};
-  team.run(10, [&](int) { ran.fetch_add(1); });
-  EXPECT_EQ(ran.load(), 3);
+  g_helpers_released = false;
+  team.set_claim_hook(stall_helpers);
+  auto job = std::make_shared<RecordJob>(3, 7);
+  team.run(7, job);
+  for (int p = 0; p < 7; ++p) {
+    EXPECT_EQ(job->winner(p), 0);
+    EXPECT_EQ(job->result(p), RecordJob::value(p, 0));
+    EXPECT_EQ(job->runs[static_cast<std::size_t>(p)].load(), 1);
+  }
+  EXPECT_EQ(team.parts_won_by_helpers(), 0u);
+  EXPECT_EQ(team.parts_overtaken(), 0u);
+  g_helpers_released = true;
+  team.set_claim_hook(nullptr);
 }
 
-TEST(TaskTeam, SleepingHelpersWakeUp) {
+// A helper stuck inside its part (descheduled while computing): the caller
+// waits before its first claim until a helper is inside one, then claims the
+// rest and runs the stuck part itself; run() returns while the helper is
+// still stuck, and the job stays alive until the helper lets go of it.
+std::atomic<bool> g_helper_inside{false};
+std::atomic<bool> g_helper_released{false};
+void stuck_inside(int) {
+  g_helper_inside = true;
+  while (!g_helper_released.load()) std::this_thread::yield();
+}
+void caller_waits_for_a_stuck_helper(int thread, int part) {
+  if (thread != 0 || part >= 0) return;
+  while (!g_helper_inside.load()) std::this_thread::yield();
+}
+
+TEST(TaskTeam, CallerOvertakesThePartAStuckHelperIsIn) {
   TaskTeam team(1);
-  std::atomic<int> count{0};
-  for (int i = 0; i < 3; ++i) {
-    // Long enough for the helper to stop spinning and sleep.
-    std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    team.run(2, [&](int) { count.fetch_add(1); });
+  g_helper_inside = false;
+  g_helper_released = false;
+  auto job = std::make_shared<RecordJob>(2, 5);
+  job->inside_helper = stuck_inside;
+  team.set_claim_hook(caller_waits_for_a_stuck_helper);
+  team.run(5, job);
+  team.set_claim_hook(nullptr);
+  for (int p = 0; p < 5; ++p) {
+    EXPECT_EQ(job->winner(p), 0) << p;
+    EXPECT_EQ(job->result(p), RecordJob::value(p, 0)) << p;
   }
-  EXPECT_EQ(count.load(), 6);
+  EXPECT_EQ(team.parts_overtaken(), 1u);
+  EXPECT_EQ(team.parts_won_by_helpers(), 0u);
+  EXPECT_GT(job.use_count(), 1);  // the team keeps it for the stuck helper
+  const std::weak_ptr<RecordJob> weak = job;
+  job->inside_helper = nullptr;  // a plain field the stuck helper no longer reads
+  job.reset();
+  EXPECT_FALSE(weak.expired());
+  g_helper_released = true;
+  // Runs of other jobs let the old one go once the helper has finished it
+  // (a run releases the jobs no helper uses any more).
+  auto other = std::make_shared<RecordJob>(2, 2);
+  for (long i = 0; !weak.expired() && i < 10000000; ++i) {
+    team.run(2, other);
+    if (other.use_count() > 1) other = std::make_shared<RecordJob>(2, 2);
+    std::this_thread::yield();
+  }
+  EXPECT_TRUE(weak.expired());
+}
+
+// The caller stops before its first claim until every part has finished:
+// then the helpers ran all of them.
+std::atomic<RecordJob*> g_watched{nullptr};
+void stall_caller(int thread, int part) {
+  if (thread != 0 || part >= 0) return;
+  const RecordJob* job = g_watched.load();
+  for (;;) {
+    int finished = 0;
+    for (const auto& r : job->runs) finished += r.load();
+    if (finished == job->parts()) return;
+    std::this_thread::yield();
+  }
+}
+
+TEST(TaskTeam, HelpersRunThePartsAStalledCallerHasNotStarted) {
+  TaskTeam team(2);
+  team.set_claim_hook(stall_caller);
+  auto job = std::make_shared<RecordJob>(3, 6);
+  for (int round = 0; round < 20; ++round) {
+    // Sleep now and then, so that the helpers are woken from sleep too.
+    if (round % 5 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    job->reset(round);
+    g_watched = job.get();
+    const std::uint64_t before = team.parts_won_by_helpers();
+    team.run(6, job);
+    for (int p = 0; p < 6; ++p) {
+      EXPECT_GT(job->winner(p), 0) << "round " << round;
+      EXPECT_EQ(job->result(p), RecordJob::value(p, round));
+    }
+    EXPECT_EQ(team.parts_won_by_helpers() - before, 6u);
+    ASSERT_EQ(job.use_count(), 1);  // every part finished by a helper: none still held
+  }
+  team.set_claim_hook(nullptr);
+}
+
+// Threads stalled at random points (a yield or a short sleep before some
+// claims and while holding some parts, as a loaded machine deschedules
+// them): every part's standing output is right in every run.
+std::atomic<unsigned> g_tick{0};
+void stall_randomly(int thread, int part) {
+  const unsigned t = g_tick.fetch_add(1) * 2654435761u + static_cast<unsigned>(thread + 7 * part);
+  if ((t >> 28) == 0)
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  else if ((t >> 29) == 1)
+    std::this_thread::yield();
+}
+
+TEST(TaskTeam, RandomStallsLoseNoPart) {
+  TaskTeam team(3);
+  team.set_claim_hook(stall_randomly);
+  auto job = std::make_shared<RecordJob>(4, 11);
+  for (int round = 0; round < 1500; ++round) {
+    const int parts = 1 + round % 11;
+    if (job.use_count() > 1) job = std::make_shared<RecordJob>(4, 11);
+    job->reset(round);
+    team.run(parts, job);
+    for (int p = 0; p < parts; ++p)
+      ASSERT_EQ(job->result(p), RecordJob::value(p, round)) << "round " << round << " part " << p;
+  }
+  team.set_claim_hook(nullptr);
 }
 
 TEST(TaskTeam, OnePerThreadGrowsOnDemand) {
