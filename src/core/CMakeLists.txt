@@ -1,5 +1,6 @@
 add_library(floe_core
   args.cpp
+  busy_load.cpp
   config.cpp
   csv.cpp
   json.cpp
