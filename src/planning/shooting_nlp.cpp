@@ -34,40 +34,79 @@ GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_varianc
     : gp_(gp), w_variance_(w_variance), w_mean_(w_mean), threads_(std::max(1, threads)) {}
 
 int GpRewardCost::parts_for(std::size_t samples, std::size_t points) const {
-  if (threads_ == 1 || samples < kParallelMinSamples) return 1;
-  return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), points));
+  return static_cast<int>((points + part_points(samples, points) - 1) / part_points(samples, points));
 }
+
+std::size_t GpRewardCost::part_points(std::size_t samples, std::size_t points) const {
+  if (threads_ == 1 || samples < kParallelMinSamples || points <= kPartAlign) return std::max<std::size_t>(points, 1);
+  // About two parts per thread (a descheduled helper holds up at most one
+  // small part), in whole SIMD blocks of kPartAlign points (no padding
+  // beyond the unsplit call's), at most one GP chunk of 32 points.
+  const std::size_t wanted = (points + 2 * static_cast<std::size_t>(threads_) - 1) / (2 * static_cast<std::size_t>(threads_));
+  return std::clamp<std::size_t>((wanted + kPartAlign - 1) / kPartAlign * kPartAlign, kPartAlign, 4 * kPartAlign);
+}
+
+namespace {
+
+// One GP evaluation's parts for a TaskTeam: the job owns its points and a
+// share of the model (a helper may still run an overtaken part after the
+// call), and every thread predicts into its own buffer.
+struct PredictionJob final : floe::core::TaskTeam::Job {
+  floe::gp::GaussianProcess gp;
+  floe::gp::Derivatives level = floe::gp::Derivatives::None;
+  std::vector<double> xyz;
+  std::size_t count = 0, size = 0;
+  std::vector<std::vector<floe::gp::PointPrediction>> out;  // per thread
+
+  void run_part(int part, int thread) override {
+    const std::size_t begin = size * static_cast<std::size_t>(part);
+    const std::size_t end = std::min(count, begin + size);
+    gp.predict_points(xyz.data() + 3 * begin, end - begin, level, out[static_cast<std::size_t>(thread)].data() + begin);
+  }
+};
+
+}  // namespace
 
 void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen::VectorXd& values,
                             Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const {
   using floe::gp::Derivatives;
   const Derivatives level = order >= 2 ? Derivatives::Hessian : (order == 1 ? Derivatives::Gradient : Derivatives::None);
-  // Per-thread buffer: one cost object is shared by the starts solved in parallel.
+  // Per-thread buffers: one cost object is shared by the starts solved in parallel.
   thread_local std::vector<floe::gp::PointPrediction> predictions;
+  thread_local std::shared_ptr<PredictionJob> job;
   const Eigen::Index n = positions.cols();
   const std::size_t count = static_cast<std::size_t>(n);
-  predictions.resize(count);
-  const int parts = parts_for(gp_.size(), count);
-  if (parts == 1) {
+  const std::size_t size = part_points(gp_.size(), count);
+  const int parts = static_cast<int>((count + size - 1) / size);
+  const floe::gp::PointPrediction* const* from = nullptr;  // per point, when split
+  thread_local std::vector<const floe::gp::PointPrediction*> split;
+  if (parts <= 1) {
+    predictions.resize(count);
     gp_.predict_points(positions.data(), count, level, predictions.data());
   } else {
-    // Contiguous ranges, the same split for the same count, so that each
-    // thread's cached L^-1 k (GaussianProcess reuse) meets the same points
-    // again at Ipopt's Hessian call; every point's prediction is
-    // independent of the others, so the split never changes a bit.
-    floe::gp::PointPrediction* out = predictions.data();
-    const double* xyz = positions.data();
-    floe::core::TaskTeam::for_this_thread(parts - 1).run(parts, [&](int part) {
-      const std::size_t begin = count * static_cast<std::size_t>(part) / static_cast<std::size_t>(parts);
-      const std::size_t end = count * static_cast<std::size_t>(part + 1) / static_cast<std::size_t>(parts);
-      if (end > begin) gp_.predict_points(xyz + 3 * begin, end - begin, level, out + begin);
-    });
+    // Parts of `size` points, run by whichever thread is free; every point's
+    // prediction is independent of the others and of the part and thread it
+    // is computed on, so the split never changes a bit.
+    if (!job || job.use_count() > 1) job = std::make_shared<PredictionJob>();  // in use: a helper still runs it
+    job->gp = gp_;
+    job->level = level;
+    job->xyz.assign(positions.data(), positions.data() + 3 * count);
+    job->count = count;
+    job->size = size;
+    floe::core::TaskTeam& team = floe::core::TaskTeam::for_this_thread(threads_ - 1);
+    job->out.resize(static_cast<std::size_t>(team.helpers() + 1));
+    for (auto& o : job->out) o.resize(count);
+    team.run(parts, job);
+    split.resize(count);
+    for (std::size_t k = 0; k < count; ++k)
+      split[k] = &job->out[static_cast<std::size_t>(job->winner(static_cast<int>(k / size)))][k];
+    from = split.data();
   }
   values.resize(n);
   if (order >= 1) gradients.resize(3, n);
   if (order >= 2) hessians.resize(static_cast<std::size_t>(n));
   for (Eigen::Index k = 0; k < n; ++k) {
-    const auto& p = predictions[static_cast<std::size_t>(k)];
+    const auto& p = from ? *from[k] : predictions[static_cast<std::size_t>(k)];
     const double v = p.variance, m = p.mean;
     values[k] = -(w_variance_ * v * v + w_mean_ * m * m);
     if (order >= 1)

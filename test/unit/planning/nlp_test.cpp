@@ -4,10 +4,13 @@
 // against dense finite differences, and Ipopt's own derivative checker.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <random>
 #include <regex>
+#include <thread>
 
+#include "floe/core/task_team.hpp"
 #include "floe/planning/generator.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/shooting_nlp.hpp"
@@ -260,8 +263,14 @@ TEST(GpRewardCost, ThreadsChangeNoBit) {
   const floe::gp::GaussianProcess& gp = g.problem.gp;
   ASSERT_GE(gp.size(), fp::GpRewardCost::kParallelMinSamples);
   const fp::GpRewardCost one(gp, 0.7, 0.3, 1), two(gp, 0.7, 0.3, 2), three(gp, 0.7, 0.3, 3);
-  EXPECT_EQ(two.parts_for(gp.size(), 20), 2);
-  EXPECT_EQ(three.parts_for(gp.size(), 2), 2);
+  // Parts of whole 8-point SIMD blocks, about two per thread, at most 32 points.
+  EXPECT_EQ(two.part_points(gp.size(), 20), 8u);
+  EXPECT_EQ(two.parts_for(gp.size(), 20), 3);
+  EXPECT_EQ(three.parts_for(gp.size(), 20), 3);
+  EXPECT_EQ(two.part_points(gp.size(), 540), 32u);
+  EXPECT_EQ(two.parts_for(gp.size(), 540), 17);
+  EXPECT_EQ(three.parts_for(gp.size(), 8), 1);
+  EXPECT_EQ(one.parts_for(gp.size(), 20), 1);
   EXPECT_EQ(two.parts_for(fp::GpRewardCost::kParallelMinSamples - 1, 20), 1);
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -295,6 +304,57 @@ TEST(GpRewardCost, ThreadsChangeNoBit) {
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ(a.objective, b.objective);
   EXPECT_EQ(a.inputs, b.inputs);
+}
+
+// A helper descheduled while it holds a part: the caller waits before its
+// first claim until a helper has claimed one, the helper then stalls until
+// the call has returned, so the caller runs that part itself (overtakes it)
+// in every call - and the bits are those of one thread, at every order, with
+// the stalled helper's late, discarded result in between.
+std::atomic<bool> g_helper_holds_part{false};
+std::atomic<unsigned> g_release{0};
+void helper_stalls_holding_a_part(int thread, int part) {
+  if (part < 0) {
+    if (thread == 0)
+      while (!g_helper_holds_part.load()) std::this_thread::yield();
+    return;
+  }
+  if (thread == 0) return;
+  const unsigned generation = g_release.load();
+  g_helper_holds_part = true;
+  while (g_release.load() == generation) std::this_thread::yield();
+}
+
+TEST(GpRewardCost, AStalledHelperChangesNoBit) {
+  const fp::GeneratedLtp g = fp::generate_ltp(120, 32);
+  const fp::GpRewardCost one(g.problem.gp, 0.7, 0.3, 1), three(g.problem.gp, 0.7, 0.3, 3);
+  floe::core::TaskTeam& team = floe::core::TaskTeam::for_this_thread(2);  // the one `three` uses on this thread
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  team.set_claim_hook(helper_stalls_holding_a_part);
+  for (const int count : {20, 33, 70}) {
+    Eigen::Matrix3Xd pos(3, count);
+    for (int k = 0; k < count; ++k) pos.col(k) << 400 * u(rng), 400 * u(rng), 5 + 40 * u(rng);
+    for (const int order : {0, 2, 1}) {
+      Eigen::VectorXd v1, v3;
+      Eigen::Matrix3Xd g1, g3;
+      std::vector<Eigen::Matrix3d> h1, h3;
+      one.evaluate(pos, order, v1, g1, h1);
+      const std::uint64_t overtaken = team.parts_overtaken();
+      g_helper_holds_part = false;
+      three.evaluate(pos, order, v3, g3, h3);
+      g_release.fetch_add(1);
+      EXPECT_GE(team.parts_overtaken(), overtaken + 1) << count << " " << order;
+      EXPECT_EQ(v1, v3) << count << " " << order;
+      if (order >= 1) {
+        EXPECT_EQ(g1, g3) << count << " " << order;
+      }
+      if (order >= 2) {
+        EXPECT_EQ(h1, h3) << count << " " << order;
+      }
+    }
+  }
+  team.set_claim_hook(nullptr);
 }
 
 TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
