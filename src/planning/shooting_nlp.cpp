@@ -33,17 +33,25 @@ const std::vector<int>& jacobian_pattern(int row) {
 GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads)
     : gp_(gp), w_variance_(w_variance), w_mean_(w_mean), threads_(std::max(1, threads)) {}
 
-int GpRewardCost::parts_for(std::size_t samples, std::size_t points) const {
-  return static_cast<int>((points + part_points(samples, points) - 1) / part_points(samples, points));
+int GpRewardCost::parts_for(std::size_t samples, std::size_t points, int order) const {
+  const std::size_t size = part_points(samples, points, order);
+  return static_cast<int>((points + size - 1) / size);
 }
 
-std::size_t GpRewardCost::part_points(std::size_t samples, std::size_t points) const {
-  if (threads_ == 1 || samples < kParallelMinSamples || points <= kPartAlign) return std::max<std::size_t>(points, 1);
-  // About two parts per thread (a descheduled helper holds up at most one
-  // small part), in whole SIMD blocks of kPartAlign points (no padding
-  // beyond the unsplit call's), at most one GP chunk of 32 points.
-  const std::size_t wanted = (points + 2 * static_cast<std::size_t>(threads_) - 1) / (2 * static_cast<std::size_t>(threads_));
-  return std::clamp<std::size_t>((wanted + kPartAlign - 1) / kPartAlign * kPartAlign, kPartAlign, 4 * kPartAlign);
+std::size_t GpRewardCost::part_points(std::size_t samples, std::size_t points, int order) const {
+  const std::size_t all = std::max<std::size_t>(points, 1);
+  if (threads_ == 1 || samples < kParallelMinSamples) return all;
+  // Values only: the forward solve of 8 right-hand sides runs ~1.4x slower
+  // per point than of 20 or 32 (planning_bench BM_GpRewardParts), so these
+  // calls split only at the GP's own 32-point chunks, at no extra cost.
+  if (order == 0) return std::min(all, kChunkPoints);
+  // With derivatives (4 right-hand sides a point) 8-point parts cost 4-10 %
+  // more than one call: about two parts per thread (a descheduled helper's
+  // part is small), in whole SIMD blocks of kPartAlign points (no padding
+  // beyond the unsplit call's), at most one GP chunk.
+  const std::size_t threads = static_cast<std::size_t>(threads_);
+  const std::size_t wanted = (all + 2 * threads - 1) / (2 * threads);
+  return std::clamp<std::size_t>((wanted + kPartAlign - 1) / kPartAlign * kPartAlign, kPartAlign, kChunkPoints);
 }
 
 namespace {
@@ -76,7 +84,7 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
   thread_local std::shared_ptr<PredictionJob> job;
   const Eigen::Index n = positions.cols();
   const std::size_t count = static_cast<std::size_t>(n);
-  const std::size_t size = part_points(gp_.size(), count);
+  const std::size_t size = part_points(gp_.size(), count, order);
   const int parts = static_cast<int>((count + size - 1) / size);
   const floe::gp::PointPrediction* const* from = nullptr;  // per point, when split
   thread_local std::vector<const floe::gp::PointPrediction*> split;

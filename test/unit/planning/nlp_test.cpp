@@ -263,15 +263,18 @@ TEST(GpRewardCost, ThreadsChangeNoBit) {
   const floe::gp::GaussianProcess& gp = g.problem.gp;
   ASSERT_GE(gp.size(), fp::GpRewardCost::kParallelMinSamples);
   const fp::GpRewardCost one(gp, 0.7, 0.3, 1), two(gp, 0.7, 0.3, 2), three(gp, 0.7, 0.3, 3);
-  // Parts of whole 8-point SIMD blocks, about two per thread, at most 32 points.
-  EXPECT_EQ(two.part_points(gp.size(), 20), 8u);
-  EXPECT_EQ(two.parts_for(gp.size(), 20), 3);
-  EXPECT_EQ(three.parts_for(gp.size(), 20), 3);
-  EXPECT_EQ(two.part_points(gp.size(), 540), 32u);
-  EXPECT_EQ(two.parts_for(gp.size(), 540), 17);
-  EXPECT_EQ(three.parts_for(gp.size(), 8), 1);
-  EXPECT_EQ(one.parts_for(gp.size(), 20), 1);
-  EXPECT_EQ(two.parts_for(fp::GpRewardCost::kParallelMinSamples - 1, 20), 1);
+  // With derivatives: parts of whole 8-point SIMD blocks, about two per
+  // thread, at most 32 points; values only: the GP's 32-point chunks.
+  EXPECT_EQ(two.part_points(gp.size(), 20, 2), 8u);
+  EXPECT_EQ(two.parts_for(gp.size(), 20, 1), 3);
+  EXPECT_EQ(three.parts_for(gp.size(), 20, 2), 3);
+  EXPECT_EQ(two.part_points(gp.size(), 540, 2), 32u);
+  EXPECT_EQ(two.parts_for(gp.size(), 540, 2), 17);
+  EXPECT_EQ(three.parts_for(gp.size(), 8, 2), 1);
+  EXPECT_EQ(two.parts_for(gp.size(), 20, 0), 1);
+  EXPECT_EQ(two.parts_for(gp.size(), 70, 0), 3);
+  EXPECT_EQ(one.parts_for(gp.size(), 20, 2), 1);
+  EXPECT_EQ(two.parts_for(fp::GpRewardCost::kParallelMinSamples - 1, 20, 2), 1);
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (const int count : {1, 7, 20, 33, 70}) {
@@ -336,6 +339,7 @@ TEST(GpRewardCost, AStalledHelperChangesNoBit) {
     Eigen::Matrix3Xd pos(3, count);
     for (int k = 0; k < count; ++k) pos.col(k) << 400 * u(rng), 400 * u(rng), 5 + 40 * u(rng);
     for (const int order : {0, 2, 1}) {
+      if (three.parts_for(g.problem.gp.size(), static_cast<std::size_t>(count), order) < 2) continue;  // not split
       Eigen::VectorXd v1, v3;
       Eigen::Matrix3Xd g1, g3;
       std::vector<Eigen::Matrix3d> h1, h3;
