@@ -1,14 +1,23 @@
 // Planner solve times (Google Benchmark; run by hand, never by ctest):
-//   build-x/test/bench/planning/planning_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/bin/planning_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true [--load=K]
 // STP and LTP single-start solves on generated problems (n = 0, 200, 400,
-// 800 GP samples) and on the shared reference instances, plus the LTP
-// multistart with 8 guesses.
+// 800 GP samples) and on the shared reference instances, the LTP multistart
+// with 8 guesses, and one GP reward evaluation (20 points, as in one LTP
+// call) on 1 and 2 threads. --load=K runs everything beside K busy child
+// processes (floe::core::BusyLoad); planning_load_bench compares the thread
+// counts under load in one alternating run.
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <memory>
+#include <random>
 
+#include "floe/core/busy_load.hpp"
+#include "floe/core/task_team.hpp"
 #include "floe/planning/generator.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/problem_file.hpp"
@@ -62,6 +71,68 @@ BENCHMARK(BM_LtpGenerated)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// One GP reward evaluation of `points` positions at `order` (0: values, as in
+// the line search; 2: with Hessians) on `threads` threads; wall time.
+// "helper_share": the fraction of the parts the helpers finished first;
+// "overtaken": of the parts the caller ran again rather than wait for a helper.
+void BM_GpReward(benchmark::State& state) {
+  const fp::LtpProblem& p = generated_ltp(static_cast<int>(state.range(0)));
+  const int order = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  const int points = 20;
+  const fp::GpRewardCost cost(p.gp, p.weights.variance, p.weights.mean, threads);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::Matrix3Xd pos(3, points);
+  for (int k = 0; k < points; ++k) pos.col(k) << 300 * u(rng), 300 * u(rng), 5 + 40 * u(rng);
+  Eigen::VectorXd values;
+  Eigen::Matrix3Xd gradients;
+  std::vector<Eigen::Matrix3d> hessians;
+  floe::core::TaskTeam& team = floe::core::TaskTeam::for_this_thread(std::max(0, threads - 1));
+  const std::uint64_t before = team.parts_won_by_helpers(), overtaken = team.parts_overtaken();
+  for (auto _ : state) {
+    // A new point each call (as Ipopt's trial points): no prediction reuse.
+    pos(0, 0) += 1e-3;
+    cost.evaluate(pos, order, values, gradients, hessians);
+    benchmark::DoNotOptimize(values.data());
+  }
+  const double parts = static_cast<double>(state.iterations()) * cost.parts_for(p.gp.size(), points, order);
+  state.counters["helper_share"] = static_cast<double>(team.parts_won_by_helpers() - before) / parts;
+  state.counters["overtaken"] = static_cast<double>(team.parts_overtaken() - overtaken) / parts;
+}
+BENCHMARK(BM_GpReward)
+    ->ArgsProduct({{32, 64, 100, 200, 400, 800}, {0, 2}, {1, 2}})
+    ->ArgNames({"n", "order", "threads"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+// The price of a split on one thread: 20 points predicted in parts of
+// `size` points (CPU time of the caller; GpRewardCost::part_points).
+void BM_GpRewardParts(benchmark::State& state) {
+  const floe::gp::GaussianProcess& gp = generated_ltp(static_cast<int>(state.range(0))).gp;
+  const auto level = state.range(1) ? floe::gp::Derivatives::Hessian : floe::gp::Derivatives::None;
+  const int size = static_cast<int>(state.range(2));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> xyz(60);
+  for (int k = 0; k < 20; ++k) {
+    xyz[static_cast<std::size_t>(3 * k)] = 300 * u(rng);
+    xyz[static_cast<std::size_t>(3 * k + 1)] = 300 * u(rng);
+    xyz[static_cast<std::size_t>(3 * k + 2)] = 5 + 40 * u(rng);
+  }
+  std::vector<floe::gp::PointPrediction> out(20);
+  for (auto _ : state) {
+    xyz[0] += 1e-3;
+    for (int b = 0; b < 20; b += size)
+      gp.predict_points(xyz.data() + 3 * b, static_cast<std::size_t>(std::min(size, 20 - b)), level, out.data() + b);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_GpRewardParts)
+    ->ArgsProduct({{100, 400, 800}, {0, 1}, {20, 16, 8}})
+    ->ArgNames({"n", "hessian", "size"})
+    ->Unit(benchmark::kMicrosecond);
+
 // M = 8 ranked guesses on `threads` threads (wall time: UseRealTime).
 void BM_LtpMultistart8(benchmark::State& state) {
   const fp::LtpProblem& p = generated_ltp(static_cast<int>(state.range(0)));
@@ -101,4 +172,29 @@ BENCHMARK_CAPTURE(BM_SharedInstance, ltp_n0400_s2, std::string("ltp_n0400_s2"))-
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// --load=K (before Google Benchmark's own flags): K busy processes beside
+// every benchmark, started before the first and killed after the last.
+int main(int argc, char** argv) {
+  int load = 0;
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (i > 0 && std::strncmp(argv[i], "--load=", 7) == 0) {
+      char* end = nullptr;
+      const long k = std::strtol(argv[i] + 7, &end, 10);
+      if (*end != '\0' || k < 0 || k > 64) {
+        std::cerr << "planning_bench: --load: expected an integer in 0..64, got '" << (argv[i] + 7) << "'\n";
+        return 2;
+      }
+      load = static_cast<int>(k);
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  int count = static_cast<int>(rest.size());
+  benchmark::Initialize(&count, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(count, rest.data())) return 2;
+  floe::core::BusyLoad busy(load);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
