@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "floe/core/args.hpp"
+#include "floe/core/busy_load.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/problem_file.hpp"
 #include "floe/planning/solver.hpp"
@@ -18,7 +19,7 @@ namespace {
 
 const char* const kSynopsis =
     "floe plan PROBLEM.json [--repeat K] [--multistart M [--threads T]] [--gp-threads G] [--hessian exact|lbfgs] "
-    "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--no-certify] [--verbose]";
+    "[--linear-solver frontal|mumps] [--ipopt key=value ...] [--no-certify] [--load N] [--verbose]";
 
 const char* const kHelp =
     "\n"
@@ -48,6 +49,10 @@ const char* const kHelp =
     "                    whose reference inputs are within bounds and roll out feasibly\n"
     "                    (violation <= 1e-6) is answered with the reference itself, which\n"
     "                    is then the optimum (objective 0, iterations 0), as floe-stp does\n"
+    "  --load N          benchmark beside N busy processes (0..64, default 0): floe plan starts\n"
+    "                    N child processes that spin on a core each while it solves, and\n"
+    "                    kills them before it prints (planning_load_bench compares thread\n"
+    "                    counts under load in one run)\n"
     "  --verbose         per-start results of a multistart on stderr\n"
     "\n"
     "Defaults: Ipopt tol 1e-6, max_iter 500, mu_strategy monotone. Exit 0 with an answer (any status,\n"
@@ -79,11 +84,14 @@ int run_plan(const std::vector<std::string>& argv) {
   const auto linear_solver = args.option("--linear-solver");
   const bool verbose = args.flag("--verbose");
   const bool certify = !args.flag("--no-certify");
+  const int load = args.integer("--load", 0);
   const auto files = args.positionals(1, 1);
   if (repeat < 1) throw floe::core::UsageError("--repeat: expected an integer >= 1, got " + std::to_string(repeat));
   if (multistart < 1)
     throw floe::core::UsageError("--multistart: expected an integer >= 1, got " + std::to_string(multistart));
   if (threads < 1) throw floe::core::UsageError("--threads: expected an integer >= 1, got " + std::to_string(threads));
+  if (load < 0 || load > 64)
+    throw floe::core::UsageError("--load: expected an integer in 0..64, got " + std::to_string(load));
   if (gp_threads < 1 || gp_threads > 64)
     throw floe::core::UsageError("--gp-threads: expected an integer in 1..64, got " + std::to_string(gp_threads));
 
@@ -118,6 +126,8 @@ int run_plan(const std::vector<std::string>& argv) {
   }
   std::vector<double> times;
   Solution answer;
+  std::optional<floe::core::BusyLoad> busy;
+  if (load > 0) busy.emplace(load);
   for (int i = 0; i < repeat; ++i) {
     if (file.kind == ProblemKind::Stp) {
       const double t0 = wall_seconds();
@@ -144,6 +154,7 @@ int run_plan(const std::vector<std::string>& argv) {
     }
     times.push_back(answer.solve_time_s);
   }
+  busy.reset();
   std::sort(times.begin(), times.end());
   answer.solve_time_s = 0.5 * (times[(times.size() - 1) / 2] + times[times.size() / 2]);  // median
   std::cout << answer_json(answer) << "\n";
