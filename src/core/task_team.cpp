@@ -17,11 +17,15 @@ namespace {
 // pause is ~40 ns on the machines floe is measured on) and yields the core at
 // the end of every round (sched_yield: back at once when nothing else is
 // runnable on the core, else the other thread runs first), for kSpinRounds
-// rounds (~0.2 ms on a free core), then sleeps. The GP calls of one Ipopt
-// iteration come ~20-150 us apart, so on a free core a helper rarely sleeps;
-// on a busy one the yields hand the core to whoever needs it.
+// rounds (~50 us on a free core), then sleeps. The GP calls of one Ipopt
+// iteration come ~20-250 us apart: a helper catches the close ones awake and
+// is woken (a futex call of the caller) for the others. Spinning longer
+// costs more than it saves on a busy machine, where the helper's spinning
+// takes CPU from its own process (processes of a session share one CPU
+// share under autogroup scheduling), and the yields hand the core to
+// whoever needs it.
 constexpr int kPausesPerRound = 64;
-constexpr int kSpinRounds = 64;
+constexpr int kSpinRounds = 16;
 
 }  // namespace
 
@@ -56,6 +60,13 @@ std::uint64_t TaskTeam::parts_won_by_helpers() const {
   std::uint64_t sum = 0;
   for (int i = 0; i < helpers(); ++i) sum += helper_[static_cast<std::size_t>(i)].won.load(std::memory_order_relaxed);
   return sum;
+}
+
+bool TaskTeam::helpers_available() {
+  if (helpers() == 0) return false;
+  if (skips_ == 0) return true;
+  --skips_;
+  return false;
 }
 
 void TaskTeam::set_claim_hook(void (*hook)(int thread, int part)) { hook_.store(hook, std::memory_order_release); }
@@ -113,6 +124,14 @@ void TaskTeam::run(int parts, const std::shared_ptr<Job>& job) {
       ++overtaken_;
   }
   current_.store(nullptr, std::memory_order_seq_cst);
+  bool helped = false;
+  for (int p = 0; p < parts && !helped; ++p) helped = j.winner_[static_cast<std::size_t>(p)].load(std::memory_order_relaxed) > 0;
+  if (helped) {
+    backoff_ = 0;
+  } else {
+    backoff_ = std::min(2 * backoff_ + 1, kMaxSkips);
+    skips_ = backoff_;
+  }
   // A helper that still runs an overtaken part holds the job (its hazard was
   // published before it re-read current_, so this check sees it).
   if (in_use(&j)) retired_.push_back(job);

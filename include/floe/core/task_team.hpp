@@ -78,6 +78,15 @@ class TaskTeam {
   // Every part in [0, parts) finished once (see above); parts >= 0.
   void run(int parts, const std::shared_ptr<Job>& job);
 
+  // Whether the next run is likely to get help, to decide whether to cut the
+  // work at all (a split has a price of its own). False for a while after a
+  // run in which the helpers finished no part - they are descheduled (the
+  // cores are busy) or the parts are too short to be worth waking them for:
+  // for 1, 3, 7, ... kMaxSkips calls after 1, 2, 3, ... such runs in a row,
+  // then true again to try. Each call that returns false counts one.
+  bool helpers_available();
+  static constexpr int kMaxSkips = 63;
+
   // Parts finished first by a helper (not by the caller) in all runs, and
   // parts the caller ran again because a helper had not finished them.
   std::uint64_t parts_won_by_helpers() const;
@@ -110,6 +119,8 @@ class TaskTeam {
   std::atomic<std::uint64_t> epoch_{0};             // runs started
   std::vector<std::shared_ptr<Job>> retired_;       // finished runs' jobs a helper still uses
   std::uint64_t overtaken_ = 0;
+  int skips_ = 0;    // helpers_available() calls still to answer false
+  int backoff_ = 0;  // skips after the next run without help
   std::atomic<void (*)(int, int)> hook_{nullptr};
   std::atomic<bool> stop_{false};
   std::atomic<int> sleepers_{0};  // helpers asleep (or about to sleep) on wake_

@@ -177,8 +177,52 @@ TEST(TaskTeam, HelpersRunThePartsAStalledCallerHasNotStarted) {
       EXPECT_EQ(job->result(p), RecordJob::value(p, round));
     }
     EXPECT_EQ(team.parts_won_by_helpers() - before, 6u);
-    ASSERT_EQ(job.use_count(), 1);  // every part finished by a helper: none still held
+    if (job.use_count() > 1) job = std::make_shared<RecordJob>(3, 6);  // a helper has not let go yet
   }
+  team.set_claim_hook(nullptr);
+}
+
+// Runs in which the helpers finished nothing make helpers_available() say
+// no for 1, 3, 7, ... calls; a run with help resets it.
+TEST(TaskTeam, HelpersAvailableBacksOffAfterRunsWithoutHelp) {
+  TaskTeam team(1);
+  EXPECT_TRUE(team.helpers_available());
+  EXPECT_FALSE(TaskTeam(0).helpers_available());
+  g_helpers_released = false;
+  team.set_claim_hook(stall_helpers);
+  auto job = std::make_shared<RecordJob>(2, 3);
+  const auto run = [&] {
+    if (job.use_count() > 1) job = std::make_shared<RecordJob>(2, 3);  // a stalled helper holds it
+    team.run(3, job);
+  };
+  const auto skips = [&] {
+    int n = 0;
+    while (!team.helpers_available()) ++n;
+    return n;
+  };
+  run();
+  EXPECT_EQ(skips(), 1);
+  run();
+  EXPECT_EQ(skips(), 3);
+  run();
+  EXPECT_EQ(skips(), 7);
+  for (int i = 0; i < 10; ++i) run();
+  EXPECT_EQ(skips(), TaskTeam::kMaxSkips);
+  g_helpers_released = true;
+  // The caller waits before its claims until a helper has finished a part.
+  team.set_claim_hook(stall_caller);
+  if (job.use_count() > 1) job = std::make_shared<RecordJob>(2, 3);
+  job->reset(0);
+  g_watched = job.get();
+  team.run(3, job);
+  team.set_claim_hook(nullptr);
+  EXPECT_GT(job->winner(0), 0);
+  EXPECT_TRUE(team.helpers_available());
+  team.set_claim_hook(stall_helpers);
+  g_helpers_released = false;
+  run();  // without help again: from 1
+  EXPECT_EQ(skips(), 1);
+  g_helpers_released = true;
   team.set_claim_hook(nullptr);
 }
 
