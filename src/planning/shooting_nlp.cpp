@@ -88,7 +88,8 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
   const int parts = static_cast<int>((count + size - 1) / size);
   const floe::gp::PointPrediction* const* from = nullptr;  // per point, when split
   thread_local std::vector<const floe::gp::PointPrediction*> split;
-  if (parts <= 1) {
+  floe::core::TaskTeam* team = parts > 1 ? &floe::core::TaskTeam::for_this_thread(threads_ - 1) : nullptr;
+  if (!team || !team->helpers_available()) {  // one piece: no split, or no helper likely to take part
     predictions.resize(count);
     gp_.predict_points(positions.data(), count, level, predictions.data());
   } else {
@@ -101,10 +102,9 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
     job->xyz.assign(positions.data(), positions.data() + 3 * count);
     job->count = count;
     job->size = size;
-    floe::core::TaskTeam& team = floe::core::TaskTeam::for_this_thread(threads_ - 1);
-    job->out.resize(static_cast<std::size_t>(team.helpers() + 1));
+    job->out.resize(static_cast<std::size_t>(team->helpers() + 1));
     for (auto& o : job->out) o.resize(count);
-    team.run(parts, job);
+    team->run(parts, job);
     split.resize(count);
     for (std::size_t k = 0; k < count; ++k)
       split[k] = &job->out[static_cast<std::size_t>(job->winner(static_cast<int>(k / size)))][k];

@@ -346,6 +346,8 @@ TEST(GpRewardCost, AStalledHelperChangesNoBit) {
       one.evaluate(pos, order, v1, g1, h1);
       const std::uint64_t overtaken = team.parts_overtaken();
       g_helper_holds_part = false;
+      while (!team.helpers_available()) {
+      }  // the last call had no help (by design): let the team try again
       three.evaluate(pos, order, v3, g3, h3);
       g_release.fetch_add(1);
       EXPECT_GE(team.parts_overtaken(), overtaken + 1) << count << " " << order;
