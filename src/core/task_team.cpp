@@ -1,6 +1,12 @@
 #include "floe/core/task_team.hpp"
 
 #include <algorithm>
+#include <cstdio>
+
+#if defined(__linux__)
+#include <fcntl.h>
+#include <unistd.h>
+#endif
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -29,6 +35,27 @@ constexpr int kSpinRounds = 16;
 
 }  // namespace
 
+bool TaskTeam::thread_schedstat(double& run_ns, double& wait_ns) {
+#if defined(__linux__)
+  const int fd = ::open("/proc/thread-self/schedstat", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char text[128];
+  const ssize_t got = ::read(fd, text, sizeof text - 1);
+  ::close(fd);
+  if (got <= 0) return false;
+  text[got] = '\0';
+  unsigned long long run = 0, wait = 0;
+  if (std::sscanf(text, "%llu %llu", &run, &wait) != 2) return false;
+  run_ns = static_cast<double>(run);
+  wait_ns = static_cast<double>(wait);
+  return true;
+#else
+  (void)run_ns;
+  (void)wait_ns;
+  return false;
+#endif
+}
+
 void TaskTeam::Job::begin(int parts) {
   const auto count = static_cast<std::size_t>(parts);
   if (capacity_ < count) {
@@ -40,7 +67,7 @@ void TaskTeam::Job::begin(int parts) {
   next_.store(0, std::memory_order_relaxed);
 }
 
-TaskTeam::TaskTeam(int helpers) {
+TaskTeam::TaskTeam(int helpers) : probe_(thread_schedstat) {
   const int count = std::max(0, helpers);
   helper_ = std::make_unique<HelperState[]>(static_cast<std::size_t>(std::max(1, count)));
   threads_.reserve(static_cast<std::size_t>(count));
@@ -64,9 +91,26 @@ std::uint64_t TaskTeam::parts_won_by_helpers() const {
 
 bool TaskTeam::helpers_available() {
   if (helpers() == 0) return false;
+  if (++calls_ >= kBusyWindow) {
+    calls_ = 0;
+    double run = 0, wait = 0;
+    if (probe_ && probe_(run, wait)) {
+      if (last_run_ns_ >= 0) busy_ = wait - last_wait_ns_ > kBusyWait * (run - last_run_ns_);
+      last_run_ns_ = run;
+      last_wait_ns_ = wait;
+    }
+  }
+  if (busy_) return false;
   if (skips_ == 0) return true;
   --skips_;
   return false;
+}
+
+void TaskTeam::set_scheduler_probe(SchedulerProbe probe) {
+  probe_ = probe;
+  busy_ = false;
+  calls_ = 0;
+  last_run_ns_ = last_wait_ns_ = -1;
 }
 
 void TaskTeam::set_claim_hook(void (*hook)(int thread, int part)) { hook_.store(hook, std::memory_order_release); }

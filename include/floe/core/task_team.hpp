@@ -32,7 +32,8 @@
 // Helpers wait for the next run by spinning for a bounded count (yielding
 // the core at every round to any other runnable thread), as the next run
 // usually comes within microseconds, then sleep on a condition variable: an
-// idle team costs no CPU. The caller never sleeps in run(). No clock is read.
+// idle team costs no CPU. The caller never sleeps in run(). No clock is read
+// (helpers_available() reads the kernel's scheduler statistics).
 // Parts must not throw (a throw on a helper terminates). One caller at a time
 // per team: a team belongs to the thread that created it (`for_this_thread`).
 #pragma once
@@ -79,13 +80,28 @@ class TaskTeam {
   void run(int parts, const std::shared_ptr<Job>& job);
 
   // Whether the next run is likely to get help, to decide whether to cut the
-  // work at all (a split has a price of its own). False for a while after a
-  // run in which the helpers finished no part - they are descheduled (the
-  // cores are busy) or the parts are too short to be worth waking them for:
-  // for 1, 3, 7, ... kMaxSkips calls after 1, 2, 3, ... such runs in a row,
-  // then true again to try. Each call that returns false counts one.
+  // work at all (a split has a price of its own). False
+  //  - while the cores are busy: over the last kBusyWindow calls the calling
+  //    thread waited, runnable, for a core more than kBusyWait of the time
+  //    it ran (Linux /proc/thread-self/schedstat, read once a window). A
+  //    busy machine gives a process no more CPU for having more threads
+  //    (autogroup and cgroup scheduling share the CPU out per session or
+  //    service), so there a split only costs;
+  //  - for a while after a run in which the helpers finished no part (they
+  //    are descheduled, or the parts are too short to wake them for): for
+  //    1, 3, 7, ... kMaxSkips calls after 1, 2, 3, ... such runs in a row.
   bool helpers_available();
   static constexpr int kMaxSkips = 63;
+  static constexpr int kBusyWindow = 64;
+  static constexpr double kBusyWait = 0.1;
+
+  // The probe helpers_available() reads the caller's scheduler times with
+  // (ns on a core, ns runnable waiting for one; false: unknown). Default:
+  // thread_schedstat. Tests set a fake, or nullptr: never busy.
+  using SchedulerProbe = bool (*)(double& run_ns, double& wait_ns);
+  void set_scheduler_probe(SchedulerProbe probe);
+  // The calling thread's times from /proc/thread-self/schedstat (Linux).
+  static bool thread_schedstat(double& run_ns, double& wait_ns);
 
   // Parts finished first by a helper (not by the caller) in all runs, and
   // parts the caller ran again because a helper had not finished them.
@@ -121,6 +137,10 @@ class TaskTeam {
   std::uint64_t overtaken_ = 0;
   int skips_ = 0;    // helpers_available() calls still to answer false
   int backoff_ = 0;  // skips after the next run without help
+  int calls_ = 0;    // helpers_available() calls in the current busy window
+  bool busy_ = false;
+  SchedulerProbe probe_;
+  double last_run_ns_ = -1, last_wait_ns_ = -1;  // the caller's schedstat at the window's start
   std::atomic<void (*)(int, int)> hook_{nullptr};
   std::atomic<bool> stop_{false};
   std::atomic<int> sleepers_{0};  // helpers asleep (or about to sleep) on wake_

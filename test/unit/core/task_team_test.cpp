@@ -186,6 +186,7 @@ TEST(TaskTeam, HelpersRunThePartsAStalledCallerHasNotStarted) {
 // no for 1, 3, 7, ... calls; a run with help resets it.
 TEST(TaskTeam, HelpersAvailableBacksOffAfterRunsWithoutHelp) {
   TaskTeam team(1);
+  team.set_scheduler_probe(nullptr);  // this machine's load plays no part here
   EXPECT_TRUE(team.helpers_available());
   EXPECT_FALSE(TaskTeam(0).helpers_available());
   g_helpers_released = false;
@@ -224,6 +225,38 @@ TEST(TaskTeam, HelpersAvailableBacksOffAfterRunsWithoutHelp) {
   EXPECT_EQ(skips(), 1);
   g_helpers_released = true;
   team.set_claim_hook(nullptr);
+}
+
+// A caller that waits for a core more than kBusyWait of the time it runs
+// (a fake scheduler probe: 1 ms on a core per call, and 0.5 ms or 0 waiting)
+// gets no split for the next window; a window without waiting gives it back.
+double g_run_ns = 0, g_wait_ns = 0, g_wait_per_call = 0;
+bool fake_probe(double& run_ns, double& wait_ns) {
+  run_ns = g_run_ns;
+  wait_ns = g_wait_ns;
+  return true;
+}
+
+TEST(TaskTeam, HelpersAvailableIsFalseWhileTheCallerWaitsForACore) {
+  TaskTeam team(1);
+  team.set_scheduler_probe(fake_probe);
+  const auto window = [&] {  // one window of calls; how many said yes
+    int yes = 0;
+    for (int i = 0; i < TaskTeam::kBusyWindow; ++i) {
+      g_run_ns += 1e6;
+      g_wait_ns += g_wait_per_call;
+      yes += team.helpers_available() ? 1 : 0;
+    }
+    return yes;
+  };
+  g_wait_per_call = 0.5e6;
+  EXPECT_EQ(window(), TaskTeam::kBusyWindow);      // the first window only reads the times
+  EXPECT_EQ(window(), TaskTeam::kBusyWindow - 1);  // 50 % waiting: busy from its last call on
+  EXPECT_EQ(window(), 0);
+  g_wait_per_call = 0.05e6;  // 5 % waiting: not busy, from the last call of the window on
+  EXPECT_EQ(window(), 1);
+  EXPECT_EQ(window(), TaskTeam::kBusyWindow);
+  EXPECT_FALSE(TaskTeam(0).helpers_available());
 }
 
 // Threads stalled at random points (a yield or a short sleep before some
