@@ -335,6 +335,7 @@ TEST(GpRewardCost, AStalledHelperChangesNoBit) {
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   team.set_claim_hook(helper_stalls_holding_a_part);
+  team.set_scheduler_probe(nullptr);  // split whatever this machine's load
   for (const int count : {20, 33, 70}) {
     Eigen::Matrix3Xd pos(3, count);
     for (int k = 0; k < count; ++k) pos.col(k) << 400 * u(rng), 400 * u(rng), 5 + 40 * u(rng);
@@ -361,6 +362,7 @@ TEST(GpRewardCost, AStalledHelperChangesNoBit) {
     }
   }
   team.set_claim_hook(nullptr);
+  team.set_scheduler_probe(floe::core::TaskTeam::thread_schedstat);
 }
 
 TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
