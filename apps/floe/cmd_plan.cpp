@@ -75,7 +75,7 @@ int run_plan(const std::vector<std::string>& argv) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = args.integer("--threads", std::min(cores, multistart));
   // The cores the starts leave idle share each solve's GP evaluations, at
-  // most 4 by default: a call has ~20 points, and every helper spins ~1 ms
+  // most 4 by default: a call has ~20 points, and every helper spins ~50 us
   // after each call before it sleeps.
   const int idle_cores = cores / std::max(1, std::min(threads, multistart));
   const int gp_threads = args.integer("--gp-threads", std::clamp(idle_cores, 1, 4));
