@@ -8,6 +8,7 @@ add_library(floe_planning
   frontal_ldlt.cpp
   generator.cpp
   lawnmower.cpp
+  ltp_objective.cpp
   ltp_session.cpp
   model.cpp
   multistart.cpp

@@ -1,6 +1,6 @@
 #include "floe/planning/shooting_nlp.hpp"
 
-#include "floe/core/task_team.hpp"
+#include "floe/planning/ltp_objective.hpp"
 
 #include <IpIpoptData.hpp>
 
@@ -27,104 +27,6 @@ const std::vector<int>& jacobian_pattern(int row) {
 }
 
 }  // namespace
-
-// ---- GP reward --------------------------------------------------------------
-
-GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads)
-    : gp_(gp), w_variance_(w_variance), w_mean_(w_mean), threads_(std::max(1, threads)) {}
-
-int GpRewardCost::parts_for(std::size_t samples, std::size_t points, int order) const {
-  const std::size_t size = part_points(samples, points, order);
-  return static_cast<int>((points + size - 1) / size);
-}
-
-std::size_t GpRewardCost::part_points(std::size_t samples, std::size_t points, int order) const {
-  const std::size_t all = std::max<std::size_t>(points, 1);
-  if (threads_ == 1 || samples < kParallelMinSamples) return all;
-  // Values only: the forward solve of 8 right-hand sides runs ~1.4x slower
-  // per point than of 20 or 32 (planning_bench BM_GpRewardParts), so these
-  // calls split only at the GP's own 32-point chunks, at no extra cost.
-  if (order == 0) return std::min(all, kChunkPoints);
-  // With derivatives (4 right-hand sides a point) 8-point parts cost 4-10 %
-  // more than one call: about two parts per thread (a descheduled helper's
-  // part is small), in whole SIMD blocks of kPartAlign points (no padding
-  // beyond the unsplit call's), at most one GP chunk.
-  const std::size_t threads = static_cast<std::size_t>(threads_);
-  const std::size_t wanted = (all + 2 * threads - 1) / (2 * threads);
-  return std::clamp<std::size_t>((wanted + kPartAlign - 1) / kPartAlign * kPartAlign, kPartAlign, kChunkPoints);
-}
-
-namespace {
-
-// One GP evaluation's parts for a TaskTeam: the job owns its points and a
-// share of the model (a helper may still run an overtaken part after the
-// call), and every thread predicts into its own buffer.
-struct PredictionJob final : floe::core::TaskTeam::Job {
-  floe::gp::GaussianProcess gp;
-  floe::gp::Derivatives level = floe::gp::Derivatives::None;
-  std::vector<double> xyz;
-  std::size_t count = 0, size = 0;
-  std::vector<std::vector<floe::gp::PointPrediction>> out;  // per thread
-
-  void run_part(int part, int thread) override {
-    const std::size_t begin = size * static_cast<std::size_t>(part);
-    const std::size_t end = std::min(count, begin + size);
-    gp.predict_points(xyz.data() + 3 * begin, end - begin, level, out[static_cast<std::size_t>(thread)].data() + begin);
-  }
-};
-
-}  // namespace
-
-void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen::VectorXd& values,
-                            Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const {
-  using floe::gp::Derivatives;
-  const Derivatives level = order >= 2 ? Derivatives::Hessian : (order == 1 ? Derivatives::Gradient : Derivatives::None);
-  // Per-thread buffers: one cost object is shared by the starts solved in parallel.
-  thread_local std::vector<floe::gp::PointPrediction> predictions;
-  thread_local std::shared_ptr<PredictionJob> job;
-  const Eigen::Index n = positions.cols();
-  const std::size_t count = static_cast<std::size_t>(n);
-  const std::size_t size = part_points(gp_.size(), count, order);
-  const int parts = static_cast<int>((count + size - 1) / size);
-  const floe::gp::PointPrediction* const* from = nullptr;  // per point, when split
-  thread_local std::vector<const floe::gp::PointPrediction*> split;
-  floe::core::TaskTeam* team = parts > 1 ? &floe::core::TaskTeam::for_this_thread(threads_ - 1) : nullptr;
-  if (!team || !team->helpers_available()) {  // one piece: no split, or no helper likely to take part
-    predictions.resize(count);
-    gp_.predict_points(positions.data(), count, level, predictions.data());
-  } else {
-    // Parts of `size` points, run by whichever thread is free; every point's
-    // prediction is independent of the others and of the part and thread it
-    // is computed on, so the split never changes a bit.
-    if (!job || job.use_count() > 1) job = std::make_shared<PredictionJob>();  // in use: a helper still runs it
-    job->gp = gp_;
-    job->level = level;
-    job->xyz.assign(positions.data(), positions.data() + 3 * count);
-    job->count = count;
-    job->size = size;
-    job->out.resize(static_cast<std::size_t>(team->helpers() + 1));
-    for (auto& o : job->out) o.resize(count);
-    team->run(parts, job);
-    split.resize(count);
-    for (std::size_t k = 0; k < count; ++k)
-      split[k] = &job->out[static_cast<std::size_t>(job->winner(static_cast<int>(k / size)))][k];
-    from = split.data();
-  }
-  values.resize(n);
-  if (order >= 1) gradients.resize(3, n);
-  if (order >= 2) hessians.resize(static_cast<std::size_t>(n));
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const auto& p = from ? *from[k] : predictions[static_cast<std::size_t>(k)];
-    const double v = p.variance, m = p.mean;
-    values[k] = -(w_variance_ * v * v + w_mean_ * m * m);
-    if (order >= 1)
-      gradients.col(k) = -2.0 * (w_variance_ * v * p.variance_gradient + w_mean_ * m * p.mean_gradient);
-    if (order >= 2)
-      hessians[static_cast<std::size_t>(k)] =
-          -2.0 * (w_variance_ * (p.variance_gradient * p.variance_gradient.transpose() + v * p.variance_hessian) +
-                  w_mean_ * (p.mean_gradient * p.mean_gradient.transpose() + m * p.mean_hessian));
-  }
-}
 
 // ---- problem construction ---------------------------------------------------
 

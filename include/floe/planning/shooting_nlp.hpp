@@ -53,33 +53,6 @@ class PositionCost {
                         Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const = 0;
 };
 
-// The LTP's reward as a cost: c(p) = -(w_var V(p)^2 + w_mean m(p)^2);
-//   dc  = -(2 w_var V dV + 2 w_mean m dm)
-//   d2c = -(2 w_var (dV dV^T + V d2V) + 2 w_mean (dm dm^T + m d2m)).
-// With threads > 1 the predictions of one call are cut into parts (see
-// part_points) claimed by the threads of the calling thread's TaskTeam
-// (bit-identical to threads = 1); below kParallelMinSamples samples a call
-// is too short to gain from it.
-class GpRewardCost : public PositionCost {
- public:
-  static constexpr std::size_t kParallelMinSamples = 64;
-  static constexpr std::size_t kPartAlign = 8;     // points per SIMD block (AVX-512 lanes, two AVX2 ones)
-  static constexpr std::size_t kChunkPoints = 32;  // points the GP solves at once
-  GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads = 1);
-  void evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen::VectorXd& values,
-                Eigen::Matrix3Xd& gradients, std::vector<Eigen::Matrix3d>& hessians) const override;
-  // How many parts a call of `order` with `points` positions on `samples`
-  // samples uses, and the points per part (the last part may have fewer).
-  int parts_for(std::size_t samples, std::size_t points, int order) const;
-  std::size_t part_points(std::size_t samples, std::size_t points, int order) const;
-
- private:
-  floe::gp::GaussianProcess gp_;  // shared, copy-on-write
-  double w_variance_;
-  double w_mean_;
-  int threads_;
-};
-
 // Everything the NLP needs, independent of the file format.
 struct ShootingProblem {
   State initial_state = State::Zero();
@@ -91,7 +64,7 @@ struct ShootingProblem {
   std::shared_ptr<const PositionCost> position_cost;  // null: none (STP)
 };
 
-// gp_threads: GpRewardCost's threads (SolverOptions::gp_threads).
+// gp_threads: GpRewardCost's threads (SolverOptions::gp_threads; ltp_objective.hpp).
 ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads = 1);
 ShootingProblem make_shooting_problem(const StpProblem& problem);
 

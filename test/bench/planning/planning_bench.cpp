@@ -19,6 +19,7 @@
 #include "floe/core/busy_load.hpp"
 #include "floe/core/task_team.hpp"
 #include "floe/planning/generator.hpp"
+#include "floe/planning/ltp_objective.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/problem_file.hpp"
 #include "floe/planning/solver.hpp"

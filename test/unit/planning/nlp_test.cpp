@@ -12,6 +12,7 @@
 
 #include "floe/core/task_team.hpp"
 #include "floe/planning/generator.hpp"
+#include "floe/planning/ltp_objective.hpp"
 #include "floe/planning/multistart.hpp"
 #include "floe/planning/shooting_nlp.hpp"
 #include "floe/planning/solver.hpp"

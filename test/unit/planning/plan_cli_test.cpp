@@ -12,6 +12,7 @@
 
 #include "floe/core/config.hpp"
 #include "floe/planning/generator.hpp"
+#include "floe/planning/ltp_objective.hpp"
 #include "floe/planning/problem_file.hpp"
 
 namespace fp = floe::planning;
