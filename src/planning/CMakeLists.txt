@@ -5,7 +5,6 @@
 add_library(floe_planning
   config.cpp
   fallback.cpp
-  frontal_ldlt.cpp
   generator.cpp
   lawnmower.cpp
   ltp_objective.cpp
@@ -19,4 +18,4 @@ add_library(floe_planning
   solver.cpp
   stp_tracker.cpp)
 target_include_directories(floe_planning PUBLIC ${FLOE_SOURCE_DIR}/include)
-target_link_libraries(floe_planning PUBLIC floe_core floe_gp PkgConfig::IPOPT PRIVATE floe_warnings)
+target_link_libraries(floe_planning PUBLIC floe_core floe_gp floe_ipopt_support PkgConfig::IPOPT PRIVATE floe_warnings)

@@ -6,43 +6,13 @@
 
 #include <dlfcn.h>
 
-#include <atomic>
 #include <cmath>
-#include <ctime>
 #include <mutex>
 #include <sstream>
 
 #include "floe/core/error.hpp"
-#include "floe/planning/frontal_ldlt.hpp"
-
-namespace {
-
-// Solvers that ask for Ipopt's max_cpu_time (SolverOptions::max_cpu_time > 0).
-std::atomic<int> cpu_time_limit_users{0};
-
-}  // namespace
-
-// Ipopt 3.11 times every one of its ~30 internal tasks per iteration with
-// Ipopt::CpuTime() and Ipopt::SysTime(), i.e. two getrusage(RUSAGE_SELF)
-// system calls per start and per stop: ~640 calls for a 6-iteration STP
-// solve, ~0.3 ms on a Zen 2 core (getrusage walks every thread of the
-// process under a lock, so the planner's solver threads also contend on it).
-// Those statistics are never printed here. The two functions are exported
-// from libipopt and called through its PLT, so these definitions, linked into
-// every executable that uses NlpSolver, take their place:
-//   CpuTime: the calling thread's CPU time, and only while some solver has a
-//            max_cpu_time limit (the only use that matters); 0 otherwise.
-//   SysTime: 0 (statistics only).
-// WallclockTime (gettimeofday, no system call) is left as it is.
-namespace Ipopt {
-double CpuTime() {
-  if (cpu_time_limit_users.load(std::memory_order_relaxed) == 0) return 0.0;
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-double SysTime() { return 0.0; }
-}  // namespace Ipopt
+#include "floe/ipopt_support/frontal_ldlt.hpp"
+#include "floe/ipopt_support/ipopt_timers.hpp"
 
 namespace floe::planning {
 
@@ -121,7 +91,7 @@ void apply_options(Ipopt::IpoptApplication& app, const SolverOptions& o) {
   if (o.max_cpu_time > 0.0) list.SetNumericValue("max_cpu_time", o.max_cpu_time);
   list.SetStringValue("mu_strategy", o.mu_strategy);
   if (o.linear_solver == "frontal") {
-    register_frontal_ldlt_as_ma27();
+    floe::ipopt_support::register_frontal_ldlt_as_ma27();
     list.SetStringValue("linear_solver", "ma27");
   } else if (o.linear_solver == "mumps") {
     list.SetStringValue("linear_solver", "mumps");
@@ -211,16 +181,15 @@ std::optional<Solution> certified_reference(const ShootingProblem& problem, doub
 
 struct NlpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  std::unique_ptr<floe::ipopt_support::CpuTimeLimitUser> cpu_time_limit;  // Ipopt::CpuTime on while it lives
 };
 
 NlpSolver::NlpSolver(SolverOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {
   impl_->app = make_application(options_, true);
-  if (options_.max_cpu_time > 0.0) cpu_time_limit_users.fetch_add(1);
+  impl_->cpu_time_limit = std::make_unique<floe::ipopt_support::CpuTimeLimitUser>(options_.max_cpu_time > 0.0);
 }
 
-NlpSolver::~NlpSolver() {
-  if (options_.max_cpu_time > 0.0) cpu_time_limit_users.fetch_sub(1);
-}
+NlpSolver::~NlpSolver() = default;
 
 Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& initial_inputs) {
   if (initial_inputs.cols() != problem.steps)

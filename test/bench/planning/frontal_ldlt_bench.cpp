@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "floe/planning/frontal_ldlt.hpp"
+#include "floe/ipopt_support/frontal_ldlt.hpp"
 
-namespace fp = floe::planning;
+namespace fis = floe::ipopt_support;
 
 namespace {
 
@@ -41,7 +41,7 @@ Chain chain(int stages) {
     }
   }
   t.order.resize(static_cast<std::size_t>(t.n));
-  fp::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.order.data(), t.la, t.liw);
+  fis::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.order.data(), t.la, t.liw);
   t.la *= 5, t.liw *= 5;  // as Ipopt sizes MA27's arrays
   return t;
 }
@@ -53,7 +53,7 @@ void BM_FrontalFactor(benchmark::State& state) {
   int negative = 0;
   long required = 0;
   for (auto _ : state) {
-    const auto s = fp::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(),
+    const auto s = fis::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(),
                                            t.order.data(), 1e-8, a.data(), t.la, iw.data(), t.liw, negative, required);
     benchmark::DoNotOptimize(s);
   }
@@ -68,11 +68,11 @@ void BM_FrontalSolve(benchmark::State& state) {
   std::vector<int> iw(static_cast<std::size_t>(t.liw));
   int negative = 0;
   long required = 0;
-  fp::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(), t.order.data(), 1e-8,
+  fis::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(), t.order.data(), 1e-8,
                           a.data(), t.la, iw.data(), t.liw, negative, required);
   std::vector<double> x(static_cast<std::size_t>(t.n), 1.0);
   for (auto _ : state) {
-    fp::FrontalLdlt::solve(a.data(), iw.data(), x.data());
+    fis::FrontalLdlt::solve(a.data(), iw.data(), x.data());
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["n"] = t.n;

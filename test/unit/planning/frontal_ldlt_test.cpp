@@ -15,11 +15,12 @@
 #include <random>
 #include <thread>
 
-#include "floe/planning/frontal_ldlt.hpp"
+#include "floe/ipopt_support/frontal_ldlt.hpp"
 #include "floe/planning/generator.hpp"
 #include "floe/planning/solver.hpp"
 
 namespace fp = floe::planning;
+namespace fis = floe::ipopt_support;
 
 namespace {
 
@@ -74,7 +75,7 @@ Triplets kkt_chain(int stages, std::mt19937_64& rng, bool indefinite) {
 }
 
 struct Factored {
-  fp::FrontalLdlt::Status status;
+  fis::FrontalLdlt::Status status;
   int negative = 0;
   std::vector<double> a;
   std::vector<int> iw;
@@ -83,7 +84,7 @@ struct Factored {
 Factored factor(const Triplets& t, double u) {
   std::vector<int> order(static_cast<std::size_t>(t.n));
   long re = 0, ie = 0;
-  fp::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), order.data(), re, ie);
+  fis::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), order.data(), re, ie);
   std::vector<int> sorted = order;
   std::sort(sorted.begin(), sorted.end());
   for (int i = 0; i < t.n; ++i) EXPECT_EQ(sorted[static_cast<std::size_t>(i)], i) << "order is a permutation";
@@ -92,10 +93,10 @@ Factored factor(const Triplets& t, double u) {
   for (int attempt = 0; attempt < 4; ++attempt) {
     f.a.assign(static_cast<std::size_t>(la), 0.0);
     f.iw.assign(static_cast<std::size_t>(liw), 0);
-    f.status = fp::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(), order.data(), u,
+    f.status = fis::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(), order.data(), u,
                                        f.a.data(), la, f.iw.data(), liw, f.negative, required);
-    if (f.status == fp::FrontalLdlt::Status::NeedMoreReal) la = required;
-    else if (f.status == fp::FrontalLdlt::Status::NeedMoreInt) liw = required;
+    if (f.status == fis::FrontalLdlt::Status::NeedMoreReal) la = required;
+    else if (f.status == fis::FrontalLdlt::Status::NeedMoreInt) liw = required;
     else break;
   }
   return f;
@@ -109,14 +110,14 @@ int dense_negative(const Eigen::MatrixXd& A) {
 std::vector<int> analysed_order(const Triplets& t) {
   std::vector<int> order(static_cast<std::size_t>(t.n));
   long re = 0, ie = 0;
-  fp::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), order.data(), re, ie);
+  fis::FrontalLdlt::analyse(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), order.data(), re, ie);
   return order;
 }
 
 // What one factorisation in a given order gives: status, inertia, the
 // solution for a fixed right-hand side.
 struct Outcome {
-  fp::FrontalLdlt::Status status = fp::FrontalLdlt::Status::Singular;
+  fis::FrontalLdlt::Status status = fis::FrontalLdlt::Status::Singular;
   int negative = -1;
   std::vector<double> x;
 };
@@ -127,12 +128,12 @@ Outcome outcome(const Triplets& t, const std::vector<int>& order, double u) {
   std::vector<double> a(static_cast<std::size_t>(la));
   std::vector<int> iw(static_cast<std::size_t>(liw));
   long required = 0;
-  o.status = fp::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(),
+  o.status = fis::FrontalLdlt::factor(t.n, static_cast<int>(t.v.size()), t.r.data(), t.c.data(), t.v.data(),
                                      order.data(), u, a.data(), la, iw.data(), liw, o.negative, required);
-  if (o.status == fp::FrontalLdlt::Status::Ok) {
+  if (o.status == fis::FrontalLdlt::Status::Ok) {
     o.x.resize(static_cast<std::size_t>(t.n));
     for (int i = 0; i < t.n; ++i) o.x[static_cast<std::size_t>(i)] = std::sin(1.0 + i);
-    fp::FrontalLdlt::solve(a.data(), iw.data(), o.x.data());
+    fis::FrontalLdlt::solve(a.data(), iw.data(), o.x.data());
   }
   return o;
 }
@@ -162,7 +163,7 @@ Triplets relabelled(const Triplets& t, std::mt19937_64& rng) {
 
 void expect_solves(const Triplets& t, const Outcome& o, const char* what) {
   const Eigen::MatrixXd A = t.dense();
-  ASSERT_EQ(o.status, fp::FrontalLdlt::Status::Ok) << what;
+  ASSERT_EQ(o.status, fis::FrontalLdlt::Status::Ok) << what;
   EXPECT_EQ(o.negative, dense_negative(A)) << what;
   Eigen::VectorXd b(t.n);
   for (int i = 0; i < t.n; ++i) b(i) = std::sin(1.0 + i);
@@ -179,10 +180,10 @@ TEST(FrontalLdlt, SolvesAndCountsInertiaOnKktChains) {
     const Eigen::MatrixXd A = t.dense();
     for (const double u : {1e-8, 0.1}) {
       const Factored f = factor(t, u);
-      ASSERT_EQ(f.status, fp::FrontalLdlt::Status::Ok) << "trial " << trial;
+      ASSERT_EQ(f.status, fis::FrontalLdlt::Status::Ok) << "trial " << trial;
       EXPECT_EQ(f.negative, dense_negative(A)) << "trial " << trial << " u " << u;
       Eigen::VectorXd b = Eigen::VectorXd::Random(t.n), x = b;
-      fp::FrontalLdlt::solve(f.a.data(), f.iw.data(), x.data());
+      fis::FrontalLdlt::solve(f.a.data(), f.iw.data(), x.data());
       EXPECT_LT((A * x - b).norm(), 1e-9 * (1 + A.norm() * x.norm())) << "trial " << trial << " u " << u;
     }
   }
@@ -203,10 +204,10 @@ TEST(FrontalLdlt, RandomSparseIndefinite) {
     const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A).eigenvalues();
     if (ev.cwiseAbs().minCoeff() < 1e-6) continue;  // (nearly) singular draw
     const Factored f = factor(t, 0.1);
-    ASSERT_EQ(f.status, fp::FrontalLdlt::Status::Ok) << "trial " << trial;
+    ASSERT_EQ(f.status, fis::FrontalLdlt::Status::Ok) << "trial " << trial;
     EXPECT_EQ(f.negative, dense_negative(A)) << "trial " << trial;
     Eigen::VectorXd b = Eigen::VectorXd::Random(t.n), x = b;
-    fp::FrontalLdlt::solve(f.a.data(), f.iw.data(), x.data());
+    fis::FrontalLdlt::solve(f.a.data(), f.iw.data(), x.data());
     EXPECT_LT((A * x - b).norm(), 1e-8 * (1 + A.norm() * x.norm())) << "trial " << trial;
   }
 }
@@ -218,7 +219,7 @@ TEST(FrontalLdlt, ReportsASingularMatrix) {
   t.r = {0, 1, 1, 2};
   t.c = {0, 0, 1, 2};
   t.v = {1.0, 1.0, 1.0, 0.0};
-  EXPECT_EQ(factor(t, 0.1).status, fp::FrontalLdlt::Status::Singular);
+  EXPECT_EQ(factor(t, 0.1).status, fis::FrontalLdlt::Status::Singular);
 }
 
 TEST(FrontalLdlt, ReportsNonFiniteValuesAsSingular) {
@@ -230,7 +231,7 @@ TEST(FrontalLdlt, ReportsNonFiniteValuesAsSingular) {
     for (const std::size_t k : {std::size_t{0}, t.v.size() / 2, t.v.size() - 1}) {
       Triplets u = t;
       u.v[k] = bad;
-      EXPECT_EQ(outcome(u, order, 0.1).status, fp::FrontalLdlt::Status::Singular) << bad << " at " << k;
+      EXPECT_EQ(outcome(u, order, 0.1).status, fis::FrontalLdlt::Status::Singular) << bad << " at " << k;
     }
   expect_solves(t, outcome(t, order, 0.1), "finite again");
 }
@@ -317,9 +318,9 @@ TEST(FrontalLdlt, LargeFrontsAndStateLeftByASingularMatrix) {
     EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref));
     EXPECT_TRUE(same_bits(outcome(dense, od, 0.1), dense_ref));
     EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref)) << "after a large front";
-    EXPECT_EQ(outcome(singular, os, 0.1).status, fp::FrontalLdlt::Status::Singular);
+    EXPECT_EQ(outcome(singular, os, 0.1).status, fis::FrontalLdlt::Status::Singular);
     EXPECT_TRUE(same_bits(outcome(chain, oc, 0.1), chain_ref)) << "after a singular matrix";
-    EXPECT_EQ(outcome(singular, os, 0.1).status, fp::FrontalLdlt::Status::Singular);
+    EXPECT_EQ(outcome(singular, os, 0.1).status, fis::FrontalLdlt::Status::Singular);
     EXPECT_TRUE(same_bits(outcome(dense, od, 0.1), dense_ref)) << "after a singular matrix";
   }).join();
 }
@@ -341,26 +342,26 @@ TEST(FrontalLdlt, AsksForStorageAndThenFitsInExactlyThat) {
   const auto factor = [&] {
     a.assign(static_cast<std::size_t>(la), 0.0);
     iw.assign(static_cast<std::size_t>(liw), 0);
-    return fp::FrontalLdlt::factor(t.n, nnz, t.r.data(), t.c.data(), t.v.data(), order.data(), 0.1, a.data(), la,
+    return fis::FrontalLdlt::factor(t.n, nnz, t.r.data(), t.c.data(), t.v.data(), order.data(), 0.1, a.data(), la,
                                    iw.data(), liw, negative, required);
   };
-  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreInt);
+  ASSERT_EQ(factor(), fis::FrontalLdlt::Status::NeedMoreInt);
   const long int_needed = required;
   ASSERT_GT(int_needed, 1);
   liw = int_needed - 1;
-  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreInt);
+  ASSERT_EQ(factor(), fis::FrontalLdlt::Status::NeedMoreInt);
   EXPECT_EQ(required, int_needed);
   liw = int_needed;
-  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreReal);
+  ASSERT_EQ(factor(), fis::FrontalLdlt::Status::NeedMoreReal);
   const long real_needed = required;
   la = real_needed - 1;
-  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::NeedMoreReal);
+  ASSERT_EQ(factor(), fis::FrontalLdlt::Status::NeedMoreReal);
   EXPECT_EQ(required, real_needed);
   la = real_needed;
-  ASSERT_EQ(factor(), fp::FrontalLdlt::Status::Ok);
+  ASSERT_EQ(factor(), fis::FrontalLdlt::Status::Ok);
   EXPECT_EQ(negative, ample.negative);
   std::vector<double> x(static_cast<std::size_t>(t.n));
   for (int i = 0; i < t.n; ++i) x[static_cast<std::size_t>(i)] = std::sin(1.0 + i);
-  fp::FrontalLdlt::solve(a.data(), iw.data(), x.data());
+  fis::FrontalLdlt::solve(a.data(), iw.data(), x.data());
   EXPECT_EQ(0, std::memcmp(x.data(), ample.x.data(), x.size() * sizeof(double)));
 }

@@ -1,4 +1,4 @@
-#include "floe/planning/frontal_ldlt.hpp"
+#include "floe/ipopt_support/frontal_ldlt.hpp"
 
 #include <HSLLoader.h>
 
@@ -12,7 +12,7 @@
 #include <mutex>
 #include <queue>
 
-namespace floe::planning {
+namespace floe::ipopt_support {
 
 namespace {
 
@@ -951,4 +951,4 @@ void register_frontal_ldlt_as_ma27() {
   std::call_once(once, [] { LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id); });
 }
 
-}  // namespace floe::planning
+}  // namespace floe::ipopt_support

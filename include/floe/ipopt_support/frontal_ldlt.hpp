@@ -38,7 +38,7 @@
 
 #include <vector>
 
-namespace floe::planning {
+namespace floe::ipopt_support {
 
 class FrontalLdlt {
  public:
@@ -64,4 +64,4 @@ class FrontalLdlt {
 // Installs FrontalLdlt as Ipopt's MA27 (once per process; thread-safe).
 void register_frontal_ldlt_as_ma27();
 
-}  // namespace floe::planning
+}  // namespace floe::ipopt_support
