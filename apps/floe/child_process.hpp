@@ -1,5 +1,5 @@
 // Runs a helper program (the Python scripts behind floe report and floe
-// netcdf) and waits for it.
+// export --netcdf) and waits for it.
 #pragma once
 
 #include <sys/wait.h>

@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "floe/core/args.hpp"
+#include "floe/report/run_products.hpp"
 #include "floe/core/config.hpp"
 #include "floe/core/json.hpp"
 #include "floe/runtime/run_config.hpp"
@@ -32,19 +33,7 @@ void write_world(const floe::core::ConfigDocument& doc, std::uint64_t seed, cons
     floe::world::WorldConfig cfg;
     floe::world::load_world_config(doc.section("world"), cfg);
     floe::world::build_world(cfg, floe::world::world_seed(seed)).ice.save_csv((dir / "ice.csv").string());
-    w.key("world").begin_object();
-    w.field("box_min", std::vector<double>{cfg.box.min.x(), cfg.box.min.y(), cfg.box.min.z()});
-    w.field("box_max", std::vector<double>{cfg.box.max.x(), cfg.box.max.y(), cfg.box.max.z()});
-    w.key("ridges").begin_array();
-    for (const auto& r : cfg.ridges) {
-      w.begin_object();
-      w.field("center", std::vector<double>{r.center.x(), r.center.y(), r.center.z()});
-      w.field("semi_axes", std::vector<double>{r.semi_axes.x(), r.semi_axes.y(), r.semi_axes.z()});
-      w.field("yaw", r.yaw);
-      w.end_object();
-    }
-    w.end_array();
-    w.end_object();
+    floe::report::write_world_json(w, cfg);
   }
   w.end_object();
   std::ofstream((dir / "summary.json").string()) << w.str() << "\n";

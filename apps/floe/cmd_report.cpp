@@ -1,10 +1,8 @@
 // floe report: run products and figures of one or more run folders.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <filesystem>
 #include <iostream>
 
+#include "child_process.hpp"
 #include "command.hpp"
 #include "floe/core/args.hpp"
 #include "floe/report/run_products.hpp"
@@ -19,18 +17,7 @@ int run_figures(const std::vector<std::string>& runs, const std::string& out) {
     argv.push_back("--out");
     argv.push_back(out);
   }
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> c;
-    for (auto& a : argv) c.push_back(a.data());
-    c.push_back(nullptr);
-    execv(c[0], c.data());
-    std::cerr << "floe report: cannot run " << argv[0] << " (install python3-matplotlib: sudo scripts/setup)\n";
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return run_and_wait(std::move(argv), "install python3-matplotlib: sudo scripts/setup");
 }
 
 void finish_run_folder(const std::string& dir, bool figures) {

@@ -550,30 +550,7 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
       w.end_object();
     }
   }
-  if (have_world) {  // what the figures draw
-    w.key("world").begin_object();
-    w.field("box_min", std::vector<double>{world_cfg.box.min.x(), world_cfg.box.min.y(), world_cfg.box.min.z()});
-    w.field("box_max", std::vector<double>{world_cfg.box.max.x(), world_cfg.box.max.y(), world_cfg.box.max.z()});
-    w.key("ridges").begin_array();
-    for (const auto& r : world_cfg.ridges) {
-      w.begin_object();
-      w.field("center", std::vector<double>{r.center.x(), r.center.y(), r.center.z()});
-      w.field("semi_axes", std::vector<double>{r.semi_axes.x(), r.semi_axes.y(), r.semi_axes.z()});
-      w.field("yaw", r.yaw);
-      w.end_object();
-    }
-    w.end_array();
-    w.key("chla_blobs").begin_array();
-    for (const auto& b : world_cfg.chla_blobs) {
-      w.begin_object();
-      w.field("center", std::vector<double>{b.center.x(), b.center.y(), b.center.z()});
-      w.field("lengthscales", std::vector<double>{b.lengthscales.x(), b.lengthscales.y(), b.lengthscales.z()});
-      w.field("amplitude", b.amplitude);
-      w.end_object();
-    }
-    w.end_array();
-    w.end_object();
-  }
+  if (have_world) write_world_json(w, world_cfg);  // what the figures draw
   if (!L.gp_models.empty())
     write_gp_metrics(w, L.gp_models, gp_cfg.options, chla, world_cfg.box, opt.hotspot_level, dir.string());
   w.key("processes").begin_object();
@@ -663,6 +640,31 @@ void write_products(const fs::path& dir, const ProductOptions& opt, const Folder
 }
 
 }  // namespace
+
+void write_world_json(floe::core::JsonWriter& w, const floe::world::WorldConfig& world_cfg) {
+  w.key("world").begin_object();
+  w.field("box_min", std::vector<double>{world_cfg.box.min.x(), world_cfg.box.min.y(), world_cfg.box.min.z()});
+  w.field("box_max", std::vector<double>{world_cfg.box.max.x(), world_cfg.box.max.y(), world_cfg.box.max.z()});
+  w.key("ridges").begin_array();
+  for (const auto& r : world_cfg.ridges) {
+    w.begin_object();
+    w.field("center", std::vector<double>{r.center.x(), r.center.y(), r.center.z()});
+    w.field("semi_axes", std::vector<double>{r.semi_axes.x(), r.semi_axes.y(), r.semi_axes.z()});
+    w.field("yaw", r.yaw);
+    w.end_object();
+  }
+  w.end_array();
+  w.key("chla_blobs").begin_array();
+  for (const auto& b : world_cfg.chla_blobs) {
+    w.begin_object();
+    w.field("center", std::vector<double>{b.center.x(), b.center.y(), b.center.z()});
+    w.field("lengthscales", std::vector<double>{b.lengthscales.x(), b.lengthscales.y(), b.lengthscales.z()});
+    w.field("amplitude", b.amplitude);
+    w.end_object();
+  }
+  w.end_array();
+  w.end_object();
+}
 
 void write_run_products(const std::string& run_dir) {
   Problems problems;

@@ -18,6 +18,9 @@
 
 #include <string>
 
+#include "floe/core/json.hpp"
+#include "floe/world/world.hpp"
+
 namespace floe::report {
 
 struct ProductOptions {
@@ -30,5 +33,9 @@ struct ProductOptions {
 // (config.yaml in the folder); throws std::runtime_error when there is no log.
 void write_run_products(const std::string& run_dir);
 void write_run_products(const std::string& run_dir, const ProductOptions& options);
+
+// The summary's "world" object (its key included): box, ridges and Chla
+// blobs as the figures and viewers draw them.
+void write_world_json(floe::core::JsonWriter& w, const floe::world::WorldConfig& world);
 
 }  // namespace floe::report
