@@ -3,6 +3,7 @@ add_library(floe_core
   config.cpp
   csv.cpp
   json.cpp
+  input_text.cpp
   task_team.cpp)
 target_include_directories(floe_core PUBLIC ${FLOE_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

@@ -1,9 +1,17 @@
 #include "floe/core/config.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
+#include <unordered_map>
+
+#include "floe/core/limits.hpp"
+#include "floe/core/input_text.hpp"
 
 namespace floe::core {
 
@@ -16,34 +24,212 @@ std::string format_number(double v) {
   return s.str();
 }
 
-bool scalar_to_double(const YAML::Node& node, double& out) {
+// Numbers and booleans come from plain scalars only: a quoted "5" is a
+// string, and an explicit tag (!!float, !custom) is not a number either.
+bool plain_scalar(const YAML::Node& node) {
   if (!node.IsDefined() || !node.IsScalar()) return false;
-  const std::string& text = node.Scalar();
-  if (text.empty()) return false;
-  // YAML spellings of non-finite numbers are rejected: configs must be finite.
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used != text.size() || !std::isfinite(v)) return false;
-    out = v;
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
+  const std::string& tag = node.Tag();
+  return tag.empty() || tag == "?";
+}
+
+bool scalar_to_double(const YAML::Node& node, double& out) {
+  // Decimal only: no hexadecimal, no YAML .inf / .nan, no octal surprises.
+  return plain_scalar(node) && parse_decimal(node.Scalar(), out);
 }
 
 bool scalar_to_int64(const YAML::Node& node, std::int64_t& out) {
-  if (!node.IsDefined() || !node.IsScalar()) return false;
-  const std::string& text = node.Scalar();
-  if (text.empty()) return false;
+  return plain_scalar(node) && parse_decimal_integer(node.Scalar(), out);
+}
+
+std::string where(const std::string& file, const YAML::Mark& mark) {
+  return mark.is_null() || mark.line < 0 ? file : file + ":" + std::to_string(mark.line + 1);
+}
+
+// Walks the parse events of a document before it is loaded, so that what
+// yaml-cpp would silently accept is refused with one line naming the key:
+// duplicate keys (yaml-cpp keeps one of them) in block and flow maps at any
+// depth, explicit nulls ("~", "null", nothing after the colon), keys that
+// are not plain strings (maps, sequences, aliases, null as keys), recursive
+// aliases, nesting deeper than limits::kMaxDocumentDepth, more than
+// limits::kMaxDocumentNodes nodes once aliases are expanded (an "alias bomb"
+// is a few lines that expand to billions of nodes), and a second document.
+class StrictScanner : public YAML::EventHandler {
+ public:
+  StrictScanner(std::string file, std::string base_path, bool top_null_ok)
+      : file_(std::move(file)), base_(std::move(base_path)), top_null_ok_(top_null_ok) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) soft(mark, "(top level)", "one YAML document", "a second document ('---')");
+  }
+  void OnDocumentEnd() override {}
+
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (key_position()) {
+      soft(mark, path(), "a string key", "null");
+      stack_.back().expect_key = false;
+      return;
+    }
+    if (stack_.empty()) {
+      if (!top_null_ok_) soft(mark, path(), "a value", "null");
+      return;
+    }
+    soft(mark, path(), "a value", "null ('~', 'null' or nothing after the key)");
+    complete(mark, 1, anchor);
+  }
+
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    if (key_position()) {
+      soft(mark, path(), "a string key", "an alias");
+      stack_.back().expect_key = false;
+      return;
+    }
+    if (open_anchors_.count(anchor)) fail(mark, path(), "an alias to a finished node", "a recursive alias");
+    const auto it = sizes_.find(anchor);
+    complete(mark, it == sizes_.end() ? 1 : it->second, YAML::NullAnchor);
+  }
+
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string& value) override {
+    if (key_position()) {
+      Frame& f = stack_.back();
+      const auto [it, inserted] = f.keys.emplace(value, mark.line + 1);
+      if (!inserted) {
+        f.key = value;
+        f.expect_key = false;  // the path names the key itself
+        soft(mark, path(), "each key once in a map",
+             "'" + printable(value) + "' again (first on line " + std::to_string(it->second) + ")");
+      }
+      f.key = value;
+      f.expect_key = false;
+      add(mark, 1);
+      return;
+    }
+    complete(mark, 1, anchor);
+  }
+
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor, false);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor, true);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    bool expect_key = true;
+    std::size_t index = 0;
+    std::string key;
+    std::map<std::string, int> keys;  // key -> 1-based line
+    std::uint64_t size = 1;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    YAML::Mark mark;
+  };
+
+  bool key_position() const { return !stack_.empty() && stack_.back().map && stack_.back().expect_key; }
+
+  std::string path() const {
+    std::string p = base_;
+    for (const Frame& f : stack_) {
+      if (f.map) {
+        if (f.expect_key) break;  // between keys: the map itself
+        p += (p.empty() ? "" : ".") + printable(f.key, 40);
+      } else {
+        p += "[" + std::to_string(f.index) + "]";
+      }
+    }
+    return p.empty() ? "(top level)" : p;
+  }
+
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor, bool map) {
+    if (key_position()) {
+      soft(mark, path(), "a string key", map ? "a map" : "a sequence");
+      stack_.back().expect_key = false;  // the complex key then counts as the key
+      stack_.back().key = "?";
+    }
+    if (static_cast<int>(stack_.size()) >= limits::kMaxDocumentDepth)
+      fail(mark, path(), "at most " + std::to_string(limits::kMaxDocumentDepth) + " nested maps and sequences",
+           "deeper nesting");
+    Frame f;
+    f.map = map;
+    f.anchor = anchor;
+    f.mark = mark;
+    stack_.push_back(std::move(f));
+    if (anchor != YAML::NullAnchor) open_anchors_.insert(anchor);
+  }
+
+  void close() {
+    Frame f = std::move(stack_.back());
+    stack_.pop_back();
+    if (f.anchor != YAML::NullAnchor) open_anchors_.erase(f.anchor);
+    complete(f.mark, f.size, f.anchor);
+  }
+
+  // A value of `size` nodes (aliases expanded) ends in the current container.
+  void complete(const YAML::Mark& mark, std::uint64_t size, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) sizes_[anchor] = size;
+    if (stack_.empty()) return;
+    add(mark, size);
+    Frame& f = stack_.back();
+    if (f.map)
+      f.expect_key = true;
+    else
+      ++f.index;
+  }
+
+  void add(const YAML::Mark& mark, std::uint64_t size) {
+    Frame& f = stack_.back();
+    f.size += size;
+    if (f.size > limits::kMaxDocumentNodes)
+      fail(mark, path(), "at most " + std::to_string(limits::kMaxDocumentNodes) + " nodes (aliases expanded)",
+           "more");
+  }
+
+  [[noreturn]] void fail(const YAML::Mark& mark, const std::string& at, const std::string& expected,
+                         const std::string& got) const {
+    throw ConfigError(where(file_, mark) + ": " + at + ": expected " + expected + ", got " + got);
+  }
+  // A finding that does not endanger the parse is kept until the document
+  // has been read to its end, so that a YAML syntax error further down (a
+  // truncated file often looks like a null first) is the one reported.
+  void soft(const YAML::Mark& mark, const std::string& at, const std::string& expected, const std::string& got) {
+    if (first_.empty()) first_ = where(file_, mark) + ": " + at + ": expected " + expected + ", got " + got;
+  }
+
+ public:
+  // Throws the first finding, if any (after the whole document was parsed).
+  void finish() const {
+    if (!first_.empty()) throw ConfigError(first_);
+  }
+
+ private:
+  std::string first_;
+
+  std::string file_;
+  std::string base_;
+  bool top_null_ok_;
+  int documents_ = 0;
+  std::vector<Frame> stack_;
+  std::unordered_map<YAML::anchor_t, std::uint64_t> sizes_;
+  std::set<YAML::anchor_t> open_anchors_;
+};
+
+// Parses `text` with yaml-cpp twice: once through the StrictScanner, then
+// into nodes. `base_path` prefixes the key paths of messages.
+YAML::Node load_strict(const std::string& text, const std::string& file, const std::string& base_path,
+                       bool top_null_ok) {
   try {
-    std::size_t used = 0;
-    const long long v = std::stoll(text, &used, 10);
-    if (used != text.size()) return false;
-    out = v;
-    return true;
-  } catch (const std::exception&) {
-    return false;
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    StrictScanner scanner(file, base_path, top_null_ok);
+    while (parser.HandleNextDocument(scanner)) {
+    }
+    scanner.finish();
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(where(file, e.mark) + ": YAML syntax error: " + printable(e.msg, 200));
   }
 }
 
@@ -89,7 +275,8 @@ std::string describe_node(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsMap()) return "a map";
   if (node.IsSequence()) return "a sequence of " + std::to_string(node.size());
-  return "'" + node.Scalar() + "'";
+  if (node.Tag() == "!") return "the quoted string '" + printable(node.Scalar()) + "'";
+  return "'" + printable(node.Scalar()) + "'";
 }
 
 // ---- converters -----------------------------------------------------------
@@ -127,7 +314,7 @@ std::string type_name<int>() {
 
 template <>
 bool convert_node<bool>(const YAML::Node& node, bool& out) {
-  if (!node.IsDefined() || !node.IsScalar()) return false;
+  if (!plain_scalar(node)) return false;
   const std::string& t = node.Scalar();
   if (t == "true" || t == "True" || t == "TRUE") {
     out = true;
@@ -260,7 +447,10 @@ std::vector<std::string> ConfigReader::keys() const {
 YAML::Node ConfigReader::raw(const std::string& key) const {
   consumed_->insert(key);
   if (!node_.IsDefined() || !node_.IsMap()) return YAML::Node();
-  return node_[key];
+  // A missing key of a const map is an invalid node that throws on any
+  // question but IsDefined(): hand out an empty (null) node instead.
+  const YAML::Node v = node_[key];
+  return v.IsDefined() ? v : YAML::Node();
 }
 
 ConfigReader ConfigReader::section(const std::string& key) const {
@@ -307,27 +497,20 @@ void ConfigReader::finish() const {
 }
 
 void ConfigReader::fail(const std::string& key, const std::string& expected, const std::string& got) const {
-  throw ConfigError(file_ + ": " + path_of(key) + ": expected " + expected + ", got " + got);
+  throw ConfigError(file_ + ": " + path_of(printable(key, 40)) + ": expected " + one_line(expected) + ", got " +
+                    printable(got, 120));
 }
 
 // ---- ConfigDocument ---------------------------------------------------------
 
 ConfigDocument ConfigDocument::load_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot read the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return from_string(buffer.str(), path);
+  return from_string(read_input_file(path, limits::kMaxDocumentBytes), path);
 }
 
 ConfigDocument ConfigDocument::from_string(const std::string& text, const std::string& name) {
   ConfigDocument doc;
   doc.file_ = name;
-  try {
-    doc.root_ = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  doc.root_ = load_strict(text, name, "", true);
   if (doc.root_.IsNull()) doc.root_ = YAML::Node(YAML::NodeType::Map);
   if (!doc.root_.IsMap()) throw ConfigError(name + ": (top level): expected a map, got " + describe_node(doc.root_));
   return doc;
@@ -336,19 +519,24 @@ ConfigDocument ConfigDocument::from_string(const std::string& text, const std::s
 void ConfigDocument::apply_override(const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError(file_ + ": --set " + assignment + ": expected key.path=value, got no '='");
+    throw ConfigError(file_ + ": --set " + printable(assignment) + ": expected key.path=value, got no '='");
   const std::string key_path = assignment.substr(0, eq);
+  const std::string shown = printable(key_path, 200);
   const std::string value_text = assignment.substr(eq + 1);
   YAML::Node value;
   try {
-    value = YAML::Load(value_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file_ + ": " + key_path + ": expected a YAML value after '=', got '" + value_text + "'");
+    value = load_strict(value_text, file_, key_path, false);
+  } catch (const ConfigError&) {
+    throw ConfigError(file_ + ": --set " + shown + ": expected a YAML value after '=' (not null, no key twice), got '" +
+                      printable(value_text) + "'");
   }
+  if (!value.IsDefined() || value.IsNull())
+    throw ConfigError(file_ + ": --set " + shown + ": expected a value after '=', got nothing");
   std::vector<std::string> parts;
   std::stringstream ss(key_path);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError(file_ + ": --set " + assignment + ": expected key.path=value, got an empty key");
+    if (part.empty())
+      throw ConfigError(file_ + ": --set " + printable(assignment) + ": expected key.path=value, got an empty key");
     parts.push_back(part);
   }
   // yaml-cpp nodes are handles: walk with copies, assign through operator[].
@@ -361,7 +549,7 @@ void ConfigDocument::apply_override(const std::string& assignment) {
     } else if (!next.IsMap()) {
       std::string so_far;
       for (std::size_t j = 0; j <= i; ++j) so_far += (j ? "." : "") + parts[j];
-      throw ConfigError(file_ + ": " + so_far + ": expected a map to set '" + key_path + "' in, got " +
+      throw ConfigError(file_ + ": " + printable(so_far, 200) + ": expected a map to set '" + shown + "' in, got " +
                         describe_node(next));
     }
     chain.push_back(next);

@@ -1,7 +1,12 @@
 #include "floe/core/csv.hpp"
 
+#include "floe/core/config.hpp"
+#include "floe/core/limits.hpp"
+#include "floe/core/input_text.hpp"
+
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace floe::core {
@@ -54,6 +59,11 @@ CsvTable parse_numeric_csv(const std::string& text, const std::string& name,
     if (!have_header) {
       table.header = cells;
       have_header = true;
+      std::set<std::string> seen;
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (!cells[i].empty() && !seen.insert(cells[i]).second)
+            throw InputError(name + ":" + std::to_string(line_no) + ": header: expected each column once, got '" +
+                             printable(cells[i], 40) + "' twice");
       for (const auto& c : required_columns) table.column(c);
       continue;
     }
@@ -61,21 +71,15 @@ CsvTable parse_numeric_csv(const std::string& text, const std::string& name,
     if (cells.size() != table.header.size())
       throw InputError(where + "expected " + std::to_string(table.header.size()) + " columns, got " +
                        std::to_string(cells.size()));
+    if (table.rows.size() == limits::kMaxCsvRows)
+      throw InputError(where + "expected at most " + std::to_string(limits::kMaxCsvRows) + " data rows, got more");
     std::vector<double> row(cells.size());
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      bool ok = !cells[i].empty();
       double v = 0;
-      if (ok) {
-        try {
-          std::size_t used = 0;
-          v = std::stod(cells[i], &used);
-          ok = used == cells[i].size() && std::isfinite(v);
-        } catch (const std::exception&) {
-          ok = false;
-        }
-      }
-      if (!ok)
-        throw InputError(where + "column '" + table.header[i] + "': expected a finite number, got '" + cells[i] + "'");
+      // Decimal only (no 0x10, inf, nan); zero-padded numbers are plain decimals in a CSV.
+      if (!parse_decimal(cells[i], v, true))
+        throw InputError(where + "column '" + printable(table.header[i], 40) + "': expected a finite number, got '" +
+                         printable(cells[i]) + "'");
       row[i] = v;
     }
     table.rows.push_back(std::move(row));
@@ -86,11 +90,7 @@ CsvTable parse_numeric_csv(const std::string& text, const std::string& name,
 }
 
 CsvTable read_numeric_csv(const std::string& path, const std::vector<std::string>& required_columns) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_numeric_csv(buffer.str(), path, required_columns);
+  return parse_numeric_csv(read_input_file(path, limits::kMaxCsvBytes), path, required_columns);
 }
 
 }  // namespace floe::core
