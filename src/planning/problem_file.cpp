@@ -5,6 +5,7 @@
 
 #include "floe/core/angles.hpp"
 #include "floe/core/json.hpp"
+#include "floe/core/limits.hpp"
 
 namespace floe::planning {
 
@@ -12,6 +13,7 @@ namespace {
 
 using floe::core::ConfigError;
 using floe::core::ConfigReader;
+namespace limits = floe::core::limits;
 
 constexpr double kHalfPi = floe::core::kPi / 2.0;
 
@@ -34,40 +36,80 @@ std::array<double, N> read_numbers(const ConfigReader& r, const std::string& key
   return a;
 }
 
-Eigen::Vector3d read_vector3(const ConfigReader& r, const std::string& key, bool positive) {
+// As floe::core::in_range writes its limits (12 significant digits).
+std::string number_text(double v) {
+  std::ostringstream s;
+  s.precision(12);
+  s << v;
+  return s.str();
+}
+
+// "|x|, |y| <= 1e+07 m, |z| <= 11000 m": the position limits as text.
+std::string position_limits() {
+  return "|x|, |y| <= " + number_text(limits::kMaxHorizontal) + " m, |z| <= " + number_text(limits::kMaxDepth) + " m";
+}
+
+bool position_ok(double x, double y, double z) {
+  return std::abs(x) <= limits::kMaxHorizontal && std::abs(y) <= limits::kMaxHorizontal &&
+         std::abs(z) <= limits::kMaxDepth;
+}
+
+Eigen::Vector3d read_position(const ConfigReader& r, const std::string& key) {
   const auto a = read_numbers<3>(r, key);
-  if (positive && !(a[0] > 0 && a[1] > 0 && a[2] > 0))
-    r.fail(key, "a sequence of 3 numbers > 0", flow(r.raw(key)));
+  if (!position_ok(a[0], a[1], a[2])) r.fail(key, "[x, y, z] with " + position_limits(), flow(r.raw(key)));
+  return Eigen::Vector3d(a[0], a[1], a[2]);
+}
+
+Eigen::Vector3d read_semi_axes(const ConfigReader& r, const std::string& key) {
+  const auto a = read_numbers<3>(r, key);
+  for (const double v : a)
+    if (!(v > 0 && v <= limits::kMaxLength))
+      r.fail(key, "a sequence of 3 numbers in (0, " + number_text(limits::kMaxLength) + "] m", flow(r.raw(key)));
   return Eigen::Vector3d(a[0], a[1], a[2]);
 }
 
 Eigen::Vector3d read_weights3(const ConfigReader& r, const std::string& key) {
   const auto a = read_numbers<3>(r, key);
-  if (!(a[0] >= 0 && a[1] >= 0 && a[2] >= 0)) r.fail(key, "a sequence of 3 numbers >= 0", flow(r.raw(key)));
+  for (const double v : a)
+    if (!(v >= 0 && v <= limits::kMaxWeight))
+      r.fail(key, "a sequence of 3 numbers in [0, " + number_text(limits::kMaxWeight) + "]", flow(r.raw(key)));
   return Eigen::Vector3d(a[0], a[1], a[2]);
 }
 
-Interval read_interval(const ConfigReader& r, const std::string& key, double limit = INFINITY) {
+floe::core::Check<double> weight() { return floe::core::in_range(0.0, limits::kMaxWeight); }
+
+// [lo, hi] with lo <= hi, both in [min, max] (`open`: in (min, max));
+// `range` is the limit as text for the message.
+Interval read_interval(const ConfigReader& r, const std::string& key, double min, double max, bool open,
+                       const std::string& range) {
   const auto a = read_numbers<2>(r, key);
   if (a[0] > a[1]) r.fail(key, "[lo, hi] with lo <= hi", flow(r.raw(key)));
-  if (std::isfinite(limit) && !(a[0] > -limit && a[1] < limit))
-    r.fail(key, "[lo, hi] with -pi/2 < lo <= hi < pi/2", flow(r.raw(key)));
+  const bool ok = open ? (a[0] > min && a[1] < max) : (a[0] >= min && a[1] <= max);
+  if (!ok) r.fail(key, "[lo, hi] with " + range, flow(r.raw(key)));
   return Interval{a[0], a[1]};
 }
 
 // Rows [u, q, r]; `rows` >= 0 demands that many.
-InputMatrix read_input_rows(const ConfigReader& r, const std::string& key, int rows, const std::string& rows_text) {
+// Rows [u, q, r]; `rows` >= 0 demands that many, else 1..max_rows.
+InputMatrix read_input_rows(const ConfigReader& r, const std::string& key, int rows, const std::string& rows_text,
+                            int max_rows) {
   const YAML::Node node = r.raw(key);
   if (!node.IsSequence() || node.size() == 0)
     r.fail(key, rows >= 0 ? rows_text : "a non-empty sequence of [u, q, r] rows", flow(node));
   if (rows >= 0 && static_cast<int>(node.size()) != rows)
     r.fail(key, rows_text, std::to_string(node.size()) + " rows");
+  if (rows < 0 && node.size() > static_cast<std::size_t>(max_rows))
+    r.fail(key, "at most " + std::to_string(max_rows) + " rows of [u, q, r]", std::to_string(node.size()) + " rows");
   InputMatrix m(3, static_cast<Eigen::Index>(node.size()));
   for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string at = r.file() + ": " + r.path_of(key) + "[" + std::to_string(i) + "]: expected [u, q, r] ";
     std::array<double, 3> a{};
     if (!floe::core::convert_node(node[i], a))
-      throw ConfigError(r.file() + ": " + r.path_of(key) + "[" + std::to_string(i) +
-                        "]: expected [u, q, r] (a sequence of 3 finite numbers), got " + flow(node[i]));
+      throw ConfigError(at + "(a sequence of 3 finite numbers), got " + flow(node[i]));
+    if (!(std::abs(a[0]) <= limits::kMaxSurge && std::abs(a[1]) <= limits::kMaxRate &&
+          std::abs(a[2]) <= limits::kMaxRate))
+      throw ConfigError(at + "with |u| <= " + number_text(limits::kMaxSurge) + " m/s, |q|, |r| <= " +
+                        number_text(limits::kMaxRate) + " rad/s, got " + flow(node[i]));
     m.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(a[0], a[1], a[2]);
   }
   return m;
@@ -76,24 +118,34 @@ InputMatrix read_input_rows(const ConfigReader& r, const std::string& key, int r
 Constraints read_constraints(const ConfigReader& root) {
   Constraints c;
   ConfigReader b = root.section("bounds");
-  c.bounds.x = read_interval(b, "x");
-  c.bounds.y = read_interval(b, "y");
-  c.bounds.z = read_interval(b, "z");
-  c.bounds.theta = read_interval(b, "theta", kHalfPi);
-  c.bounds.u = read_interval(b, "u");
-  c.bounds.q = read_interval(b, "q");
-  c.bounds.r = read_interval(b, "r");
+  const std::string h = number_text(limits::kMaxHorizontal), d = number_text(limits::kMaxDepth);
+  c.bounds.x = read_interval(b, "x", -limits::kMaxHorizontal, limits::kMaxHorizontal, false, "|lo|, |hi| <= " + h + " m");
+  c.bounds.y = read_interval(b, "y", -limits::kMaxHorizontal, limits::kMaxHorizontal, false, "|lo|, |hi| <= " + h + " m");
+  c.bounds.z = read_interval(b, "z", -limits::kMaxDepth, limits::kMaxDepth, false, "|lo|, |hi| <= " + d + " m");
+  c.bounds.theta = read_interval(b, "theta", -limits::kMaxPitchBound, limits::kMaxPitchBound, true,
+                                 "-89 deg < lo <= hi < 89 deg (+-" + number_text(limits::kMaxPitchBound) + " rad)");
+  c.bounds.u = read_interval(b, "u", 0.0, limits::kMaxSurge, false,
+                             "0 < lo <= hi <= " + number_text(limits::kMaxSurge) + " m/s");
+  if (!(c.bounds.u.lo > 0))
+    b.fail("u", "[lo, hi] with 0 < lo <= hi <= " + number_text(limits::kMaxSurge) + " m/s", flow(b.raw("u")));
+  const std::string rate = "|lo|, |hi| <= " + number_text(limits::kMaxRate) + " rad/s";
+  c.bounds.q = read_interval(b, "q", -limits::kMaxRate, limits::kMaxRate, false, rate);
+  c.bounds.r = read_interval(b, "r", -limits::kMaxRate, limits::kMaxRate, false, rate);
   b.finish();
 
   ConfigReader ice = root.section("ice");
-  ice.required("draft", c.ice_draft);
-  ice.required("min_clearance", c.min_clearance, floe::core::nonnegative());
+  ice.required("draft", c.ice_draft, floe::core::in_range(0.0, limits::kMaxDepth));
+  ice.required("min_clearance", c.min_clearance, floe::core::in_range(0.0, limits::kMaxDepth));
   ice.finish();
 
+  const YAML::Node ridges = root.raw("ridges");
+  if (ridges.IsSequence() && ridges.size() > limits::kMaxRidges)
+    root.fail("ridges", "at most " + std::to_string(limits::kMaxRidges) + " ridges",
+              std::to_string(ridges.size()));
   root.sequence("ridges", [&](ConfigReader& item, std::size_t) {
     Ridge ridge;
-    ridge.center = read_vector3(item, "center", false);
-    ridge.semi_axes = read_vector3(item, "semi_axes", true);
+    ridge.center = read_position(item, "center");
+    ridge.semi_axes = read_semi_axes(item, "semi_axes");
     c.ridges.push_back(ridge);
   });
   return c;
@@ -101,29 +153,36 @@ Constraints read_constraints(const ConfigReader& root) {
 
 State read_state(const ConfigReader& root) {
   const auto a = read_numbers<5>(root, "state");
-  if (!(std::abs(a[3]) < kHalfPi))
-    root.fail("state", "[x, y, z, theta, psi] with |theta| < pi/2", flow(root.raw("state")));
+  if (!(position_ok(a[0], a[1], a[2]) && std::abs(a[3]) < kHalfPi && std::abs(a[4]) <= limits::kMaxHeading))
+    root.fail("state",
+              "[x, y, z, theta, psi] with " + position_limits() + ", |theta| < pi/2, |psi| <= " +
+                  number_text(limits::kMaxHeading) + " rad",
+              flow(root.raw("state")));
   State s;
   s << a[0], a[1], a[2], a[3], a[4];
   return s;
 }
 
+floe::core::Check<double> step_length() {
+  return floe::core::in_range(limits::kMinStep, limits::kMaxStep);
+}
+
 Horizon read_horizon(const ConfigReader& root) {
   Horizon h;
   ConfigReader r = root.section("horizon");
-  r.required("steps", h.steps, floe::core::int_in_range(1, 100000));
-  r.required("dt", h.dt, floe::core::positive());
+  r.required("steps", h.steps, floe::core::int_in_range(1, limits::kMaxHorizonSteps));
+  r.required("dt", h.dt, step_length());
   r.finish();
   return h;
 }
 
 std::optional<InputMatrix> read_initial_inputs(const ConfigReader& root, int steps) {
   if (!root.has("initial_inputs")) {
-    root.raw("initial_inputs");  // an explicit null counts as absent
+    root.raw("initial_inputs");
     return std::nullopt;
   }
   return read_input_rows(root, "initial_inputs", steps,
-                         std::to_string(steps) + " rows of [u, q, r] (horizon.steps)");
+                         std::to_string(steps) + " rows of [u, q, r] (horizon.steps)", steps);
 }
 
 }  // namespace
@@ -142,29 +201,28 @@ ProblemFile parse_problem(const floe::core::ConfigDocument& document) {
     p.constraints = read_constraints(root);
     p.horizon = read_horizon(root);
     ConfigReader w = root.section("weights");
-    w.required("variance", p.weights.variance, floe::core::nonnegative());
-    w.required("mean", p.weights.mean, floe::core::nonnegative());
+    w.required("variance", p.weights.variance, weight());
+    w.required("mean", p.weights.mean, weight());
     p.weights.input = read_weights3(w, "input");
     w.finish();
     p.initial_inputs = read_initial_inputs(root, p.horizon.steps);
     file.ltp = std::move(p);
   } else {
     StpProblem p;
-    // The STP needs no GP; a `gp` object (a common field) is still checked.
-    if (root.has("gp")) {
-      ConfigReader gp = root.section("gp");
-      floe::gp::load_gp_object(gp);
-      gp.finish();
-    } else {
-      root.raw("gp");
-    }
+    // The STP's objective needs no GP, but `gp` is a common field of every
+    // problem file: required and checked as for the LTP.
+    ConfigReader gp = root.section("gp");
+    floe::gp::load_gp_object(gp);
+    gp.finish();
     p.state = read_state(root);
     p.constraints = read_constraints(root);
     p.horizon = read_horizon(root);
     ConfigReader ref = root.section("reference");
-    p.reference.inputs = read_input_rows(ref, "inputs", -1, "");
-    ref.required("dt", p.reference.dt, floe::core::positive());
-    ref.required("offset", p.reference.offset, floe::core::nonnegative());
+    p.reference.inputs = read_input_rows(ref, "inputs", -1, "", limits::kMaxReferenceRows);
+    ref.required("dt", p.reference.dt, step_length());
+    // Past the reference's end the last row is held: an offset beyond it is legal but bounded.
+    ref.required("offset", p.reference.offset,
+                 floe::core::in_range(0.0, static_cast<double>(limits::kMaxReferenceRows) * limits::kMaxStep));
     ref.finish();
     ConfigReader w = root.section("weights");
     p.tracking = read_weights3(w, "tracking");

@@ -1,8 +1,10 @@
 // Planning-problem files and answers (shared/spec/planning-problem.md).
 //
-// Loading is strict: every field is checked (types, sizes, finite numbers,
-// lo <= hi, |theta| < pi/2, horizon.steps rows of initial_inputs, 3-wide
-// reference inputs, positive semi-axes, non-negative weights) and unknown
+// Loading is strict: every field is checked (types, sizes, finite decimal
+// numbers, lo <= hi, horizon.steps rows of initial_inputs, 3-wide reference
+// inputs) against the physical ranges of floe/core/limits.hpp (positions,
+// depths, 0 < u_min, pitch bounds within +-89 deg, rates, step lengths,
+// weights, GP sizes), the `gp` block is required for both kinds, and unknown
 // keys are rejected. Each error is ONE ConfigError line naming the file and
 // the field, e.g.
 //   p.json: bounds.u: expected [lo, hi] with lo <= hi, got [3, 2]
