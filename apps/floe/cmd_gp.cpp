@@ -3,8 +3,10 @@
 //
 // MODEL.json is the `gp` object of shared/spec/planning-problem.md, either as
 // the file's top level or under a top-level `gp` key (a whole problem file).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "floe/core/config.hpp"
 #include "floe/core/csv.hpp"
 #include "floe/core/json.hpp"
+#include "floe/core/limits.hpp"
 #include "floe/gp/fit.hpp"
 #include "floe/gp/gaussian_process.hpp"
 
@@ -27,14 +30,16 @@ const char* const kModelHelp =
     "MODEL.json   the `gp` object of a planning-problem file (shared/spec/planning-problem.md):\n"
     "             {signal_std, lengthscales[3], noise_std, prior_mean{type: gaussian|constant, ...},\n"
     "             X[[x,y,z]...], y[...]} (m NED, mg/m^3), either as the top level of the file or\n"
-    "             under a top-level `gp` key (a whole problem file). JSON or YAML.\n";
+    "             under a top-level `gp` key (a whole problem file). JSON or YAML, at most 5000\n"
+    "             samples (README, \"Input limits and checks\").\n";
 
 const char* const kPredictUsage = "floe gp predict MODEL.json POINTS.csv [--grad]";
 const char* const kPredictHelp =
     "\n"
     "Posterior mean m(p) (prior included) and latent variance V(p) (noise excluded) at points.\n"
     "\n"
-    "POINTS.csv   header with columns x,y,z (m, NED; other columns ignored).\n"
+    "POINTS.csv   header with columns x,y,z (m, NED; other columns ignored), |x|, |y| <= 1e7 m,\n"
+    "             |z| <= 11000 m, at most 1000000 rows.\n"
     "Output       CSV on stdout, %.17g: mean,variance (mg/m^3, (mg/m^3)^2) and with --grad also\n"
     "             dmean_dx,dmean_dy,dmean_dz,dvar_dx,dvar_dy,dvar_dz (per metre).\n";
 
@@ -76,10 +81,22 @@ int run_predict(const std::vector<std::string>& argv) {
   const floe::core::CsvTable table = floe::core::read_numeric_csv(files[1], {"x", "y", "z"});
   const std::size_t cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
   std::vector<double> xyz(3 * table.rows.size());
+  namespace limits = floe::core::limits;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     xyz[3 * i] = table.rows[i][cx];
     xyz[3 * i + 1] = table.rows[i][cy];
     xyz[3 * i + 2] = table.rows[i][cz];
+    const auto check = [&](const char* column, double v, double limit) {
+      if (std::abs(v) <= limit) return;
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << files[1] << ":" << table.lines[i] << ": column '" << column << "': expected |" << column
+          << "| <= " << limit << " m, got " << v;
+      throw InputError(msg.str());
+    };
+    check("x", xyz[3 * i], limits::kMaxHorizontal);
+    check("y", xyz[3 * i + 1], limits::kMaxHorizontal);
+    check("z", xyz[3 * i + 2], limits::kMaxDepth);
   }
   std::vector<PointPrediction> out(table.rows.size());
   gp.predict_points(xyz.data(), out.size(), grad ? Derivatives::Gradient : Derivatives::None, out.data());

@@ -13,6 +13,8 @@
 #include "floe/core/args.hpp"
 #include "floe/core/config.hpp"
 #include "floe/core/csv.hpp"
+#include "floe/core/limits.hpp"
+#include "floe/core/input_text.hpp"
 #include "floe/vehicle/config.hpp"
 #include "floe/vehicle/replay.hpp"
 
@@ -31,8 +33,10 @@ const char* const kReplayHelp =
     "Integrates the REMUS-100 model (CVODE) open loop through a table of commands.\n"
     "\n"
     "INPUTS.csv   header t,rudder_deg,stern_deg,rpm; each row's command (deg, deg, rpm) is held\n"
-    "             from its t (s) until the next row's t; t must strictly increase. Commands\n"
-    "             beyond the actuator limits (15 deg, 1525 rpm) are clamped to them.\n"
+    "             from its t (s) until the next row's t; t must strictly increase within\n"
+    "             [0, 172800] s (two days), at most 1000000 rows. Commands beyond the actuator\n"
+    "             limits (15 deg, 1525 rpm) are clamped to them; beyond 180 deg or 100000 rpm\n"
+    "             they are refused as garbage.\n"
     "Output       CSV t,x,y,z,phi,theta,psi,u,v,w,p,q,r (s, m NED, rad, body m/s, rad/s; %.17g)\n"
     "             at every input row time: the state there before that row's command applies.\n"
     "--config F   read the 'vehicle' block of a run YAML (initial, integrator, current);\n"
@@ -46,20 +50,33 @@ VehicleState parse_initial(const std::string& text, VehicleState x) {
   std::vector<double> values;
   std::stringstream ss(text);
   for (std::string cell; std::getline(ss, cell, ',');) {
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(cell, &used);
-      while (used < cell.size() && (cell[used] == ' ' || cell[used] == '\t')) ++used;
-      if (used != cell.size() || !std::isfinite(v)) throw std::invalid_argument("");
-      values.push_back(v);
-    } catch (const std::exception&) {
-      throw UsageError("--initial: expected 12 comma-separated finite numbers, got '" + text + "'");
-    }
+    const auto b = cell.find_first_not_of(" \t");
+    const auto e = cell.find_last_not_of(" \t");
+    double v = 0;
+    if (b == std::string::npos || !floe::core::parse_decimal(cell.substr(b, e - b + 1), v, true))
+      throw UsageError("--initial: expected 12 comma-separated finite numbers, got '" + floe::core::printable(text) + "'");
+    values.push_back(v);
   }
   if (values.size() != 12)
     throw UsageError("--initial: expected 12 comma-separated finite numbers, got " + std::to_string(values.size()));
+  namespace limits = floe::core::limits;
+  const auto range = [&](int i, double limit, const std::string& what) {
+    if (!(std::abs(values[static_cast<std::size_t>(i)]) <= limit)) {
+      std::ostringstream got;
+      got << values[static_cast<std::size_t>(i)];
+      throw UsageError("--initial: expected " + what + ", got " + got.str());
+    }
+  };
+  const std::string h = std::to_string(static_cast<long>(limits::kMaxHorizontal));
+  range(0, limits::kMaxHorizontal, "|x| <= " + h + " m");
+  range(1, limits::kMaxHorizontal, "|y| <= " + h + " m");
+  range(2, limits::kMaxDepth, "|z| <= " + std::to_string(static_cast<long>(limits::kMaxDepth)) + " m");
+  range(3, floe::core::kPi, "|phi| <= pi rad");
   if (!(std::abs(values[4]) < floe::core::kPi / 2))
     throw UsageError("--initial: expected |theta| < pi/2 rad, got " + std::to_string(values[4]));
+  range(5, limits::kMaxHeading, "|psi| <= " + std::to_string(static_cast<long>(limits::kMaxHeading)) + " rad");
+  for (int i = 6; i < 9; ++i) range(i, limits::kMaxSurge, "|u|, |v|, |w| <= 20 m/s");
+  for (int i = 9; i < 12; ++i) range(i, limits::kMaxRate, "|p|, |q|, |r| <= 10 rad/s");
   for (int i = 0; i < 12; ++i) x[i] = values[static_cast<std::size_t>(i)];
   return x;
 }
@@ -82,10 +99,27 @@ std::vector<InputRow> read_inputs(const std::string& path) {
     throw InputError(path + ": header: expected exactly the columns t,rudder_deg,stern_deg,rpm, got " +
                      std::to_string(table.header.size()) + " columns");
   if (table.rows.empty()) throw InputError(path + ": expected at least one data row, got none");
+  namespace limits = floe::core::limits;
   std::vector<InputRow> rows;
   rows.reserve(table.rows.size());
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
     const auto& r = table.rows[i];
+    const auto out_of_range = [&](const char* column, const std::string& expected, double got) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << path << ":" << table.lines[i] << ": column '" << column << "': expected " << expected << ", got " << got;
+      throw InputError(msg.str());
+    };
+    if (!(r[0] >= 0 && r[0] <= limits::kMaxReplayTime))
+      out_of_range("t", "a time in [0, " + std::to_string(static_cast<long>(limits::kMaxReplayTime)) + "] s", r[0]);
+    const std::string fin = "a command in [-" + std::to_string(static_cast<int>(limits::kMaxFinCommandDeg)) + ", " +
+                            std::to_string(static_cast<int>(limits::kMaxFinCommandDeg)) + "] deg";
+    if (!(std::abs(r[1]) <= limits::kMaxFinCommandDeg)) out_of_range("rudder_deg", fin, r[1]);
+    if (!(std::abs(r[2]) <= limits::kMaxFinCommandDeg)) out_of_range("stern_deg", fin, r[2]);
+    if (!(std::abs(r[3]) <= limits::kMaxRpmCommand))
+      out_of_range("rpm", "a command in [-" + std::to_string(static_cast<long>(limits::kMaxRpmCommand)) + ", " +
+                              std::to_string(static_cast<long>(limits::kMaxRpmCommand)) + "] rpm",
+                   r[3]);
     if (i > 0 && !(r[0] > rows.back().t)) {
       std::ostringstream msg;
       msg.precision(17);
