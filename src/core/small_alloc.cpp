@@ -12,9 +12,10 @@
 // a freed block goes onto the freeing thread's list for its class (up to 512
 // per class), from which the next allocation of that class on that thread
 // is served. Larger blocks, and frees past the cap, go to malloc/free; a
-// thread's cached blocks are returned to free() when it exits. A block may be
+// thread's cached blocks are returned to free() when it exits (the first
+// allocation or cached free of a thread registers that). A block may be
 // freed by another thread than the one that allocated it (it then joins
-// that thread's cache). The aligned (std::align_val_t) forms are not
+// the freeing thread's cache). The aligned (std::align_val_t) forms are not
 // replaced: libstdc++ serves them with aligned_alloc/free, apart from these.
 #include <cstddef>
 #include <cstdlib>
@@ -79,6 +80,10 @@ void release(void* p) noexcept {
   const std::size_t cls = *reinterpret_cast<const std::size_t*>(raw);
   ThreadCache& c = cache;
   if (cls >= 1 && cls <= kClasses && !c.closed && c.count[cls - 1] < kMaxCachedPerClass) {
+    // A thread may free blocks it never allocated (another thread's): its
+    // closer must be registered before the first block joins its cache, or
+    // the cache is never returned when the thread exits.
+    (void)&closer;
     FreeBlock* b = static_cast<FreeBlock*>(p);
     b->next = c.head[cls - 1];
     c.head[cls - 1] = b;

@@ -4,6 +4,8 @@
 // block is handed out again to the same thread).
 #include <gtest/gtest.h>
 
+#include <malloc.h>
+
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -71,4 +73,26 @@ TEST(SmallAlloc, BlocksFreedOnOtherThreads) {
       for (int i = 0; i < kBlocks; ++i) ASSERT_EQ(again[static_cast<std::size_t>(i)]->size(), static_cast<std::size_t>(i % 100));
     });
   for (auto& th : threads) th.join();
+}
+
+// A thread that frees blocks but never allocates one (a helper handed
+// another thread's work) returns its cache when it exits: glibc's count of
+// bytes in use drops back by those blocks once it is joined.
+TEST(SmallAlloc, AThreadThatOnlyFreesReturnsItsCacheAtExit) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer owns malloc (its leak checker covers this case)";
+#endif
+  constexpr int kBlocks = 400;
+  constexpr std::size_t kSize = 200;  // class 13: 208 + 16 bytes of header each
+  std::vector<void*> blocks;
+  for (int i = 0; i < kBlocks; ++i) blocks.push_back(::operator new(kSize));
+  const std::size_t before = mallinfo2().uordblks;
+  std::thread freer([&blocks] {
+    for (void* b : blocks) ::operator delete(b);
+  });
+  freer.join();
+  const std::size_t after = mallinfo2().uordblks;
+  // All of them were cached by the freer (400 < the 512-block cap) and must
+  // be back with malloc now: at least 400 * 224 bytes fewer in use.
+  EXPECT_LE(after + kBlocks * (kSize + 16) - 4096, before) << "before " << before << ", after " << after;
 }

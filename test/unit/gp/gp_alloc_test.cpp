@@ -9,6 +9,17 @@
 
 #include "gp_test_support.hpp"
 
+// Under a sanitizer (scripts/test-sanitized) the sanitizer owns malloc:
+// interposing it too crashes the program, even while ctest lists its tests.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define FLOE_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define FLOE_SANITIZED 1
+#endif
+#endif
+
+#ifndef FLOE_SANITIZED
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -43,11 +54,15 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
   return *out ? 0 : 12;  // ENOMEM
 }
 }
+#endif
 
 namespace floe::gp {
 namespace {
 
 TEST(GpAlloc, PredictBatchDoesNotAllocateInSteadyState) {
+#ifdef FLOE_SANITIZED
+  GTEST_SKIP() << "built with a sanitizer: malloc is not interposed";
+#endif
   GaussianProcess gp(Hyperparameters{}, test::paper_prior());
   const auto xs = test::lawnmower(300);
   for (std::size_t i = 0; i < xs.size(); ++i) gp.add(i, xs[i], test::chla(xs[i]));
