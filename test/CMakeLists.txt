@@ -1,6 +1,7 @@
 # unit/<lib>: GoogleTest, no network (memq:// at most).
 # integration/: multi-process runs through `floe launch` in a network namespace.
 # bench/<lib>: Google Benchmark programs, built but not run by ctest.
+# fuzz/: the fuzz corpus of malformed inputs through the floe tool (label fuzz).
 # -DFLOE_TEST_ONLY="core;runtime" limits the test folders configured (development aid).
 foreach(tier unit integration bench)
   file(GLOB dirs RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/${tier} ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*)
@@ -13,3 +14,6 @@ foreach(tier unit integration bench)
     endif()
   endforeach()
 endforeach()
+if(NOT DEFINED FLOE_TEST_ONLY OR "fuzz" IN_LIST FLOE_TEST_ONLY)
+  add_subdirectory(fuzz)
+endif()

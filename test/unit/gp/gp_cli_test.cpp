@@ -124,7 +124,7 @@ TEST_F(GpCli, ErrorsExitTwoNamingTheField) {
   neg.replace(neg.find("[125.0, 125.0, 6.3]"), 19, "[125.0, 0.0, 6.3]");
   r = run("gp fit " + write("neg.json", neg));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("lengthscales: expected a sequence of 3 finite numbers > 0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lengthscales: expected a sequence of 3 numbers in [0.001, 10000000] m"), std::string::npos) << r.err;
 
   const std::string model = write("model.json", kModel);
   r = run("gp predict " + model + " " + write("nocol.csv", "x,y\n1,2\n"));

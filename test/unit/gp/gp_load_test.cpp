@@ -59,17 +59,18 @@ TEST(GpLoad, ErrorsNameTheField) {
   EXPECT_EQ(error_of(replace(kGood, ", 0.002]", "]")),
             "p.json: gp.y: expected a sequence of 4 finite numbers (one per row of X), got a sequence of 3");
   EXPECT_EQ(error_of(replace(kGood, "[125.0, 125.0, 6.3], \"noise", "[125.0, -1, 6.3], \"noise")),
-            "p.json: gp.lengthscales: expected a sequence of 3 finite numbers > 0, got a sequence of 3");
+            "p.json: gp.lengthscales: expected a sequence of 3 numbers in [0.001, 10000000] m, got a sequence of 3");
   EXPECT_EQ(error_of(replace(kGood, "[125.0, 125.0, 6.3], \"noise", "[125.0, 6.3], \"noise")),
-            "p.json: gp.lengthscales: expected a sequence of 3 finite numbers > 0, got a sequence of 2");
+            "p.json: gp.lengthscales: expected a sequence of 3 numbers in [0.001, 10000000] m, got a sequence of 2");
   EXPECT_EQ(error_of(replace(kGood, "\"signal_std\": 0.175", "\"signal_std\": 0")),
-            "p.json: gp.signal_std: expected a number > 0, got '0'");
+            "p.json: gp.signal_std: expected a number in (0, 1000000000], got '0'");
   EXPECT_EQ(error_of(replace(kGood, "\"noise_std\": 0.001", "\"noise_std\": -0.001")),
-            "p.json: gp.noise_std: expected a number >= 0, got '-0.001'");
+            "p.json: gp.noise_std: expected a number in [0, 1000000000], got '-0.001'");
   EXPECT_EQ(error_of(replace(kGood, "\"gaussian\"", "\"linear\"")),
             "p.json: gp.prior_mean.type: expected one of gaussian, constant, got 'linear'");
   EXPECT_EQ(error_of(replace(kGood, "\"amplitude\": 1.0, \"center\": [150.0, 150.0, 10.0], ", "")),
-            "p.json: gp.prior_mean.center: expected a sequence of 3 finite numbers, got nothing (the key is missing)");
+            "p.json: gp.prior_mean.center: expected [x, y, z] with |x|, |y| <= 10000000 m, |z| <= 11000 m, got nothing "
+            "(the key is missing)");
   EXPECT_EQ(error_of(replace(kGood, "\"X\": [[20, 21, 8],", "\"X\": 3, \"Z\": [[20, 21, 8],")),
             "p.json: gp.X: expected a sequence of [x, y, z] positions, got '3'");
   EXPECT_EQ(error_of(replace(kGood, "\"noise_std\": 0.001,", "\"noise_std\": 0.001, \"extra\": 1,")),
