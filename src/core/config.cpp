@@ -73,7 +73,10 @@ class StrictScanner : public YAML::EventHandler {
       if (!top_null_ok_) soft(mark, path(), "a value", "null");
       return;
     }
-    soft(mark, path(), "a value", "null ('~', 'null' or nothing after the key)");
+    // An empty value's mark is the next token's: name the key's line instead.
+    YAML::Mark at = mark;
+    if (stack_.back().map) at.line = stack_.back().key_line;
+    soft(at, path(), "a value", "null ('~', 'null' or nothing after the key)");
     complete(mark, 1, anchor);
   }
 
@@ -99,6 +102,7 @@ class StrictScanner : public YAML::EventHandler {
              "'" + printable(value) + "' again (first on line " + std::to_string(it->second) + ")");
       }
       f.key = value;
+      f.key_line = mark.line;
       f.expect_key = false;
       add(mark, 1);
       return;
@@ -122,6 +126,7 @@ class StrictScanner : public YAML::EventHandler {
     bool expect_key = true;
     std::size_t index = 0;
     std::string key;
+    int key_line = 0;                 // 0-based line of `key`
     std::map<std::string, int> keys;  // key -> 1-based line
     std::uint64_t size = 1;
     YAML::anchor_t anchor = YAML::NullAnchor;

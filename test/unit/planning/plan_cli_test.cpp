@@ -246,3 +246,55 @@ TEST_F(PlanCli, AnswerIsIndependentOfGpThreads) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--gp-threads"), std::string::npos) << bad.err;
 }
+
+// Physical ranges, the same as the mission config's where both exist
+// (floe/core/limits.hpp): refused before any solve, naming the field.
+TEST_F(PlanCli, OutOfRangeValuesAreRefused) {
+  expect_error("u0.json", ltp_with("\"u\":[2,2]", "\"u\":[0,0]"),
+               "bounds.u: expected [lo, hi] with 0 < lo <= hi <= 20 m/s, got [0, 0]");
+  expect_error("uneg.json", ltp_with("\"u\":[2,2]", "\"u\":[-2,-1]"),
+               "bounds.u: expected [lo, hi] with 0 < lo <= hi <= 20 m/s, got [-2, -1]");
+  expect_error("theta.json", std::regex_replace(ltp_, std::regex("\"theta\":\\[[^\\]]*\\]"), "\"theta\":[-1.56,1.56]"),
+               "bounds.theta: expected [lo, hi] with -89 deg < lo <= hi < 89 deg");
+  expect_error("x.json", std::regex_replace(ltp_, std::regex("\"state\":\\[[^,]+,"), "\"state\":[1e308,"),
+               "state: expected [x, y, z, theta, psi] with |x|, |y| <= 10000000 m, |z| <= 11000 m");
+  expect_error("dt.json", std::regex_replace(ltp_, std::regex("\"dt\":[-+0-9.eE]+"), "\"dt\":1e300"),
+               "horizon.dt: expected a number in [0.001, 3600], got '1e300'");
+  expect_error("steps.json", ltp_with("\"steps\":20", "\"steps\":1001"),
+               "horizon.steps: expected an integer in [1, 1000], got '1001'");
+  expect_error("w.json", std::regex_replace(ltp_, std::regex("\"variance\":[-+0-9.eE]+"), "\"variance\":1e300"),
+               "weights.variance: expected a number in [0, 1000000000]");
+}
+
+TEST_F(PlanCli, StructuralGarbageIsRefused) {
+  // Duplicate keys: yaml-cpp would keep one of them silently.
+  expect_error("dup.json", ltp_with("\"kind\":\"ltp\"", "\"kind\":\"stp\",\"kind\":\"ltp\""),
+               "kind: expected each key once in a map, got 'kind' again");
+  // An explicit null is not "absent".
+  std::string t = ltp_;
+  t.insert(t.rfind('}'), ",\"initial_inputs\":null");
+  expect_error("null.json", t, "initial_inputs: expected a value, got null");
+  // Hexadecimal numbers, quoted numbers.
+  expect_error("hex.json", ltp_with("\"steps\":20", "\"steps\":0x14"), "horizon.steps: expected an integer");
+  expect_error("quoted.json", ltp_with("\"steps\":20", "\"steps\":\"20\""), "horizon.steps");
+  // The gp block is required for an STP as well.
+  const auto gp_at = stp_.find(",\"gp\":{");
+  ASSERT_NE(gp_at, std::string::npos);
+  const auto state_at = stp_.find(",\"state\":", gp_at);
+  expect_error("nogp.json", stp_.substr(0, gp_at) + stp_.substr(state_at), "gp: expected a map, got nothing");
+}
+
+TEST_F(PlanCli, SizeLimitsAreRefusedAtOnce) {
+  // 20000 GP samples once grew floe plan to 3.2 GB; the limit is 5000.
+  std::string rows = "\"X\":[", ys = "\"y\":[";
+  for (int i = 0; i < 20000; ++i) {
+    rows += (i ? ",[" : "[") + std::to_string(i % 300) + ",1,10]";
+    ys += (i ? ",0.5" : "0.5");
+  }
+  const auto x_at = ltp_.find("\"X\":[");
+  const auto y_end = ltp_.find(']', ltp_.find("\"y\":[")) + 1;
+  ASSERT_NE(x_at, std::string::npos);
+  std::string big = ltp_;
+  big.replace(x_at, y_end - x_at, rows + "]," + ys + "]");
+  expect_error("big.json", big, "gp.X: expected at most 5000 samples, got 20000");
+}
