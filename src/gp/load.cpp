@@ -25,10 +25,10 @@ std::string number_text(double v) {
 }
 
 Check<Eigen::Vector3d> lengthscales3() {
-  return {"a sequence of 3 numbers in [" + number_text(limits::kMinLengthscale) + ", " +
+  return {"a sequence of 3 numbers in [" + number_text(limits::kMinLength) + ", " +
               number_text(limits::kMaxLength) + "] m",
           [](const Eigen::Vector3d& v) {
-            return (v.array() >= limits::kMinLengthscale).all() && (v.array() <= limits::kMaxLength).all();
+            return (v.array() >= limits::kMinLength).all() && (v.array() <= limits::kMaxLength).all();
           }};
 }
 

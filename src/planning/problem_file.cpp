@@ -63,8 +63,11 @@ Eigen::Vector3d read_position(const ConfigReader& r, const std::string& key) {
 Eigen::Vector3d read_semi_axes(const ConfigReader& r, const std::string& key) {
   const auto a = read_numbers<3>(r, key);
   for (const double v : a)
-    if (!(v > 0 && v <= limits::kMaxLength))
-      r.fail(key, "a sequence of 3 numbers in (0, " + number_text(limits::kMaxLength) + "] m", flow(r.raw(key)));
+    if (!(v >= limits::kMinLength && v <= limits::kMaxLength))
+      r.fail(key,
+             "a sequence of 3 numbers in [" + number_text(limits::kMinLength) + ", " + number_text(limits::kMaxLength) +
+                 "] m",
+             flow(r.raw(key)));
   return Eigen::Vector3d(a[0], a[1], a[2]);
 }
 

@@ -29,7 +29,9 @@ inline constexpr std::size_t kMaxCsvRows = 1000000;
 inline constexpr double kMaxHorizontal = 1e7;
 // |z| of any depth (z positive down): the deepest ocean is 10.9 km.
 inline constexpr double kMaxDepth = 11000.0;
-// Ridge semi-axes, ice draft, clearances, GP lengthscales: at most this long.
+// Ridge semi-axes and GP lengthscales (m): in [kMinLength, kMaxLength]
+// (a semi-axis of 1e-300 m overflows the ellipsoid's 1 / a^2).
+inline constexpr double kMinLength = 1e-3;
 inline constexpr double kMaxLength = 1e7;
 // Ridges (ellipsoids) of one planning problem.
 inline constexpr std::size_t kMaxRidges = 1000;
@@ -61,10 +63,10 @@ inline constexpr double kMaxWeight = 1e9;
 // Samples (rows of X) in a problem or model file: the GP's Cholesky factor
 // is n^2 doubles (200 MB at this limit) and costs ~n^3 / 3 flops to build.
 inline constexpr std::size_t kMaxGpPoints = 5000;
-// |y|, the prior amplitude / value, signal_std and noise_std.
-inline constexpr double kMaxGpValue = 1e9;
-// Lengthscales (m): in [kMinLengthscale, kMaxLength].
-inline constexpr double kMinLengthscale = 1e-3;
+// |y|, the prior amplitude / value, signal_std and noise_std, in the
+// measurement's unit (chlorophyll-a: mg/m^3, where 100 is a bloom): the LTP
+// squares the variance (signal_std^4), so 1e9 already overflows Ipopt's scaling.
+inline constexpr double kMaxGpValue = 1e4;
 
 // ---- vehicle replay -------------------------------------------------------------------
 // Row times t (s) in [0, kMaxReplayTime]: two days of mission time.

@@ -85,7 +85,7 @@ TEST(GpConfig, ErrorsNameTheKey) {
   EXPECT_EQ(error_of("gp: {fit: {bounds: {lengthscale: [0, 10]}}}"),
             "run.yaml: gp.fit.bounds.lengthscale: expected a sequence [lo, hi] of finite numbers with 0 < lo <= hi, got a sequence of 2");
   EXPECT_EQ(error_of("gp: {prior_mean: {type: constant}}"),
-            "run.yaml: gp.prior_mean.value: expected a number in [-1000000000, 1000000000], got nothing (the key is missing)");
+            "run.yaml: gp.prior_mean.value: expected a number in [-10000, 10000], got nothing (the key is missing)");
   EXPECT_EQ(error_of("gp: {jitter: 1}"), "run.yaml: gp.jitter: expected a known key here, got an unknown key");
   EXPECT_EQ(error_of("gp: {fit: {enable: true}}"), "run.yaml: gp.fit.enable: expected a known key here, got an unknown key");
 }

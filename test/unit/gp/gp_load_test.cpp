@@ -63,9 +63,9 @@ TEST(GpLoad, ErrorsNameTheField) {
   EXPECT_EQ(error_of(replace(kGood, "[125.0, 125.0, 6.3], \"noise", "[125.0, 6.3], \"noise")),
             "p.json: gp.lengthscales: expected a sequence of 3 numbers in [0.001, 10000000] m, got a sequence of 2");
   EXPECT_EQ(error_of(replace(kGood, "\"signal_std\": 0.175", "\"signal_std\": 0")),
-            "p.json: gp.signal_std: expected a number in (0, 1000000000], got '0'");
+            "p.json: gp.signal_std: expected a number in (0, 10000], got '0'");
   EXPECT_EQ(error_of(replace(kGood, "\"noise_std\": 0.001", "\"noise_std\": -0.001")),
-            "p.json: gp.noise_std: expected a number in [0, 1000000000], got '-0.001'");
+            "p.json: gp.noise_std: expected a number in [0, 10000], got '-0.001'");
   EXPECT_EQ(error_of(replace(kGood, "\"gaussian\"", "\"linear\"")),
             "p.json: gp.prior_mean.type: expected one of gaussian, constant, got 'linear'");
   EXPECT_EQ(error_of(replace(kGood, "\"amplitude\": 1.0, \"center\": [150.0, 150.0, 10.0], ", "")),
