@@ -1,6 +1,10 @@
 #include "floe/core/args.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "floe/core/input_text.hpp"
 
 namespace floe::core {
 
@@ -50,28 +54,22 @@ std::optional<std::string> Args::option(const std::string& name) {
   return values.front();
 }
 
+// Decimal only, as in every file floe reads (no 0x10, no inf).
 double Args::number(const std::string& name, double fallback) {
   const auto v = option(name);
   if (!v) return fallback;
-  try {
-    std::size_t used = 0;
-    const double d = std::stod(*v, &used);
-    if (used == v->size() && std::isfinite(d)) return d;
-  } catch (const std::exception&) {
-  }
-  throw UsageError(name + ": expected a finite number, got '" + *v + "'");
+  double d = 0;
+  if (parse_decimal(*v, d, true)) return d;
+  throw UsageError(name + ": expected a finite number, got '" + printable(*v) + "'");
 }
 
 int Args::integer(const std::string& name, int fallback) {
   const auto v = option(name);
   if (!v) return fallback;
-  try {
-    std::size_t used = 0;
-    const int i = std::stoi(*v, &used);
-    if (used == v->size()) return i;
-  } catch (const std::exception&) {
-  }
-  throw UsageError(name + ": expected an integer, got '" + *v + "'");
+  std::int64_t i = 0;
+  if (parse_decimal_integer(*v, i, true) && i >= std::numeric_limits<int>::min() && i <= std::numeric_limits<int>::max())
+    return static_cast<int>(i);
+  throw UsageError(name + ": expected an integer, got '" + printable(*v) + "'");
 }
 
 std::vector<std::string> Args::positionals(std::size_t min_count, std::size_t max_count) {
