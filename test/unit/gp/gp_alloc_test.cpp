@@ -19,6 +19,10 @@
 #endif
 #endif
 
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
 #ifndef FLOE_SANITIZED
 extern "C" {
 void* __libc_malloc(std::size_t);
@@ -27,9 +31,6 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 }
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
 
 extern "C" {
 void* malloc(std::size_t size) {
