@@ -33,8 +33,8 @@ const char* const kReplayHelp =
     "Integrates the REMUS-100 model (CVODE) open loop through a table of commands.\n"
     "\n"
     "INPUTS.csv   header t,rudder_deg,stern_deg,rpm; each row's command (deg, deg, rpm) is held\n"
-    "             from its t (s) until the next row's t; t must strictly increase within\n"
-    "             [0, 172800] s (two days), at most 1000000 rows. Commands beyond the actuator\n"
+    "             from its t (s) until the next row's t; t must increase (by 1e-6 s at least)\n"
+    "             within [0, 172800] s (two days), at most 1000000 rows. Commands beyond the actuator\n"
     "             limits (15 deg, 1525 rpm) are clamped to them; beyond 180 deg or 100000 rpm\n"
     "             they are refused as garbage.\n"
     "Output       CSV t,x,y,z,phi,theta,psi,u,v,w,p,q,r (s, m NED, rad, body m/s, rad/s; %.17g)\n"
@@ -120,11 +120,11 @@ std::vector<InputRow> read_inputs(const std::string& path) {
       out_of_range("rpm", "a command in [-" + std::to_string(static_cast<long>(limits::kMaxRpmCommand)) + ", " +
                               std::to_string(static_cast<long>(limits::kMaxRpmCommand)) + "] rpm",
                    r[3]);
-    if (i > 0 && !(r[0] > rows.back().t)) {
+    if (i > 0 && !(r[0] >= rows.back().t + limits::kMinReplayStep)) {
       std::ostringstream msg;
       msg.precision(17);
-      msg << path << ":" << table.lines[i] << ": column 't': expected a time after " << rows.back().t
-          << " s (line " << table.lines[i - 1] << "), got " << r[0];
+      msg << path << ":" << table.lines[i] << ": column 't': expected a time at least " << limits::kMinReplayStep
+          << " s after " << rows.back().t << " s (line " << table.lines[i - 1] << "), got " << r[0];
       throw InputError(msg.str());
     }
     rows.push_back({r[0], floe::core::deg_to_rad(r[1]), floe::core::deg_to_rad(r[2]), r[3]});

@@ -493,6 +493,8 @@ def replay_cases(c, bin_floe, source):
     run("t_past_limit", with_t(len(body) - 1, "172801"), GARBAGE, "a last row past two days")
     run("t_equal", with_t(5, body[4].split(",")[0]), GARBAGE, "two rows at the same t")
     run("t_back", with_t(5, "0.1"), GARBAGE, "t going back")
+    run("t_too_close", head + "\n0,0,0,1000\n1e-300,5,0,1200\n", GARBAGE, "rows 1e-300 s apart")
+    run("t_close", head + "\n0,0,0,1000\n1e-6,5,0,1200\n", OK, "rows 1e-6 s apart")
     run("rows_swapped", head + "\n" + "\n".join([body[1], body[0]] + body[2:]) + "\n", GARBAGE, "rows swapped")
     run("rudder_huge", head + "\n0,1e6,0,1000\n", GARBAGE, "rudder 1e6 deg")
     run("stern_huge", head + "\n0,0,-1e300,1000\n", GARBAGE, "stern -1e300 deg")

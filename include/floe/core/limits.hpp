@@ -71,6 +71,9 @@ inline constexpr double kMaxGpValue = 1e4;
 // ---- vehicle replay -------------------------------------------------------------------
 // Row times t (s) in [0, kMaxReplayTime]: two days of mission time.
 inline constexpr double kMaxReplayTime = 172800.0;
+// Successive row times at least this far apart (s): CVODE cannot step across
+// a gap below its round-off (1e-300 s apart failed inside CVODE).
+inline constexpr double kMinReplayStep = 1e-6;
 // |rudder|, |stern| commands (deg) and |rpm| accepted before clamping to the
 // actuator limits (15 deg, 1525 rpm).
 inline constexpr double kMaxFinCommandDeg = 180.0;
