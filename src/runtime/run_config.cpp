@@ -178,6 +178,12 @@ RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
     entries.push_back(p);
   }
   rc.processes = start_order(procs, entries);
+  if (top.has("report")) {
+    ConfigReader r = top.section("report");
+    r.optional("settle_time", rc.report.settle_time_s, floe::core::in_range(0.0, 1e7));
+    r.optional("hotspot_level", rc.report.hotspot_level, floe::core::in_range(1e-9, 1e4));
+    r.finish();
+  }
   if (top.has("faults")) {
     std::set<std::string> names;
     for (const auto& p : rc.processes) names.insert(p.name);

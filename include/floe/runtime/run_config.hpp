@@ -98,6 +98,14 @@ struct FaultConfig {
 bool injected_loss(std::uint64_t seed, const std::string& process, const std::string& channel, std::int64_t utime,
                    std::int64_t occurrence, double probability);
 
+// The `report:` block, read by floe launch / floe report after the run
+// (report/run_products.hpp); checked here so that a bad value is refused
+// before anything starts.
+struct ReportConfig {
+  double settle_time_s = 30.0;  // s, >= 0: tracking.settled_* start this long after control became active
+  double hotspot_level = 1.0;   // mg/m^3, > 0: the Chla level of the hotspot metrics
+};
+
 struct RunConfig {
   std::string file;              // the YAML file it came from
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0";
@@ -105,6 +113,7 @@ struct RunConfig {
   ClockConfig clock;
   std::vector<ProcessEntry> processes;  // in start order (a topological order of `after`)
   FaultConfig faults;
+  ReportConfig report;
 
   const ProcessEntry* find(const std::string& name) const;
   // Lockstep participants other than the master, in start order.

@@ -144,3 +144,12 @@ TEST(RunConfig, InjectedLossIsAFunctionOfTheMessageNotOfArrivalOrder) {
   EXPECT_FALSE(floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 0, 0, 0.0));
   EXPECT_TRUE(floe::runtime::injected_loss(6, "ltp", "GP_MODEL", 0, 0, 1.0));
 }
+
+TEST(RunConfig, ReportBlockIsCheckedBeforeTheRun) {
+  const auto rc = load_run_config(
+      ConfigDocument::from_string(std::string(kGood) + "report: {settle_time: 10, hotspot_level: 1.6}\n", "run.yaml"));
+  EXPECT_EQ(rc.report.settle_time_s, 10.0);
+  EXPECT_EQ(rc.report.hotspot_level, 1.6);
+  EXPECT_NE(error_of(std::string(kGood) + "report: {hotspot_level: -1}").find("report.hotspot_level"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kGood) + "report: {settle: 1}").find("report.settle"), std::string::npos);
+}
