@@ -7,10 +7,12 @@
 #include <dlfcn.h>
 
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <sstream>
 
 #include "floe/core/error.hpp"
+#include "floe/core/input_text.hpp"
 #include "floe/ipopt_support/frontal_ldlt.hpp"
 #include "floe/ipopt_support/ipopt_timers.hpp"
 
@@ -61,22 +63,20 @@ bool set_any_option(Ipopt::IpoptApplication& app, const std::string& key, const 
   const Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = app.RegOptions()->GetOption(key);
   if (!Ipopt::IsValid(option)) return false;
   Ipopt::OptionsList& list = *app.Options();
-  try {
-    std::size_t used = 0;
-    switch (option->Type()) {
-      case Ipopt::OT_Integer: {
-        const long v = std::stol(value, &used);
-        return used == value.size() && list.SetIntegerValue(key, static_cast<Ipopt::Index>(v), true, true);
-      }
-      case Ipopt::OT_Number: {
-        const double v = std::stod(value, &used);
-        return used == value.size() && list.SetNumericValue(key, v, true, true);
-      }
-      default:
-        return list.SetStringValue(key, value, true, true);
+  // Numbers decimal only, as everywhere in floe's input (core/input_text.hpp).
+  switch (option->Type()) {
+    case Ipopt::OT_Integer: {
+      std::int64_t v = 0;
+      return floe::core::parse_decimal_integer(value, v) && v >= std::numeric_limits<Ipopt::Index>::min() &&
+             v <= std::numeric_limits<Ipopt::Index>::max() &&
+             list.SetIntegerValue(key, static_cast<Ipopt::Index>(v), true, true);
     }
-  } catch (const std::exception&) {
-    return false;
+    case Ipopt::OT_Number: {
+      double v = 0.0;
+      return floe::core::parse_decimal(value, v) && list.SetNumericValue(key, v, true, true);
+    }
+    default:
+      return list.SetStringValue(key, value, true, true);
   }
 }
 
