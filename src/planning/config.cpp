@@ -1,5 +1,7 @@
 #include "floe/planning/config.hpp"
 
+#include "floe/core/limits.hpp"
+
 #include <array>
 
 namespace floe::planning {
@@ -62,7 +64,7 @@ void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
 
 void load_ltp_config(ConfigReader r, LtpConfig& c) {
   r.optional("rate", c.rate, floe::core::positive());
-  r.optional("steps", c.steps, floe::core::int_in_range(1, 1000));
+  r.optional("steps", c.steps, floe::core::int_in_range(1, floe::core::limits::kMaxHorizonSteps));
   auto w = r.optional_section("weights");
   w.optional("variance", c.weights.variance, floe::core::nonnegative());
   w.optional("mean_gain", c.weights.mean_gain, floe::core::nonnegative());
@@ -93,7 +95,7 @@ StpTrackerSettings StpConfig::tracker() const {
 
 void load_stp_config(ConfigReader r, StpConfig& c) {
   r.optional("rate", c.rate, floe::core::positive());
-  r.optional("steps", c.steps, floe::core::int_in_range(1, 1000));
+  r.optional("steps", c.steps, floe::core::int_in_range(1, floe::core::limits::kMaxHorizonSteps));
   r.optional("tracking", c.tracking);
   r.optional("max_lead", c.max_lead, floe::core::in_range(0.5, 1000.0));
   r.optional("ltp_max_age", c.ltp_max_age, floe::core::in_range(0.0, 1e6));

@@ -1,5 +1,7 @@
 #include "floe/runtime/planner_link.hpp"
 
+#include "floe/core/limits.hpp"
+
 #include "floe/runtime/process.hpp"
 
 #include <algorithm>
@@ -50,7 +52,7 @@ void load_planner_settings(ConfigReader r, PlannerSettings& s) {
   read_interval(b, "u", s.bounds.u, 1.0);
   read_interval(b, "q_deg", s.bounds.q, deg_to_rad(1.0));
   read_interval(b, "r_deg", s.bounds.r, deg_to_rad(1.0));
-  if (s.bounds.theta.lo <= -deg_to_rad(89.0) || s.bounds.theta.hi >= deg_to_rad(89.0))
+  if (s.bounds.theta.lo <= -floe::core::limits::kMaxPitchBound || s.bounds.theta.hi >= floe::core::limits::kMaxPitchBound)
     b.fail("theta_deg", "pitch bounds within (-89, 89) degrees", "");
   if (s.bounds.u.lo <= 0) b.fail("u", "a surge speed range above 0 m/s", std::to_string(s.bounds.u.lo));
   b.finish();
