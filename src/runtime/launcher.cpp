@@ -307,6 +307,7 @@ class Supervisor {
   std::vector<bool> stop_done_, kill_done_;  // per faults.stop / faults.kill entry
   std::vector<double> cont_at_;              // steady time to SIGCONT, per faults.stop entry (< 0: none)
   std::int64_t fault_seq_ = 0;
+  bool loss_named_ = false;
 };
 
 // Named in run.json, and on MISSION_EVENT (kind FAULT, source "launch") so the
@@ -349,6 +350,14 @@ void Supervisor::watch_heartbeats() {
 // faults.stop / faults.kill at their mission times.
 void Supervisor::inject_faults() {
   const FaultConfig& f = rc_.faults;
+  if (!loss_named_ && !f.receive_loss.empty() && ticks_seen_ > 0) {
+    loss_named_ = true;  // the processes drop the messages themselves; the run names the fault once
+    for (const auto& l : f.receive_loss) {
+      char what[160];
+      std::snprintf(what, sizeof what, "injected: receive loss %g on channel %s", l.probability, l.channel.c_str());
+      record_fault(l.process, what);
+    }
+  }
   stop_done_.resize(f.stop.size(), false);
   kill_done_.resize(f.kill.size(), false);
   cont_at_.resize(f.stop.size(), -1.0);

@@ -15,11 +15,13 @@
 #                 restarted floe-gp asks floe-sim for every sample again and
 #                 ends with every sample accounted for.
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
+#   loss_named    lockstep: 2 % receive loss on every process: the run completes
+#                 and names the injected fault (exit 3).
 #   chla_nan      lockstep: the Chla sensor returns NaN for 30 s; the samples
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
-case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|dvl_nan|chla_nan}
+case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|dvl_nan|chla_nan}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift
   local code=0
@@ -81,6 +83,12 @@ case $case in
     check gp 'd["gp"]["samples_in_model"] >= 0.95 * d["samples"]["count"]' \
       "samples lost: $(json "$WORK/gp/summary.json" '(d["gp"]["samples_in_model"], d["samples"]["count"])')"
     grep -q "asked floe-sim for them again" "$WORK/gp/gp.log" || fail "the restarted floe-gp did not ask for the samples"
+    ;;
+  loss_named)
+    launch loss --set clock.end_time=100 --set 'faults.receive_loss=[{probability: 0.02}]'
+    safe loss
+    json "$WORK/loss/run.json" '" | ".join(f["what"] for f in d["faults"])' | grep -q "receive loss 0.02" \
+      || fail "the injected loss is not named: $(json "$WORK/loss/run.json" 'd["faults"]')"
     ;;
   dvl_nan)
     launch dvl --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: nan}]'
