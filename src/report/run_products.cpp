@@ -296,12 +296,6 @@ std::map<std::int64_t, floe_msgs::actuator_command_t>::const_iterator nearest_co
 // trajectory.csv: truth joined with the command nearest in time (of the same tick in lockstep).
 TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const ProductOptions& opt) {
   TrackingFigures f;
-  std::vector<double>& err3 = f.err3;
-  std::vector<double>& errz = f.errz;
-  std::vector<double>& err3_settled = f.err3_settled;
-  std::vector<double>& errz_settled = f.errz_settled;
-  double& max_shallower = f.max_shallower;
-  std::int64_t& active_since = f.active_since;
   {
     std::ofstream out(dir / "trajectory.csv");
     out << "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,rpm,cmd_rudder,cmd_stern,cmd_rpm,"
@@ -322,7 +316,7 @@ TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const
         continue;
       }
       const auto& c = it->second;
-      if (active_since < 0) active_since = s.utime;
+      if (f.active_since < 0) f.active_since = s.utime;
       double e[3];
       for (int i = 0; i < 3; ++i) e[i] = s.eta[i] - c.reference_position[i];
       out << "," << num(c.rudder_rad) << "," << num(c.stern_rad) << "," << num(c.rpm);
@@ -331,12 +325,12 @@ TrackingFigures write_trajectory_csv(const fs::path& dir, const RunLog& L, const
       for (double v : e) out << "," << num(v);
       out << ",1\n";
       const double n3 = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-      err3.push_back(n3);
-      errz.push_back(std::fabs(e[2]));
-      if (!(max_shallower >= -e[2])) max_shallower = -e[2];
-      if (seconds(s.utime - active_since) >= opt.settle_time_s) {
-        err3_settled.push_back(n3);
-        errz_settled.push_back(std::fabs(e[2]));
+      f.err3.push_back(n3);
+      f.errz.push_back(std::fabs(e[2]));
+      if (!(f.max_shallower >= -e[2])) f.max_shallower = -e[2];
+      if (seconds(s.utime - f.active_since) >= opt.settle_time_s) {
+        f.err3_settled.push_back(n3);
+        f.errz_settled.push_back(std::fabs(e[2]));
       }
       f.commands.push_back(ActuatorSample{seconds(s.utime), c.rudder_rad, c.stern_rad, c.rpm});
     }
@@ -354,9 +348,6 @@ struct SampleFigures {
 SampleFigures write_samples_csv(const fs::path& dir, const RunLog& L, const floe::world::ChlaField& chla,
                                 const ProductOptions& opt) {
   SampleFigures f;
-  std::vector<double>& values = f.values;
-  double& first_hot = f.first_hot;
-  std::size_t& hot = f.hot;
   {
     std::ofstream out(dir / "samples.csv");
     out << "t,seq,x,y,z,value,true_value\n";
@@ -366,10 +357,10 @@ SampleFigures write_samples_csv(const fs::path& dir, const RunLog& L, const floe
       std::snprintf(line, sizeof line, "%.6f,%lld,%.9g,%.9g,%.9g,%.9g,%.9g\n", seconds(s.utime),
                     static_cast<long long>(s.seq), p.x(), p.y(), p.z(), s.value, chla.value(p));
       out << line;
-      values.push_back(s.value);
+      f.values.push_back(s.value);
       if (s.value >= opt.hotspot_level) {
-        ++hot;
-        if (std::isnan(first_hot)) first_hot = seconds(s.utime);
+        ++f.hot;
+        if (std::isnan(f.first_hot)) f.first_hot = seconds(s.utime);
       }
     }
   }

@@ -198,6 +198,7 @@ struct Child {
   double exit_seen_at = 0;        // steady time the exit was reaped
   double last_status_at = 0;      // steady time of its last FLOE_STATUS (the heartbeat)
   bool stopped = false;           // SIGSTOPped by an injected fault
+  bool hang_recorded = false;     // killed as hung: the fault is already named
   std::string reason;
 };
 
@@ -340,6 +341,7 @@ void Supervisor::watch_heartbeats() {
     std::snprintf(what, sizeof what, "hung: no FLOE_STATUS for %.1f s (heartbeat_timeout %.1f s); killed", silent,
                   c.entry.heartbeat_timeout_s);
     c.reason = what;
+    c.hang_recorded = true;
     record_fault(c.entry.name, what);
     c.log << "# " << what << "\n";
     kill(-c.pid, SIGKILL);
@@ -813,7 +815,9 @@ int Supervisor::run() {
         if (decision != ChildDecision::Restart && decision != ChildDecision::Abort) continue;
         // It died before the mission ended.
         const std::string what = c.last_exit.describe() + (c.reason.empty() ? "" : " (" + c.reason + ")");
-        record_fault(c.entry.name, what + (decision == ChildDecision::Restart ? "; restarted" : ""));
+        // A hung child was named when it was killed; its death is that same fault.
+        if (!c.hang_recorded) record_fault(c.entry.name, what + (decision == ChildDecision::Restart ? "; restarted" : ""));
+        c.hang_recorded = false;
         if (decision == ChildDecision::Restart) {
           const double backoff = restart_backoff_s(c.restarts);
           std::cerr << (tty_ ? "\r\033[K" : "") << "[launch] process '" << c.entry.name << "' " << what
