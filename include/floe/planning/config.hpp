@@ -56,8 +56,12 @@ struct StpConfig {
   std::array<double, 3> tracking{1.0, 1.0, 1.0};  // diag Gamma
   double max_lead = 4.0;               // m, 0.5..1000: the lead rule's sphere
   double ltp_max_age = 0.0;            // s, >= 0: an LTP plan older than this is stale; 0: derived from the LTP's rate
-  StpPlannerSettings planner{1e-6, true, true, {}};  // feasibility_tol, certify_reference, ice_recovery (on in
-                                                     // the process), fallback
+  // feasibility_tol, certify_reference, ice_recovery (on in the process; off in the library), fallback
+  StpPlannerSettings planner = [] {
+    StpPlannerSettings s;
+    s.ice_recovery = true;
+    return s;
+  }();
   SolverOptions solver;                // solver: {...}
   StpTrackerSettings tracker() const;
 };
