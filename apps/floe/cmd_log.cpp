@@ -23,6 +23,7 @@ int run_log(const std::vector<std::string>& argv) {
               << "info: messages per channel.\n"
               << "diff: are two runs' payloads identical? Per channel, the sorted payloads are compared;\n"
               << "      FLOE_STATUS is ignored and plan_t.solve_time_s masked (wall-clock measurements),\n"
+              << "      and so are FLOE_RESEND and FLOE_RESEND_REQUEST (lockstep repairs of lost messages),\n"
               << "      clock messages are compared as sets (re-requests repeat them). Exit 0 when identical,\n"
               << "      1 when not (the differences are listed).\n"
               << "gp-sync: did the planners plan on floe-gp's model? Each LTP plan carries the version and\n"
@@ -43,25 +44,33 @@ int run_log(const std::vector<std::string>& argv) {
     return 0;
   }
   if (pos[0] == "gp-sync" && pos.size() == 2) {
-    std::map<std::int64_t, std::int64_t> master;  // version -> checksum
-    std::int64_t first_snapshot = -1, last_snapshot = -1;
+    // The master's models as published: version -> every (time, checksum) it
+    // had. A restarted floe-gp numbers its versions from the start again, so
+    // one version can stand for different models; a plan is on the master's
+    // model when the master published that version with that checksum at or
+    // before the plan's time.
+    std::map<std::int64_t, std::vector<std::pair<std::int64_t, std::int64_t>>> master;
+    std::int64_t first_snapshot = -1, last_snapshot = -1, highest_version = -1;
+    int restarts = 0;
     struct Plan {
       double t;
-      std::int64_t version, checksum;
+      std::int64_t utime, version, checksum;
     };
     std::vector<Plan> plans;
     floe::runtime::for_each_log_record(pos[1], [&](const floe::runtime::LogRecord& r) {
       if (r.channel == ch::kGpModel.name) {
         floe_msgs::gp_model_t m;
         if (!floe::runtime::decode_record(r, m)) return;
-        master[m.version] = m.checksum;
+        if (m.version < highest_version) ++restarts;  // numbering started again
+        highest_version = m.version;
+        master[m.version].emplace_back(m.utime, m.checksum);
         if (m.kind == floe_msgs::gp_model_t::SNAPSHOT) {
           if (first_snapshot < 0) first_snapshot = m.utime;
           last_snapshot = m.utime;
         }
       } else if (r.channel == ch::kLtpPlan.name) {
         floe_msgs::plan_t p;
-        if (floe::runtime::decode_record(r, p)) plans.push_back({p.utime * 1e-6, p.gp_version, p.gp_checksum});
+        if (floe::runtime::decode_record(r, p)) plans.push_back({p.utime * 1e-6, p.utime, p.gp_version, p.gp_checksum});
       }
     });
     std::size_t in_sync = 0, waiting = 0, mismatched = 0;
@@ -73,18 +82,27 @@ int run_log(const std::vector<std::string>& argv) {
         continue;
       }
       const auto it = master.find(p.version);
-      if (it != master.end() && it->second == p.checksum) {
+      bool same = false;
+      std::string published;
+      if (it != master.end())
+        for (const auto& [utime, checksum] : it->second) {
+          if (utime > p.utime) continue;
+          same = same || checksum == p.checksum;
+          published += (published.empty() ? "" : ", ") + std::to_string(checksum);
+        }
+      if (same) {
         ++in_sync;
       } else {
         ++mismatched;
         std::cout << "t " << p.t << " s: plan on version " << p.version << " with checksum " << p.checksum
-                  << (it == master.end() ? " (no such master version)" : " (master: " + std::to_string(it->second) + ")")
+                  << (published.empty() ? " (no such master version before it)" : " (master: " + published + ")")
                   << "\n";
       }
     }
     std::cout << "plans " << plans.size() << ": on the master's model " << in_sync << ", waiting for a snapshot "
               << waiting << " (last at t " << last_wait << " s), different from the master " << mismatched
-              << "; snapshots from t " << first_snapshot * 1e-6 << " to " << last_snapshot * 1e-6 << " s\n";
+              << "; snapshots from t " << first_snapshot * 1e-6 << " to " << last_snapshot * 1e-6 << " s"
+              << (restarts ? "; floe-gp restarted " + std::to_string(restarts) + " time(s)" : std::string()) << "\n";
     return mismatched == 0 ? 0 : 1;
   }
   if (pos[0] == "diff" && pos.size() == 3) {

@@ -151,7 +151,7 @@ RunLog read_run_log(const std::string& path) {
     const std::string& c = r.channel;
     if (c == ch::kTick.name) {
       floe_msgs::tick_t t;
-      if (!decode_record(r, t)) return;
+      if (!decode_record(r, t) || t.end_of_run) return;
       if (L.first_tick_wall < 0) L.first_tick_wall = r.timestamp_us;
       L.last_wall = r.timestamp_us;
       L.ticks = std::max(L.ticks, t.seq + 1);

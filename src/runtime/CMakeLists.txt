@@ -1,6 +1,7 @@
 # The only layer that knows LCM and clocks.
 add_library(floe_runtime
   clock_driver.cpp
+  delivery.cpp
   lockstep_master.cpp
   lockstep_participant.cpp
   process.cpp

@@ -2,6 +2,7 @@
 
 #include <floe_msgs/process_status_t.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <stdexcept>
@@ -31,22 +32,82 @@ double steady_wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-floe_msgs::tick_t make_tick(std::int64_t seq, std::int64_t utime, bool final_tick, std::int64_t realtime_epoch_us) {
+floe_msgs::tick_t make_tick(std::int64_t seq, std::int64_t utime, bool final_tick, std::int64_t realtime_epoch_us,
+                            const std::vector<Announcement>& manifest) {
   floe_msgs::tick_t msg{};
   msg.utime = utime;
   msg.seq = seq;
   msg.final_tick = final_tick;
   msg.realtime_epoch_us = realtime_epoch_us;
+  msg.end_of_run = false;
+  for (const auto& a : manifest) {
+    msg.announced_publisher.push_back(a.publisher);
+    msg.announced_channel.push_back(a.channel);
+    msg.announced_count.push_back(a.count);
+  }
+  msg.num_announced = static_cast<std::int32_t>(manifest.size());
   return msg;
 }
 
-floe_msgs::tick_done_t make_tick_done(const floe_msgs::tick_t& tick, const std::string& name, std::int64_t next_due) {
+floe_msgs::tick_done_t make_tick_done(const floe_msgs::tick_t& tick, const std::string& name, std::int64_t next_due,
+                                      const std::vector<Announcement>& published) {
   floe_msgs::tick_done_t done{};
   done.utime = tick.utime;
   done.seq = tick.seq;
   done.name = name;
   done.next_due_utime = next_due;
+  for (const auto& a : published) {
+    done.announced_channel.push_back(a.channel);
+    done.announced_count.push_back(a.count);
+  }
+  done.num_announced = static_cast<std::int32_t>(published.size());
   return done;
+}
+
+std::vector<Announcement> announcements_of(const floe_msgs::tick_t& tick) {
+  std::vector<Announcement> out;
+  for (std::int32_t i = 0; i < tick.num_announced; ++i)
+    out.push_back(Announcement{tick.announced_publisher[i], tick.announced_channel[i], tick.announced_count[i]});
+  return out;
+}
+
+std::vector<Announcement> announcements_of(const floe_msgs::tick_done_t& done) {
+  std::vector<Announcement> out;
+  for (std::int32_t i = 0; i < done.num_announced; ++i)
+    out.push_back(Announcement{done.name, done.announced_channel[i], done.announced_count[i]});
+  return out;
+}
+
+void await_delivery(ClockHost& host, const RunConfig& run, std::int64_t seq, std::int64_t utime,
+                    const std::vector<Announcement>& manifest) {
+  const double resend_interval = std::min(0.005, run.clock.retry_interval_s / 10.0);
+  const double started = steady_wall_seconds();
+  std::map<std::string, double> asked;  // channel -> wall time of the last request
+  while (true) {
+    const ReceiptTracker::Check c = host.check_delivery(seq, manifest);
+    if (c.incomplete.empty()) {
+      host.delivery_complete(seq);
+      return;
+    }
+    const double now_wall = steady_wall_seconds();
+    for (const auto& channel : c.incomplete) {
+      auto it = asked.find(channel);
+      if (it == asked.end() || now_wall - it->second >= resend_interval) {
+        host.request_resend(seq, utime, channel);
+        asked[channel] = now_wall;
+      }
+    }
+    if (stop_signalled()) return;
+    if (now_wall - started > run.clock.barrier_timeout_s) {
+      std::string names;
+      for (const auto& channel : c.incomplete) names += (names.empty() ? "" : ", ") + channel;
+      throw std::runtime_error("lockstep delivery: messages announced by tick " + std::to_string(seq) +
+                               " still missing after " + std::to_string(run.clock.barrier_timeout_s) +
+                               " s of re-requests: " + names);
+    }
+    host.wait_for_mail(resend_interval);
+    host.heartbeat();
+  }
 }
 
 std::string missing_names(const std::vector<std::string>& all, const std::function<bool(const std::string&)>& missing) {
@@ -78,11 +139,18 @@ std::int64_t ParticipantBoard::next_due(const std::string& name) const {
   return it == next_due_.end() ? 0 : it->second;
 }
 
+std::vector<Announcement> ParticipantBoard::announced(const std::string& name, std::int64_t seq) const {
+  const auto it = done_seq_.find(name);
+  if (it == done_seq_.end() || it->second != seq) return {};
+  return announced_.at(name);
+}
+
 void ParticipantBoard::on_done(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_done_t* d) {
   auto it = done_seq_.find(d->name);
   if (it == done_seq_.end() || d->seq > it->second) {
     done_seq_[d->name] = d->seq;
     next_due_[d->name] = d->next_due_utime;
+    announced_[d->name] = announcements_of(*d);
   }
 }
 

@@ -412,6 +412,7 @@ void Supervisor::on_status(const lcm::ReceiveBuffer*, const std::string&, const 
 }
 
 void Supervisor::on_tick(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_t* t) {
+  if (t->end_of_run) return;
   if (mission_start_wall_ < 0) mission_start_wall_ = steady_seconds();
   mission_time_s_ = std::max(mission_time_s_, utime_to_seconds(t->utime));
   ++ticks_seen_;

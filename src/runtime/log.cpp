@@ -54,7 +54,11 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
 }  // namespace
 
 LogDifference compare_logs(const std::string& a, const std::string& b, const std::vector<std::string>& ignore) {
-  std::set<std::string> skip{channels::kStatus.name, kLoggerProbeChannel, kLoggerEndChannel};
+  // Not compared: wall-clock heartbeats, the recorder's markers, and the
+  // lockstep delivery's requests and resends (present only when a message
+  // was lost; what they repair is compared on its own channel).
+  std::set<std::string> skip{channels::kStatus.name, kLoggerProbeChannel, kLoggerEndChannel,
+                             channels::kResendRequest.name, channels::kResend.name};
   skip.insert(ignore.begin(), ignore.end());
   const Payloads pa = collect(a, skip);
   const Payloads pb = collect(b, skip);

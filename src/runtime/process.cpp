@@ -31,7 +31,18 @@ Process::Process(const ProcessContext& context)
       run_(context.run()),
       lcm_(context.lcm_ptr()),
       wall_start_(std::chrono::steady_clock::now()) {
-  status_out_ = publishes(channels::kStatus);
+  if (lockstep()) {
+    ledger_ = std::make_unique<PublicationLedger>();
+    receipts_ = std::make_unique<ReceiptTracker>();
+    for (auto* s : {lcm_->subscribe(channels::kResendRequest.name, &Process::on_resend_request, this),
+                    lcm_->subscribe(channels::kResend.name, &Process::on_resend, this)}) {
+      s->setQueueCapacity(0);
+      lcm_subscriptions_.push_back(s);
+    }
+  }
+  // FLOE_STATUS is timed by the wall clock: never announced (runtime/delivery.hpp).
+  publications_.push_back({channels::kStatus.name, floe_msgs::process_status_t::getTypeName()});
+  status_out_ = Publisher<floe_msgs::process_status_t>(lcm_, channels::kStatus.name);
   event_out_ = publishes(channels::kMissionEvent);
 }
 
@@ -96,25 +107,100 @@ std::string Process::interface_text() const {
   return out.str();
 }
 
-bool Process::drop_injected(const std::string& channel, std::int64_t utime) {
-  auto it = loss_.find(channel);
+bool Process::drop_injected(const std::string& key, const std::string& channel, std::int64_t utime) {
+  auto it = loss_.find(key);
   if (it == loss_.end()) {
     LossState st;
     st.probability = run_.faults.loss_probability(name_, channel);
-    it = loss_.emplace(channel, st).first;
+    it = loss_.emplace(key, st).first;
   }
   LossState& st = it->second;
   if (!(st.probability > 0.0)) return false;
   st.occurrence = utime == st.last_utime ? st.occurrence + 1 : 0;
   st.last_utime = utime;
-  if (!injected_loss(run_.seed, name_, channel, utime, st.occurrence, st.probability)) return false;
+  if (!injected_loss(run_.seed, name_, key, utime, st.occurrence, st.probability)) return false;
   if (injected_losses_++ == 0)
     warn("fault injection: dropping received messages (faults.receive_loss; first on " + channel + ")");
   return true;
 }
 
-void Process::enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver) {
-  pending_.push_back(Pending{utime, channel, arrivals_++, std::move(deliver)});
+void Process::enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver, bool tracked) {
+  const std::uint64_t arrival = arrivals_++;
+  pending_.push_back(Pending{utime, channel, arrival, std::move(deliver)});
+  if (tracked && receipts_) receipts_->arrive(channel, arrival);
+}
+
+// ---- lockstep delivery (runtime/delivery.hpp) ---------------------------------
+
+void Process::tick_seen(std::int64_t seq) {
+  if (receipts_) receipts_->tick_seen(seq);
+}
+
+std::vector<Announcement> Process::close_publications(std::int64_t seq) {
+  return ledger_ ? ledger_->close(seq, name_) : std::vector<Announcement>{};
+}
+
+ReceiptTracker::Check Process::check_delivery(std::int64_t seq, const std::vector<Announcement>& manifest) {
+  return receipts_ ? receipts_->check(seq, manifest, name_) : ReceiptTracker::Check{};
+}
+
+void Process::request_resend(std::int64_t seq, std::int64_t utime, const std::string& channel) {
+  floe_msgs::resend_request_t r{};
+  r.utime = utime;
+  r.seq = seq;
+  r.requester = name_;
+  r.channel = channel;
+  lcm_->publish(channels::kResendRequest.name, &r);
+}
+
+void Process::delivery_complete(std::int64_t seq) {
+  if (receipts_) receipts_->forget_through(seq);
+}
+
+// A publisher answers a request for its announced messages of (seq, channel),
+// at most once per 2 ms wall for the same pair: several receivers missing
+// the same set ask at once, and one broadcast answer serves them all.
+void Process::on_resend_request(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_request_t* r) {
+  if (!ledger_ || r->requester == name_) return;
+  const auto* messages = ledger_->find(r->seq, r->channel);
+  if (!messages) return;
+  const double now_wall = wall_seconds();
+  double& last = last_resent_wall_[{r->seq, r->channel}];
+  if (last > 0 && now_wall - last < 0.002) return;
+  last = now_wall;
+  while (last_resent_wall_.size() > 64) last_resent_wall_.erase(last_resent_wall_.begin());
+  floe_msgs::resend_t m{};
+  m.utime = r->utime;
+  m.seq = r->seq;
+  m.publisher = name_;
+  m.channel = r->channel;
+  m.count = static_cast<std::int32_t>(messages->size());
+  for (std::size_t i = 0; i < messages->size(); ++i) {
+    m.index = static_cast<std::int32_t>(i);
+    m.data = (*messages)[i];
+    m.size = static_cast<std::int32_t>(m.data.size());
+    lcm_->publish(channels::kResend.name, &m);
+  }
+}
+
+void Process::on_resend(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_t* m) {
+  if (!receipts_ || m->publisher == name_ || !resent_delivery_.count(m->channel)) return;
+  // A message sent again can be lost too (faults.receive_loss of its channel).
+  if (drop_injected(std::string(channels::kResend.name) + "/" + m->channel, m->channel, m->utime)) return;
+  if (receipts_->accept_resend(m->seq, m->publisher, m->channel, m->index, m->count, m->data)) apply_replacements();
+}
+
+// A window's channel complete again from resends: what had arrived of it is
+// dropped, and the announced set is queued in publication order.
+void Process::apply_replacements() {
+  for (auto& r : receipts_->take_replacements()) {
+    const std::set<std::uint64_t> discard(r.discard.begin(), r.discard.end());
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [&](const Pending& p) { return p.channel == r.channel && discard.count(p.arrival); }),
+                   pending_.end());
+    const auto& deliver = resent_delivery_.at(r.channel);
+    for (const auto& bytes : r.messages) deliver(bytes);
+  }
 }
 
 void Process::deliver_before(std::int64_t utime, bool everything) {

@@ -17,6 +17,8 @@
 #include <floe_msgs/plan_t.hpp>
 #include <floe_msgs/planner_reference_t.hpp>
 #include <floe_msgs/process_status_t.hpp>
+#include <floe_msgs/resend_request_t.hpp>
+#include <floe_msgs/resend_t.hpp>
 #include <floe_msgs/ridge_detections_t.hpp>
 #include <floe_msgs/safety_status_t.hpp>
 #include <floe_msgs/tick_done_t.hpp>
@@ -37,6 +39,9 @@ inline constexpr Channel<floe_msgs::tick_t> kTick{"FLOE_TICK"};
 inline constexpr Channel<floe_msgs::tick_done_t> kTickDone{"FLOE_TICK_DONE"};
 inline constexpr Channel<floe_msgs::process_status_t> kStatus{"FLOE_STATUS"};        // every process, 1 Hz + changes
 inline constexpr Channel<floe_msgs::mission_event_t> kMissionEvent{"MISSION_EVENT"};  // safety, planner, end of mission
+// Lockstep delivery (runtime/delivery.hpp): announced messages asked for and sent again.
+inline constexpr Channel<floe_msgs::resend_request_t> kResendRequest{"FLOE_RESEND_REQUEST"};
+inline constexpr Channel<floe_msgs::resend_t> kResend{"FLOE_RESEND"};
 // floe-sim
 inline constexpr Channel<floe_msgs::vehicle_state_t> kVehicleState{"VEHICLE_STATE"};  // navigation solution, 20 Hz
 inline constexpr Channel<floe_msgs::vehicle_state_t> kVehicleTruth{"VEHICLE_TRUTH"};  // true state, 20 Hz

@@ -3,17 +3,21 @@
 // ClockHost: deliver mail, run the tasks due, say when work is due next.
 //
 //   LockstepMaster       the time master (clock.master) in lockstep: publishes
-//                        FLOE_TICK {seq, utime}, waits until every participant
-//                        has answered FLOE_TICK_DONE for that seq (re-sending
-//                        the tick every retry_interval: a lost tick or answer),
-//                        then advances to the earliest time anyone has work due
-//                        (event_driven) or by one tick. A participant silent for
-//                        barrier_timeout, or one that reports FAILED, fails the
-//                        run, named.
-//   LockstepParticipant  answers each new tick: delivers its mail stamped before
-//                        the tick, runs the tasks due, publishes TICK_DONE with
-//                        its next due time; a re-sent tick it already answered is
-//                        answered again without running anything.
+//                        FLOE_TICK {seq, utime, manifest}, waits until every
+//                        participant has answered FLOE_TICK_DONE for that seq
+//                        (re-sending the tick every retry_interval: a lost tick
+//                        or answer), then advances to the earliest time anyone
+//                        has work due (event_driven) or by one tick. A
+//                        participant silent for barrier_timeout, or one that
+//                        reports FAILED, fails the run, named. After the final
+//                        tick it confirms the end (end_of_run), so that no
+//                        participant exits before its last answer was heard.
+//   LockstepParticipant  answers each new tick: waits until it holds every
+//                        message the tick announces (runtime/delivery.hpp),
+//                        delivers its mail stamped before the tick, runs the
+//                        tasks due, publishes TICK_DONE with its next due time
+//                        and what it published; a re-sent tick it already
+//                        answered is answered again without running anything.
 //   RealtimeLoop         mission time = (wall clock - epoch) * time_warp; the
 //                        master (or a process without one) chooses the epoch and
 //                        beacons it in FLOE_TICK twice per wall second, the
@@ -38,6 +42,7 @@
 #include <vector>
 
 #include "floe/runtime/channels.hpp"
+#include "floe/runtime/delivery.hpp"
 #include "floe/runtime/run_config.hpp"
 #include "floe/runtime/schedule.hpp"
 
@@ -67,6 +72,21 @@ class ClockHost {
   virtual void count_tick() = 0;
   // The master's END_OF_MISSION event, stamped `utime`.
   virtual void publish_end_of_mission(std::int64_t utime, const std::string& text) = 0;
+
+  // Lockstep delivery (runtime/delivery.hpp). The defaults are a node that
+  // publishes and subscribes nothing.
+  // A tick with this seq was seen (participant) or sent (master).
+  virtual void tick_seen(std::int64_t /*seq*/) {}
+  // What this node published since the last call, announced under `seq`.
+  virtual std::vector<Announcement> close_publications(std::int64_t /*seq*/) { return {}; }
+  // Window `seq` against its manifest; what is still missing.
+  virtual ReceiptTracker::Check check_delivery(std::int64_t /*seq*/, const std::vector<Announcement>& /*manifest*/) {
+    return {};
+  }
+  // Asks the publishers of `channel` for their messages announced under `seq`.
+  virtual void request_resend(std::int64_t /*seq*/, std::int64_t /*utime*/, const std::string& /*channel*/) {}
+  // Window `seq` and older are delivered.
+  virtual void delivery_complete(std::int64_t /*seq*/) {}
 };
 
 // SIGINT/SIGTERM: a driver finishes the current tick and ends (not a normal end).
@@ -76,8 +96,21 @@ bool stop_signalled();
 double steady_wall_seconds();
 
 // The clock protocol's messages, built in one place.
-floe_msgs::tick_t make_tick(std::int64_t seq, std::int64_t utime, bool final_tick, std::int64_t realtime_epoch_us = 0);
-floe_msgs::tick_done_t make_tick_done(const floe_msgs::tick_t& tick, const std::string& name, std::int64_t next_due);
+floe_msgs::tick_t make_tick(std::int64_t seq, std::int64_t utime, bool final_tick, std::int64_t realtime_epoch_us = 0,
+                            const std::vector<Announcement>& manifest = {});
+floe_msgs::tick_done_t make_tick_done(const floe_msgs::tick_t& tick, const std::string& name, std::int64_t next_due,
+                                      const std::vector<Announcement>& published = {});
+// The manifest a tick carries, and what an answer announces.
+std::vector<Announcement> announcements_of(const floe_msgs::tick_t& tick);
+std::vector<Announcement> announcements_of(const floe_msgs::tick_done_t& done);
+
+// Lockstep delivery, step 3 (runtime/delivery.hpp): returns once the node
+// holds every message `manifest` announces under `seq` on the channels it
+// subscribes to, asking again for what is missing (at once, then every
+// resend interval: retry_interval / 10, at most 5 ms). Throws, naming the
+// channels, after barrier_timeout; returns early on a stop signal.
+void await_delivery(ClockHost& host, const RunConfig& run, std::int64_t seq, std::int64_t utime,
+                    const std::vector<Announcement>& manifest);
 // "a, b" of the names in `all` for which `missing` holds.
 std::string missing_names(const std::vector<std::string>& all, const std::function<bool(const std::string&)>& missing);
 
@@ -96,6 +129,8 @@ class ParticipantBoard {
   bool failed(const std::string& name) const { return failed_.count(name) > 0; }
   bool answered(const std::string& name, std::int64_t seq) const;
   std::int64_t next_due(const std::string& name) const;
+  // What `name` announced in its answer to tick `seq` (empty when not answered).
+  std::vector<Announcement> announced(const std::string& name, std::int64_t seq) const;
 
  private:
   void on_done(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::tick_done_t* d);
@@ -104,6 +139,7 @@ class ParticipantBoard {
   std::vector<lcm::Subscription*> subscriptions_;
   std::map<std::string, std::int64_t> done_seq_;  // participant -> highest seq answered
   std::map<std::string, std::int64_t> next_due_;  // participant -> its next due time
+  std::map<std::string, std::vector<Announcement>> announced_;  // participant -> its latest answer's
   std::set<std::string> ready_, failed_;
 };
 
@@ -117,6 +153,7 @@ class LockstepMaster {
   ClockOutcome run();
 
  private:
+  void confirm_end(const std::vector<std::string>& participants, std::int64_t end_seq, std::int64_t utime);
   ClockHost& host_;
   const RunConfig& run_;
   ParticipantBoard board_;
@@ -139,6 +176,8 @@ class LockstepParticipant {
   floe_msgs::tick_t tick_{};
   std::int64_t last_done_seq_ = -1;
   bool resend_done_ = false;
+  int end_of_run_ = 0;  // end_of_run ticks seen: the master confirmed the end
+  void acknowledge_end();
 };
 
 class RealtimeLoop {

@@ -74,18 +74,32 @@ struct TaskStats {
   std::int64_t overruns = 0;
 };
 
-// Publishes messages of one type on one channel (Process::publishes).
+// Publishes messages of one type on one channel (Process::publishes). In
+// lockstep each message is also recorded in the node's PublicationLedger, to
+// be announced with the tick and sent again when a receiver misses it.
 template <class Msg>
 class Publisher {
  public:
   Publisher() = default;
-  Publisher(std::shared_ptr<lcm::LCM> bus, std::string channel) : bus_(std::move(bus)), channel_(std::move(channel)) {}
-  void publish(const Msg& msg) const { bus_->publish(channel_, &msg); }
+  Publisher(std::shared_ptr<lcm::LCM> bus, std::string channel, PublicationLedger* ledger = nullptr)
+      : bus_(std::move(bus)), channel_(std::move(channel)), ledger_(ledger) {}
+  void publish(const Msg& msg) const {
+    if (!ledger_) {
+      bus_->publish(channel_, &msg);
+      return;
+    }
+    const int size = msg.getEncodedSize();
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+    msg.encode(bytes.data(), 0, size);
+    ledger_->record(channel_, bytes.data(), bytes.size());
+    bus_->publish(channel_, bytes.data(), static_cast<unsigned>(size));
+  }
   const std::string& channel() const { return channel_; }
 
  private:
   std::shared_ptr<lcm::LCM> bus_;
   std::string channel_;
+  PublicationLedger* ledger_ = nullptr;
 };
 
 class Process : private ClockHost {
@@ -113,7 +127,7 @@ class Process : private ClockHost {
   template <class Msg>
   Publisher<Msg> publishes(const Channel<Msg>& channel) {
     publications_.push_back({channel.name, Msg::getTypeName()});
-    return Publisher<Msg>(lcm_, channel.name);
+    return Publisher<Msg>(lcm_, channel.name, ledger_.get());
   }
   // rate_hz for the status message; period_us from read_rate()/period_for_rate().
   void add_task(const std::string& name, double rate_hz, std::int64_t period_us, std::function<void(std::int64_t)> fn);
@@ -168,11 +182,20 @@ class Process : private ClockHost {
     std::string channel;
     std::function<void(const Msg&)> handler;
     void on_raw(const lcm::ReceiveBuffer* rbuf, const std::string& chan);
+    // A message sent again (lockstep delivery): queued like one received, not counted as an arrival.
+    void on_resent(const std::vector<std::uint8_t>& bytes);
   };
 
-  void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver);
+  // Queues a received message for delivery; `tracked`: filed as an arrival
+  // for the lockstep delivery check.
+  void enqueue(std::int64_t utime, const std::string& channel, std::function<void()> deliver, bool tracked = true);
   // faults.receive_loss: true when this message is to be dropped (counted).
-  bool drop_injected(const std::string& channel, std::int64_t utime);
+  // `key` names the stream for the draw, `channel` the entry that applies.
+  bool drop_injected(const std::string& key, const std::string& channel, std::int64_t utime);
+  // Lockstep delivery: a receiver asks for, or a publisher sends again, announced messages.
+  void on_resend_request(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_request_t* r);
+  void on_resend(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_t* m);
+  void apply_replacements();
   void publish_status(std::int8_t state, const std::string& error = "");
   double wall_seconds() const;
   int finish(int code, bool normal_end, const std::string& error);
@@ -191,6 +214,11 @@ class Process : private ClockHost {
   const std::string& stop_reason() const override { return stop_reason_; }
   void count_tick() override { ++ticks_; }
   void publish_end_of_mission(std::int64_t utime, const std::string& text) override;
+  void tick_seen(std::int64_t seq) override;
+  std::vector<Announcement> close_publications(std::int64_t seq) override;
+  ReceiptTracker::Check check_delivery(std::int64_t seq, const std::vector<Announcement>& manifest) override;
+  void request_resend(std::int64_t seq, std::int64_t utime, const std::string& channel) override;
+  void delivery_complete(std::int64_t seq) override;
 
   std::string name_;
   floe::core::ConfigDocument document_;
@@ -223,6 +251,11 @@ class Process : private ClockHost {
   };
   std::map<std::string, LossState> loss_;  // per subscribed channel, when faults.receive_loss names it
   std::int64_t injected_losses_ = 0;
+  // Lockstep delivery (runtime/delivery.hpp); null in realtime.
+  std::unique_ptr<PublicationLedger> ledger_;
+  std::unique_ptr<ReceiptTracker> receipts_;
+  std::map<std::string, std::function<void(const std::vector<std::uint8_t>&)>> resent_delivery_;  // per channel
+  std::map<std::pair<std::int64_t, std::string>, double> last_resent_wall_;  // (seq, channel) -> wall s
 };
 
 template <class Msg>
@@ -232,9 +265,20 @@ void Process::Subscription<Msg>::on_raw(const lcm::ReceiveBuffer* rbuf, const st
     owner->warn("cannot decode a message on " + chan + " as " + Msg::getTypeName());
     return;
   }
-  if (owner->drop_injected(chan, msg->utime)) return;  // faults.receive_loss
+  if (owner->drop_injected(chan, chan, msg->utime)) return;  // faults.receive_loss
   auto h = handler;
   owner->enqueue(msg->utime, chan, [h, msg]() { h(*msg); });
+}
+
+template <class Msg>
+void Process::Subscription<Msg>::on_resent(const std::vector<std::uint8_t>& bytes) {
+  auto msg = std::make_shared<Msg>();
+  if (msg->decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0) {
+    owner->warn("cannot decode a message sent again on " + channel + " as " + Msg::getTypeName());
+    return;
+  }
+  auto h = handler;
+  owner->enqueue(msg->utime, channel, [h, msg]() { h(*msg); }, false);
 }
 
 template <class Msg>
@@ -243,6 +287,11 @@ void Process::subscribe(const Channel<Msg>& channel, std::function<void(const ty
   lcm::Subscription* raw = lcm_->subscribe(channel.name, &Subscription<Msg>::on_raw, sub.get());
   raw->setQueueCapacity(0);  // LCM's default (30 messages) silently drops bursts; a lockstep run must lose nothing
   lcm_subscriptions_.push_back(raw);
+  if (receipts_) {
+    receipts_->subscribe(channel.name);
+    Subscription<Msg>* target = sub.get();
+    resent_delivery_[channel.name] = [target](const std::vector<std::uint8_t>& bytes) { target->on_resent(bytes); };
+  }
   subscription_objects_.push_back(sub);
   subscriptions_.push_back({channel.name, Msg::getTypeName()});
 }

@@ -14,6 +14,10 @@
 #   gp_killed     lockstep: floe-gp killed at 100 s, on_exit restart: the
 #                 restarted floe-gp asks floe-sim for every sample again and
 #                 ends with every sample accounted for.
+#   lockstep_loss lockstep: 30 % receive loss on every process and channel: the
+#                 lost messages are re-requested and sent again before their
+#                 tick, so every payload equals a loss-free run's (floe log
+#                 diff; MISSION_EVENT differs only by the fault it names).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
@@ -21,7 +25,7 @@
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
-case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|dvl_nan|chla_nan}
+case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|lockstep_loss|dvl_nan|chla_nan}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift
   local code=0
@@ -83,12 +87,30 @@ case $case in
     check gp 'd["gp"]["samples_in_model"] >= 0.95 * d["samples"]["count"]' \
       "samples lost: $(json "$WORK/gp/summary.json" '(d["gp"]["samples_in_model"], d["samples"]["count"])')"
     grep -q "asked floe-sim for them again" "$WORK/gp/gp.log" || fail "the restarted floe-gp did not ask for the samples"
+    # Every plan used the model floe-gp published, before and after the restart.
+    "$FLOE" log gp-sync "$WORK/gp/run.lcmlog" >"$WORK/gp-sync.txt" || fail "gp-sync: $(tail -3 "$WORK/gp-sync.txt")"
+    grep -q "restarted 1 time" "$WORK/gp-sync.txt" || fail "gp-sync did not see the restart: $(tail -1 "$WORK/gp-sync.txt")"
     ;;
   loss_named)
     launch loss --set clock.end_time=100 --set 'faults.receive_loss=[{probability: 0.02}]'
     safe loss
     json "$WORK/loss/run.json" '" | ".join(f["what"] for f in d["faults"])' | grep -q "receive loss 0.02" \
       || fail "the injected loss is not named: $(json "$WORK/loss/run.json" 'd["faults"]')"
+    ;;
+  lockstep_loss)
+    short=(--set clock.end_time=120 --no-report)
+    "$FLOE" launch "$cfg" --out "$WORK/clean" --no-progress --no-mcap --no-netcdf "${short[@]}" 2>"$WORK/clean.err" \
+      || fail "the loss-free run failed: $(tail -3 "$WORK/clean.err")"
+    launch lossy "${short[@]}" --set 'faults.receive_loss=[{probability: 0.3}]'
+    resent=$("$FLOE" log info "$WORK/lossy/run.lcmlog" | awk '$1 == "FLOE_RESEND" {print $2}')
+    [ "${resent:-0}" -gt 100 ] || fail "only ${resent:-0} messages were sent again at 30 % loss"
+    "$FLOE" log diff "$WORK/clean/run.lcmlog" "$WORK/lossy/run.lcmlog" --ignore MISSION_EVENT >"$WORK/diff.txt" \
+      || fail "payloads differ from the loss-free run: $(head -5 "$WORK/diff.txt")"
+    # MISSION_EVENT: the same events, plus the launcher's naming the injected fault.
+    diff <(grep -v '^[0-9.]*,launch,fault,' "$WORK/lossy/events.csv") "$WORK/clean/events.csv" >/dev/null \
+      || fail "events differ: $(diff <(grep -v ',launch,fault,' "$WORK/lossy/events.csv") "$WORK/clean/events.csv" | head -5)"
+    grep -q "receive loss 0.3" "$WORK/lossy/events.csv" || fail "the injected loss is not named in the events"
+    note "30 % loss: $resent messages sent again; payloads identical to the loss-free run"
     ;;
   dvl_nan)
     launch dvl --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: nan}]'

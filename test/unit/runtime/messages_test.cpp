@@ -16,6 +16,8 @@
 #include <floe_msgs/process_status_t.hpp>
 #include <floe_msgs/ridge_detections_t.hpp>
 #include <floe_msgs/safety_status_t.hpp>
+#include <floe_msgs/resend_request_t.hpp>
+#include <floe_msgs/resend_t.hpp>
 #include <floe_msgs/tick_done_t.hpp>
 #include <floe_msgs/tick_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
@@ -31,8 +33,19 @@ namespace {
 
 double v(int i) { return 0.1 * i - 1.7; }
 
-void fill(floe_msgs::tick_t& m) { m.seq = 42; m.final_tick = true; m.realtime_epoch_us = 1700000000000000; }
-void fill(floe_msgs::tick_done_t& m) { m.seq = 42; m.name = "control"; m.next_due_utime = 123456; }
+void fill(floe_msgs::tick_t& m) {
+  m.seq = 42; m.final_tick = true; m.realtime_epoch_us = 1700000000000000; m.end_of_run = true;
+  m.num_announced = 2; m.announced_publisher = {"sim", "gp"}; m.announced_channel = {"VEHICLE_STATE", "GP_MODEL"};
+  m.announced_count = {1, 3};
+}
+void fill(floe_msgs::tick_done_t& m) {
+  m.seq = 42; m.name = "control"; m.next_due_utime = 123456;
+  m.num_announced = 1; m.announced_channel = {"ACTUATOR_COMMAND"}; m.announced_count = {1};
+}
+void fill(floe_msgs::resend_request_t& m) { m.seq = 7; m.requester = "stp"; m.channel = "LTP_PLAN"; }
+void fill(floe_msgs::resend_t& m) {
+  m.seq = 7; m.publisher = "ltp"; m.channel = "LTP_PLAN"; m.index = 1; m.count = 2; m.size = 3; m.data = {1, 2, 255};
+}
 void fill(floe_msgs::process_status_t& m) {
   m.name = "sim"; m.pid = 77; m.state = floe_msgs::process_status_t::RUNNING; m.wall_time_s = 1.5; m.ticks = 9;
   m.num_tasks = 2; m.task_name = {"a", "b"}; m.task_rate_hz = {20, 0.5}; m.task_runs = {3, 4};
@@ -136,6 +149,8 @@ void round_trip() {
 TEST(Messages, EveryTypeRoundTripsOverMemq) {
   round_trip<floe_msgs::tick_t>();
   round_trip<floe_msgs::tick_done_t>();
+  round_trip<floe_msgs::resend_request_t>();
+  round_trip<floe_msgs::resend_t>();
   round_trip<floe_msgs::process_status_t>();
   round_trip<floe_msgs::vehicle_state_t>();
   round_trip<floe_msgs::actuator_command_t>();
