@@ -207,6 +207,19 @@ RunLog read_run_log(const std::string& path) {
       if (decode_record(r, m)) L.gp_models.push_back(std::move(m));
     }
   });
+  // A recording repaired in lockstep holds the messages it got from resends
+  // where they came in, later than their time: put each stream in time order
+  // (stable, so a clean recording's order stays as it is).
+  const auto by_time = [](auto& v) {
+    std::stable_sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.utime < b.utime; });
+  };
+  by_time(L.truth);
+  by_time(L.references);
+  by_time(L.samples);
+  by_time(L.events);
+  by_time(L.gp_models);
+  std::stable_sort(L.plan_rows.begin(), L.plan_rows.end(),
+                   [](const PlanRow& a, const PlanRow& b) { return a.t < b.t; });
   return L;
 }
 

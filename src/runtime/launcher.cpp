@@ -3,6 +3,8 @@
 #include <fcntl.h>
 #include <floe_msgs/mission_event_t.hpp>
 #include <floe_msgs/process_status_t.hpp>
+#include <floe_msgs/resend_request_t.hpp>
+#include <floe_msgs/resend_t.hpp>
 #include <floe_msgs/tick_t.hpp>
 #include <poll.h>
 #include <signal.h>
@@ -221,44 +223,199 @@ struct Fault {
 // no queue limit, so nothing is dropped when the machine is busy (Debian's
 // lcm-logger 1.3.1 keeps LCM's default queue of 30 messages and silently
 // drops bursts of a lockstep run).
+// The built-in recording of the bus into run.lcmlog. In lockstep it also
+// repairs itself (runtime/delivery.hpp): it checks each tick's window
+// against the tick's manifest like a participant, asks for what it missed,
+// and writes the messages it did not have from the resends (the recording
+// holds every announced message once, in arrival order, with repairs
+// appended where they came in). It never holds the run up: what is still
+// missing after `give_up_s` is counted, and the launcher names it.
 class Recorder {
  public:
-  Recorder(const std::string& url, const std::string& path) : lcm_(url), log_(path, "w") {
+  Recorder(const std::string& url, const std::string& path, bool repair, double give_up_s, const RunConfig& rc)
+      : lcm_(url), log_(path, "w"), repair_(repair), give_up_s_(give_up_s), faults_(rc.faults), seed_(rc.seed) {
     if (!lcm_.good()) throw std::runtime_error("recorder: cannot open LCM URL " + url);
     if (!log_.good()) throw std::runtime_error("recorder: cannot write " + path);
     lcm::Subscription* s = lcm_.subscribe(".*", &Recorder::on_message, this);
     s->setQueueCapacity(0);
     thread_ = std::thread([this] {
-      while (!end_seen_ && !abandon_) lcm_.handleTimeout(20);
+      while (!end_seen_ && !abandon_) {
+        lcm_.handleTimeout(repair_ && !awaiting_.empty() ? 5 : 20);
+        if (repair_) request_missing();
+      }
+      unrepaired_ += static_cast<std::int64_t>(awaiting_.size());
     });
   }
   // Stops recording now, whether or not the end marker arrived; closes the file.
-  ~Recorder() {
+  ~Recorder() { finish(); }
+  void finish() {
     abandon_ = true;
     if (thread_.joinable()) thread_.join();
   }
   std::int64_t count() const { return count_; }
   bool end_seen() const { return end_seen_; }
+  // After finish(): messages written from resends, and (channel, tick) sets
+  // never completed.
+  std::int64_t repaired() const { return repaired_; }
+  std::int64_t unrepaired() const { return unrepaired_; }
 
  private:
-  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  void write(const std::string& channel, std::int64_t utime, const void* data, std::size_t size) {
     lcm::LogEvent e;
     e.eventnum = count_;
-    e.timestamp = rbuf->recv_utime;
+    e.timestamp = utime;
     e.channel = channel;
-    e.datalen = static_cast<int32_t>(rbuf->data_size);
-    e.data = rbuf->data;
+    e.datalen = static_cast<int32_t>(size);
+    e.data = const_cast<void*>(data);
     log_.writeEvent(&e);
     ++count_;
-    if (channel == kLoggerEndChannel) end_seen_ = true;
   }
 
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (dropped(rbuf, channel)) return;
+    write(channel, rbuf->recv_utime, rbuf->data, rbuf->data_size);
+    if (channel == kLoggerEndChannel) end_seen_ = true;
+    if (repair_) track(rbuf, channel);
+  }
+
+  // faults.receive_loss with process: recording drops data messages (and
+  // resends of them) here, by the same hash rule as in the processes.
+  bool dropped(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (protocol(channel) || channel == channels::kTick.name || rbuf->data_size < 16) return false;
+    const auto* b = static_cast<const std::uint8_t*>(rbuf->data);
+    std::int64_t utime = 0;  // every floe message starts with int64 utime, after the 8-byte type hash
+    for (int i = 8; i < 16; ++i) utime = static_cast<std::int64_t>((static_cast<std::uint64_t>(utime) << 8) | b[i]);
+    if (channel == channels::kResend.name) {  // each attempt drawn on its own
+      floe_msgs::resend_t m;
+      if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return false;
+      const double p = faults_.loss_probability(kRecordingReceiver, m.channel);
+      if (!(p > 0.0)) return false;
+      const std::string stream = channel + "/" + m.channel + "/" + m.publisher + "/" + std::to_string(m.seq) + "/" +
+                                 std::to_string(m.index);
+      const std::int64_t attempt = resend_attempts_[stream]++;
+      if (resend_attempts_.size() > 4096) resend_attempts_.clear();
+      return injected_loss(seed_, kRecordingReceiver, stream, utime, attempt, p);
+    }
+    const double p = faults_.loss_probability(kRecordingReceiver, channel);
+    if (!(p > 0.0)) return false;
+    auto& [last_utime, occurrence] = loss_[channel];
+    occurrence = utime == last_utime ? occurrence + 1 : 0;
+    last_utime = utime;
+    return injected_loss(seed_, kRecordingReceiver, channel, utime, occurrence, p);
+  }
+
+  static bool protocol(const std::string& c) {
+    return c == channels::kTickDone.name || c == channels::kStatus.name || c == channels::kResendRequest.name ||
+           c == kLoggerProbeChannel || c == kLoggerEndChannel;
+  }
+
+  void track(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (channel == channels::kTick.name) {
+      floe_msgs::tick_t t;
+      if (t.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return;
+      if (t.seq <= last_checked_) return;  // a re-sent tick
+      last_checked_ = t.seq;
+      check(t.seq, t.utime, announcements_of(t));
+      if (!t.end_of_run) {
+        receipts_.tick_seen(t.seq);
+        window_first_id_[t.seq + 1] = next_id_;
+      }
+    } else if (channel == channels::kResend.name) {
+      floe_msgs::resend_t m;
+      if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return;
+      if (receipts_.accept_resend(m.seq, m.publisher, m.channel, m.index, m.count, m.data))
+        for (const auto& r : receipts_.take_replacements()) write_missing(m.seq, r);
+    } else if (!protocol(channel)) {
+      receipts_.subscribe(channel);
+      const std::uint8_t* p = static_cast<const std::uint8_t*>(rbuf->data);
+      bytes_.emplace(next_id_, std::vector<std::uint8_t>(p, p + rbuf->data_size));
+      receipts_.arrive(channel, next_id_++);
+    }
+  }
+
+  void check(std::int64_t seq, std::int64_t utime, const std::vector<Announcement>& manifest) {
+    for (const auto& a : manifest) receipts_.subscribe(a.channel);
+    const auto c = receipts_.check(seq, manifest, "");
+    const double now = wall_now();
+    for (const auto& channel : c.incomplete) awaiting_.emplace(std::make_pair(seq, channel), Awaiting{utime, now, -1.0});
+    // Keep 64 windows back for late repairs; older bytes are done with.
+    const std::int64_t old = seq - 64;
+    bool busy = false;
+    for (const auto& [key, w] : awaiting_) busy = busy || key.first <= old;
+    if (!busy && window_first_id_.count(old + 1)) {
+      receipts_.forget_through(old);
+      bytes_.erase(bytes_.begin(), bytes_.lower_bound(window_first_id_[old + 1]));
+      window_first_id_.erase(window_first_id_.begin(), window_first_id_.upper_bound(old + 1));
+    }
+  }
+
+  // Writes the resent messages this recording did not already have.
+  void write_missing(std::int64_t seq, const ReceiptTracker::Replacement& r) {
+    std::multiset<std::vector<std::uint8_t>> had;
+    for (const auto id : r.discard)
+      if (auto b = bytes_.find(id); b != bytes_.end()) had.insert(b->second);
+    const std::int64_t now_us = static_cast<std::int64_t>(wall_now() * 1e6);
+    for (const auto& m : r.messages) {
+      if (auto h = had.find(m); h != had.end()) {
+        had.erase(h);
+        continue;
+      }
+      write(r.channel, now_us, m.data(), m.size());
+      ++repaired_;
+    }
+    awaiting_.erase(std::make_pair(seq, r.channel));
+  }
+
+  void request_missing() {
+    const double now = wall_now();
+    for (auto it = awaiting_.begin(); it != awaiting_.end();) {
+      Awaiting& w = it->second;
+      if (now - w.since > give_up_s_) {
+        ++unrepaired_;
+        it = awaiting_.erase(it);
+        continue;
+      }
+      if (now - w.asked >= 0.005) {
+        floe_msgs::resend_request_t q{};
+        q.utime = w.utime;
+        q.seq = it->first.first;
+        q.requester = "launch (recording)";
+        q.channel = it->first.second;
+        lcm_.publish(channels::kResendRequest.name, &q);
+        w.asked = now;
+      }
+      ++it;
+    }
+  }
+
+  static double wall_now() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  }
+
+  struct Awaiting {
+    std::int64_t utime;
+    double since, asked;  // wall s
+  };
   lcm::LCM lcm_;
   lcm::LogFile log_;
+  const bool repair_;
+  const double give_up_s_;
+  const FaultConfig faults_;
+  const std::uint64_t seed_;
+  std::map<std::string, std::pair<std::int64_t, std::int64_t>> loss_;  // channel -> (last utime, occurrence)
+  std::map<std::string, std::int64_t> resend_attempts_;                 // resent message -> draws so far
   std::thread thread_;
   std::atomic<bool> end_seen_{false};
   std::atomic<bool> abandon_{false};
   std::atomic<std::int64_t> count_{0};
+  // Repair state: the recorder thread's alone.
+  ReceiptTracker receipts_;
+  std::int64_t last_checked_ = -1;
+  std::uint64_t next_id_ = 0;
+  std::map<std::uint64_t, std::vector<std::uint8_t>> bytes_;  // arrival -> payload, for the windows kept
+  std::map<std::int64_t, std::uint64_t> window_first_id_;     // window -> its first arrival
+  std::map<std::pair<std::int64_t, std::string>, Awaiting> awaiting_;
+  std::int64_t repaired_ = 0, unrepaired_ = 0;
 };
 
 class Supervisor {
@@ -296,6 +453,7 @@ class Supervisor {
   std::vector<Child> children_;
   pid_t logger_pid_ = -1;
   std::unique_ptr<Recorder> recorder_;
+  std::int64_t recording_repaired_ = 0, recording_unrepaired_ = 0;  // the recorder's lockstep repairs
   std::string start_iso_;
   double start_wall_ = 0;
   double mission_start_wall_ = -1;
@@ -489,7 +647,8 @@ void Supervisor::start_logger() {
   std::function<bool()> recording;
   std::string what;
   if (!options_.use_lcm_logger) {
-    recorder_ = std::make_unique<Recorder>(rc_.lcm_url, log_path);
+    recorder_ = std::make_unique<Recorder>(rc_.lcm_url, log_path, rc_.clock.mode == ClockMode::Lockstep,
+                                           rc_.clock.barrier_timeout_s, rc_);
     recording = [this] { return recorder_->count() > 0; };
     what = "the recorder";
   } else {
@@ -557,7 +716,12 @@ void Supervisor::stop_logger() {
       std::cerr << "[launch] warning: the recording did not receive its end marker within 5 s; "
                 << log_path << " may lack the run's last messages" << std::endl;
   }
-  recorder_.reset();  // joins its thread and closes (flushes) the log file
+  if (recorder_) {
+    recorder_->finish();
+    recording_repaired_ = recorder_->repaired();
+    recording_unrepaired_ = recorder_->unrepaired();
+  }
+  recorder_.reset();  // closes (flushes) the log file
   if (logger_pid_ <= 0) return;
   kill(logger_pid_, SIGINT);
   const double deadline = steady_seconds() + 5.0;
@@ -848,6 +1012,17 @@ int Supervisor::run() {
   progress(true);
   if (tty_ && options_.progress) std::cerr << "\n";
   stop_logger();
+  if (recording_unrepaired_ > 0) {
+    // The recording lacks announced messages: the run's products are built from it.
+    record_fault("launch", "recording: " + std::to_string(recording_unrepaired_) +
+                               " announced message set(s) never received by the recorder");
+    if (exit_code == 0 || exit_code == kExitCompletedWithFaults) {
+      verdict = "completed with " + std::to_string(faults_.size()) + " fault" + (faults_.size() > 1 ? "s" : "");
+      exit_code = kExitCompletedWithFaults;
+    }
+  }
+  if (recording_repaired_ > 0)
+    std::cerr << "[launch] recording: " << recording_repaired_ << " lost message(s) recorded from resends" << std::endl;
   for (auto& c : children_) drain_output(c, true);
   write_run_json(verdict, exit_code);
   std::cerr << "[launch] " << verdict << "; run folder " << dir_.string() << std::endl;

@@ -79,7 +79,7 @@ ClockOutcome LockstepMaster::run() {
   // What the last tick produced, complete, so that the node's finish sees everything.
   await_delivery(host_, run_, seq + 1, t, answered_announced);
   host_.deliver_before(0, true);
-  confirm_end(participants, seq + 1, t);
+  confirm_end(participants, seq + 1, t, answered_announced);
   const bool signalled = stop_signalled();
   if (!signalled)
     host_.publish_end_of_mission(
@@ -93,9 +93,11 @@ ClockOutcome LockstepMaster::run() {
 // can be lost, so the confirmation is repeated until every participant has
 // acknowledged or barrier_timeout has passed (the run is complete either way:
 // only the participants' exits wait on it).
+// The confirmation carries the final answers' announcements, for the
+// recording's own check (participants do not check it).
 void LockstepMaster::confirm_end(const std::vector<std::string>& participants, std::int64_t end_seq,
-                                 std::int64_t utime) {
-  floe_msgs::tick_t msg = make_tick(end_seq, utime, true);
+                                 std::int64_t utime, const std::vector<Announcement>& final_announced) {
+  floe_msgs::tick_t msg = make_tick(end_seq, utime, true, 0, final_announced);
   msg.end_of_run = true;
   const double first_sent = steady_wall_seconds();
   double sent_at = -1e9;

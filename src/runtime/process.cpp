@@ -185,8 +185,19 @@ void Process::on_resend_request(const lcm::ReceiveBuffer*, const std::string&, c
 
 void Process::on_resend(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_t* m) {
   if (!receipts_ || m->publisher == name_ || !resent_delivery_.count(m->channel)) return;
-  // A message sent again can be lost too (faults.receive_loss of its channel).
-  if (drop_injected(std::string(channels::kResend.name) + "/" + m->channel, m->channel, m->utime)) return;
+  // A message sent again can be lost too (faults.receive_loss of its channel),
+  // each attempt drawn on its own.
+  const double p = run_.faults.loss_probability(name_, m->channel);
+  if (p > 0.0) {
+    const std::string stream = std::string(channels::kResend.name) + "/" + m->channel + "/" + m->publisher + "/" +
+                               std::to_string(m->seq) + "/" + std::to_string(m->index);
+    const std::int64_t attempt = resend_attempts_[stream]++;
+    if (resend_attempts_.size() > 4096) resend_attempts_.clear();  // bounded: the draws stay independent
+    if (injected_loss(run_.seed, name_, stream, m->utime, attempt, p)) {
+      ++injected_losses_;
+      return;
+    }
+  }
   if (receipts_->accept_resend(m->seq, m->publisher, m->channel, m->index, m->count, m->data)) apply_replacements();
 }
 

@@ -94,10 +94,12 @@ std::vector<ProcessEntry> start_order(const ConfigReader& r, const std::vector<P
 }
 
 void load_faults(ConfigReader r, FaultConfig& f, const std::set<std::string>& processes) {
+  // `all_allowed`: also all (every process) and recording (the launcher's recording of the bus).
   const auto process_name = [&](ConfigReader& e, const std::string& key, std::string& out, bool all_allowed) {
     e.required(key, out, floe::core::non_empty());
-    if (!(all_allowed && out == "all") && !processes.count(out))
-      e.fail(key, std::string("the name of a process of this file") + (all_allowed ? " or all" : ""), "'" + out + "'");
+    if (!(all_allowed && (out == "all" || out == kRecordingReceiver)) && !processes.count(out))
+      e.fail(key, std::string("the name of a process of this file") + (all_allowed ? ", all or recording" : ""),
+             "'" + out + "'");
   };
   r.sequence("stop", [&](ConfigReader& e, std::size_t) {
     StopFault s;
@@ -138,9 +140,11 @@ void load_faults(ConfigReader r, FaultConfig& f, const std::set<std::string>& pr
 
 double FaultConfig::loss_probability(const std::string& process, const std::string& channel) const {
   double p = 0.0;
-  for (const auto& l : receive_loss)
-    if ((l.process == "all" || l.process == process) && (l.channel == "all" || l.channel == channel))
-      p = std::max(p, l.probability);
+  for (const auto& l : receive_loss) {
+    // `all` means every process; the recording is hit only when named.
+    const bool receiver = l.process == process || (l.process == "all" && process != kRecordingReceiver);
+    if (receiver && (l.channel == "all" || l.channel == channel)) p = std::max(p, l.probability);
+  }
   return p;
 }
 

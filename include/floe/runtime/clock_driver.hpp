@@ -153,7 +153,8 @@ class LockstepMaster {
   ClockOutcome run();
 
  private:
-  void confirm_end(const std::vector<std::string>& participants, std::int64_t end_seq, std::int64_t utime);
+  void confirm_end(const std::vector<std::string>& participants, std::int64_t end_seq, std::int64_t utime,
+                   const std::vector<Announcement>& final_announced);
   ClockHost& host_;
   const RunConfig& run_;
   ParticipantBoard board_;

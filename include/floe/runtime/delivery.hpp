@@ -60,8 +60,10 @@ struct Announcement {
 // can send any of them again.
 class PublicationLedger {
  public:
-  // How many closed batches are kept for resending.
-  static constexpr std::size_t kKeptBatches = 8;
+  // How many closed batches are kept for resending: a participant asks
+  // within its tick, the recording (which never holds the run up) may ask
+  // while the run goes on, ~0.3 s at the paper mission's lockstep pace.
+  static constexpr std::size_t kKeptBatches = 256;
 
   // A message as published (its encoded bytes) on `channel`, in the open batch.
   void record(const std::string& channel, const std::uint8_t* data, std::size_t size);

@@ -256,6 +256,7 @@ class Process : private ClockHost {
   std::unique_ptr<ReceiptTracker> receipts_;
   std::map<std::string, std::function<void(const std::vector<std::uint8_t>&)>> resent_delivery_;  // per channel
   std::map<std::pair<std::int64_t, std::string>, double> last_resent_wall_;  // (seq, channel) -> wall s
+  std::map<std::string, std::int64_t> resend_attempts_;  // faults.receive_loss on resends: draws per message
 };
 
 template <class Msg>

@@ -69,8 +69,10 @@ struct KillFault {       // SIGKILL at mission time `at` (on_exit then applies)
   std::string process;
   double at_s = 0.0;
 };
+// The receiver name of the launcher's recording of the bus in faults.receive_loss.
+inline constexpr const char* kRecordingReceiver = "recording";
 struct LossFault {       // each message on `channel` received by `process` is dropped with `probability`
-  std::string process = "all";   // a process name or all
+  std::string process = "all";   // a process name, all (every process), or recording (the launcher's recording)
   std::string channel = "all";   // a channel name or all (data channels; the clock protocol is never dropped)
   double probability = 0.0;
 };

@@ -14,10 +14,12 @@
 #   gp_killed     lockstep: floe-gp killed at 100 s, on_exit restart: the
 #                 restarted floe-gp asks floe-sim for every sample again and
 #                 ends with every sample accounted for.
-#   lockstep_loss lockstep: 30 % receive loss on every process and channel: the
-#                 lost messages are re-requested and sent again before their
-#                 tick, so every payload equals a loss-free run's (floe log
-#                 diff; MISSION_EVENT differs only by the fault it names).
+#   lockstep_loss lockstep: 30 % receive loss on every process and channel, and
+#                 in the launcher's recording: the lost messages are
+#                 re-requested and sent again before their tick (the recording
+#                 repairs itself the same way), so every payload equals a
+#                 loss-free run's (floe log diff; MISSION_EVENT differs only by
+#                 the faults it names).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
@@ -101,9 +103,11 @@ case $case in
     short=(--set clock.end_time=120 --no-report)
     "$FLOE" launch "$cfg" --out "$WORK/clean" --no-progress --no-mcap --no-netcdf "${short[@]}" 2>"$WORK/clean.err" \
       || fail "the loss-free run failed: $(tail -3 "$WORK/clean.err")"
-    launch lossy "${short[@]}" --set 'faults.receive_loss=[{probability: 0.3}]'
+    launch lossy "${short[@]}" --set 'faults.receive_loss=[{probability: 0.3}, {process: recording, probability: 0.3}]'
     resent=$("$FLOE" log info "$WORK/lossy/run.lcmlog" | awk '$1 == "FLOE_RESEND" {print $2}')
     [ "${resent:-0}" -gt 100 ] || fail "only ${resent:-0} messages were sent again at 30 % loss"
+    grep -q "lost message(s) recorded from resends" "$WORK/lossy.err" || fail "the recording repaired nothing"
+    grep -q "never received by the recorder" "$WORK/lossy.err" && fail "the recording lacks messages"
     "$FLOE" log diff "$WORK/clean/run.lcmlog" "$WORK/lossy/run.lcmlog" --ignore MISSION_EVENT >"$WORK/diff.txt" \
       || fail "payloads differ from the loss-free run: $(head -5 "$WORK/diff.txt")"
     # MISSION_EVENT: the same events, plus the launcher's naming the injected fault.

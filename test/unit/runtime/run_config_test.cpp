@@ -121,6 +121,11 @@ TEST(RunConfig, FaultsBlock) {
   EXPECT_EQ(rc.faults.kill[0].process, "control");
   EXPECT_EQ(rc.faults.loss_probability("sim", "VEHICLE_STATE"), 0.1) << "process and channel default to all";
   EXPECT_EQ(rc.faults.loss_probability("control", "PLANNER_REFERENCE"), 0.3) << "the largest matching entry";
+  EXPECT_EQ(rc.faults.loss_probability("recording", "VEHICLE_STATE"), 0.0) << "all: every process, not the recording";
+  const auto rec = load_run_config(ConfigDocument::from_string(
+      std::string(kGood) + "faults: {receive_loss: [{process: recording, probability: 0.2}]}\n", "run.yaml"));
+  EXPECT_EQ(rec.faults.loss_probability("recording", "GP_MODEL"), 0.2);
+  EXPECT_EQ(rec.faults.loss_probability("sim", "GP_MODEL"), 0.0);
   EXPECT_EQ(rc.faults.sensor[0].mode, floe::runtime::SensorFaultMode::Nan);
   EXPECT_EQ(rc.faults.sensor[0].duration_s, 30.0);
   EXPECT_TRUE(load_run_config(ConfigDocument::from_string(kGood, "run.yaml")).faults.empty());
