@@ -138,6 +138,7 @@ bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
       return false;
     }
     ++snapshots_;
+    behind_ = false;
     problem_.clear();
     return true;
   }
@@ -147,10 +148,12 @@ bool GpReplica::apply(const floe_msgs::gp_model_t& m) {
     return false;
   }
   if (static_cast<std::int64_t>(model_->version()) != m.base_version) {
+    // A message was missed: the model stays as it is, an earlier model of the
+    // master's (better to plan on than the prior), until a snapshot comes.
     ++dropped_;
     problem_ = "delta on version " + std::to_string(m.base_version) + ", replica at " +
                std::to_string(model_->version()) + " (a message was missed)";
-    model_.reset();
+    behind_ = true;
     return false;
   }
   // Replay the adds, noting budget removals exactly as the master did.

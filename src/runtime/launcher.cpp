@@ -298,9 +298,9 @@ class Recorder {
     }
     const double p = faults_.loss_probability(kRecordingReceiver, channel);
     if (!(p > 0.0)) return false;
-    auto& [last_utime, occurrence] = loss_[channel];
-    occurrence = utime == last_utime ? occurrence + 1 : 0;
-    last_utime = utime;
+    auto& seen = loss_[channel];  // as in the processes: earlier messages with this stamp
+    const std::int64_t occurrence = seen[utime]++;
+    if (seen.size() > 4096) seen.erase(seen.begin());
     return injected_loss(seed_, kRecordingReceiver, channel, utime, occurrence, p);
   }
 
@@ -402,7 +402,7 @@ class Recorder {
   const double give_up_s_;
   const FaultConfig faults_;
   const std::uint64_t seed_;
-  std::map<std::string, std::pair<std::int64_t, std::int64_t>> loss_;  // channel -> (last utime, occurrence)
+  std::map<std::string, std::map<std::int64_t, std::int64_t>> loss_;  // channel -> utime -> messages so far
   std::map<std::string, std::int64_t> resend_attempts_;                 // resent message -> draws so far
   std::thread thread_;
   std::atomic<bool> end_seen_{false};

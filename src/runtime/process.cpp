@@ -116,9 +116,12 @@ bool Process::drop_injected(const std::string& key, const std::string& channel, 
   }
   LossState& st = it->second;
   if (!(st.probability > 0.0)) return false;
-  st.occurrence = utime == st.last_utime ? st.occurrence + 1 : 0;
-  st.last_utime = utime;
-  if (!injected_loss(run_.seed, name_, key, utime, st.occurrence, st.probability)) return false;
+  // The occurrence counts this receiver's earlier messages with this stamp on
+  // this stream, interleaved with others or not: a message sent again (a
+  // sample re-requested, stamped with its old time) is a new draw.
+  const std::int64_t occurrence = st.seen[utime]++;
+  if (st.seen.size() > 4096) st.seen.erase(st.seen.begin());
+  if (!injected_loss(run_.seed, name_, key, utime, occurrence, st.probability)) return false;
   if (injected_losses_++ == 0)
     warn("fault injection: dropping received messages (faults.receive_loss; first on " + channel + ")");
   return true;

@@ -89,9 +89,13 @@ class GpReplica {
   explicit GpReplica(floe::gp::GpOptions options) : options_(std::move(options)) {}
 
   // Applies a message; returns false when it could not (and says why in
-  // last_problem()); the replica then waits for a snapshot.
+  // last_problem()); the replica then waits for a snapshot. After a missed
+  // delta it keeps its model (the master's model of an earlier version,
+  // behind() true) until that snapshot; after a delta that does not replay
+  // to the master's model it has none (ready() false).
   bool apply(const floe_msgs::gp_model_t& m);
   bool ready() const { return model_.has_value(); }
+  bool behind() const { return behind_; }
   const floe::gp::GaussianProcess& model() const { return *model_; }
   std::uint64_t version() const { return model_ ? model_->version() : 0; }
   const std::string& last_problem() const { return problem_; }
@@ -103,6 +107,7 @@ class GpReplica {
   floe::gp::GpOptions options_;
   std::optional<floe::gp::GaussianProcess> model_;
   std::string problem_;
+  bool behind_ = false;
   std::size_t snapshots_ = 0, deltas_ = 0, dropped_ = 0;
 };
 

@@ -246,8 +246,7 @@ class Process : private ClockHost {
   std::string stop_reason_;
   struct LossState {
     double probability = 0.0;
-    std::int64_t last_utime = -1;
-    std::int64_t occurrence = 0;  // messages with last_utime so far
+    std::map<std::int64_t, std::int64_t> seen;  // utime -> messages with it so far (the latest 4096 stamps)
   };
   std::map<std::string, LossState> loss_;  // per subscribed channel, when faults.receive_loss names it
   std::int64_t injected_losses_ = 0;

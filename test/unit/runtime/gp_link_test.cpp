@@ -64,19 +64,30 @@ TEST(GpLink, ReplicaFollowsDeltasAndRecoversAfterASnapshot) {
   auto snap0 = master.make_snapshot(0);
   EXPECT_TRUE(on_time.apply(snap0));
   EXPECT_TRUE(lossy.apply(snap0));
+  std::uint64_t version_before_loss = 0;
+  std::int64_t checksum_before_loss = 0;
   for (int round = 0; round < 40; ++round) {
     add_batch(2);
     const auto delta = master.make_delta(round * 1000);
     EXPECT_TRUE(on_time.apply(delta)) << on_time.last_problem();
+    if (round == 6) {
+      version_before_loss = master.model().version();
+      checksum_before_loss = delta.checksum;
+    }
     if (round != 7) lossy.apply(delta);  // round 7 is lost: every later delta is refused
   }
   EXPECT_TRUE(bit_identical(master.model(), on_time.model()));
   EXPECT_GT(master.model().statistics().removed_by_budget, 0u);  // the budget was exercised
-  EXPECT_FALSE(lossy.ready());
+  // The lossy replica keeps the master's model of round 6 (not the prior) until a snapshot.
+  ASSERT_TRUE(lossy.ready());
+  EXPECT_TRUE(lossy.behind());
+  EXPECT_EQ(lossy.version(), version_before_loss);
+  EXPECT_EQ(floe::runtime::model_checksum(lossy.model()), checksum_before_loss);
   EXPECT_GT(lossy.messages_dropped(), 0u);
   // The next snapshot heals the lossy replica and starts the late one.
   const auto snap = master.make_snapshot(50000);
   EXPECT_TRUE(lossy.apply(snap));
+  EXPECT_FALSE(lossy.behind());
   EXPECT_TRUE(late.apply(snap));
   EXPECT_TRUE(on_time.apply(snap));
   add_batch(3);
