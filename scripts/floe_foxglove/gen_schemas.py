@@ -1,7 +1,9 @@
 """Build-time generator (run by CMake, cmake/FloeFoxglove.cmake): one JSON
 Schema per LCM struct of the given .lcm files, written as
 OUT/jsonschema/<package>.<struct>.json, and OUT/types.json listing every type
-(full name, package, struct, schema file, source). The schema describes the
+(full name, package, struct, schema file, source, and its members' names,
+types and dimensions in wire order, from which lcmjson.py compiles the
+decoder of the export and the bridge). The schema describes the
 JSON form mapping.py gives a decoded message: members in declaration order,
 arrays as nested lists, int64 as integers, non-finite floats as null, units
 and constant names (from the .lcm comments) in the descriptions.
@@ -118,7 +120,8 @@ def generate(files, out):
             with open(path, "w", encoding="utf-8") as f:
                 f.write(text)
         index.append({"name": name, "package": st.package, "struct": st.name, "schema": rel,
-                      "source": os.path.abspath(st.source)})
+                      "source": os.path.abspath(st.source),
+                      "members": [[m.name, m.type, list(m.dims)] for m in st.members]})
     with open(os.path.join(out, "types.json"), "w", encoding="utf-8") as f:
         json.dump({"types": index}, f, indent=1)
         f.write("\n")

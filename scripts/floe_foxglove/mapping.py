@@ -41,11 +41,14 @@ import importlib
 import json
 import math
 import os
+import struct
 import sys
 
 import foxglove
 from foxglove import channels as fch
 from foxglove import messages as fm
+
+from floe_foxglove.lcmjson import compile_decoder
 
 # Chla colour scale (mg/m^3) of samples and GP slices: value / hotspot level,
 # clipped to [0, 1.5], through a blue-green-yellow-red ramp.
@@ -56,6 +59,11 @@ _RAMP = [(0.0, (0.15, 0.25, 0.75)), (0.35, (0.1, 0.65, 0.65)), (0.7, (0.3, 0.8, 
 _NED_IN_WORLD = fm.Quaternion(x=math.sqrt(0.5), y=math.sqrt(0.5), z=0.0, w=0.0)
 
 _SEVERITY = {0: fm.LogLevel.Info, 1: fm.LogLevel.Warning, 2: fm.LogLevel.Error}
+
+# LCM types of which a live viewer must see every message (relay.py keeps all
+# of them, in order); every other type is state-like: when the bridge falls
+# behind, only the latest message of its channel is shown.
+KEEP_ALL_TYPES = {"floe_msgs.mission_event_t", "floe_msgs.chla_sample_t", "floe_msgs.process_status_t"}
 
 def chla_color(value, level, alpha=1.0):
     s = 0.0 if not math.isfinite(value) else max(0.0, min(1.5, value / level if level > 0 else value))
@@ -85,12 +93,17 @@ def _stamp(utime):
 # LCM types (generated at build time)
 
 class LcmType:
-    __slots__ = ("name", "cls", "schema", "schema_bytes", "encode_json")
+    __slots__ = ("name", "cls", "schema", "schema_bytes", "encode_json", "decode_json", "utime_first")
 
-    def __init__(self, name, cls, schema):
+    def __init__(self, name, cls, schema, members=None):
         self.name, self.cls, self.schema = name, cls, schema
         self.schema_bytes = json.dumps(schema).encode("utf-8")
         self.encode_json = _compile_json_encoder(schema)
+        # bytes -> (JSON text, utime) without a message object (lcmjson.py), when
+        # types.json has the members' layout and the layout is a flat one.
+        self.decode_json = compile_decoder(name, members) if members is not None else None
+        # utime is the first member (int64): readable without decoding the message.
+        self.utime_first = bool(members) and members[0] == ["utime", "int64_t", []]
 
 class Registry:
     """The generated LCM types of GEN_DIR (types.json, jsonschema/, python/),
@@ -109,7 +122,7 @@ class Registry:
         for t in index:
             cls = getattr(importlib.import_module(f"{t['package']}.{t['struct']}"), t["struct"])
             with open(os.path.join(gen_dir, t["schema"]), encoding="utf-8") as f:
-                lt = LcmType(t["name"], cls, json.load(f))
+                lt = LcmType(t["name"], cls, json.load(f), t.get("members"))
             self.by_fingerprint[cls._get_packed_fingerprint()] = lt
             self.by_name[t["name"]] = lt
 
@@ -134,6 +147,7 @@ def to_plain(v):
         return {k: to_plain(getattr(v, k)) for k in v.__slots__}
     return v
 
+_I64 = struct.Struct(">q")
 _dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
 
 
@@ -236,10 +250,15 @@ class Mapping:
     """Feeds `context` (a foxglove.Context) with the Foxglove form of every LCM
     message given to publish(). Channels are created on first use."""
 
-    def __init__(self, context, registry, world):
+    def __init__(self, context, registry, world, skip_unsubscribed=False):
+        """skip_unsubscribed (the live bridge): a channel without a sink (no
+        client subscribed) gets nothing, and its conversion is skipped."""
         self.ctx, self.reg, self.world = context, registry, world
+        self.lazy = skip_unsubscribed
         self._json, self._raw, self._typed, self._routes = {}, {}, {}, {}
+        self._world_parts = None        # the static scene's primitives, built once
         self.samples = []               # (x, y, z, value)
+        self._sample_spheres = []       # their spheres, one built per sample
         self.vehicle_depth = None
         self.last_utime = 0
         self.counts = {}                # LCM channel -> messages published
@@ -250,6 +269,12 @@ class Mapping:
         if ch is None:
             ch = self._typed[topic] = cls(topic, context=self.ctx)
         return ch
+
+    def _want(self, topic, cls):
+        """The channel of `topic` (created, hence advertised, on first use), or
+        None when skip_unsubscribed and no client has subscribed to it."""
+        ch = self._typed_channel(topic, cls)
+        return ch if not self.lazy or ch.has_sinks() else None
 
     def _json_channel(self, topic, lt):
         ch = self._json.get(topic)
@@ -274,43 +299,45 @@ class Mapping:
         self._typed_channel("/tf", fch.FrameTransformChannel).log(
             fm.FrameTransform(timestamp=_stamp(utime), parent_frame_id="world", child_frame_id="ned",
                               translation=fm.Vector3(), rotation=_NED_IN_WORLD), log_time=t)
-        entities = [self._vehicle_body(utime)]
-        w = self.world
-        if w.box_min and w.box_max:
-            entities.append(self._box(utime, w.box_min, w.box_max))
-        if w.ridges:
-            entities.append(self._ridges(utime, "ridges", [(r["center"], r["semi_axes"], r.get("yaw", 0.0))
-                                                           for r in w.ridges], (0.55, 0.55, 0.6, 0.45)))
-        if w.ice is not None:
-            entities.append(self._ice(utime))
+        if self._world_parts is None:  # the ice mesh is the costly part: built once, resent as is
+            w = self._world_parts = []
+            w.append(("vehicle", "vehicle_body", True, {"arrows": [self._vehicle_body()]}))
+            if self.world.box_min and self.world.box_max:
+                w.append(("ned", "mission_box", False, {"lines": [self._box(self.world.box_min, self.world.box_max)]}))
+            if self.world.ridges:
+                w.append(("ned", "ridges", False, {"spheres": self._ridges(
+                    [(r["center"], r["semi_axes"], r.get("yaw", 0.0)) for r in self.world.ridges],
+                    (0.55, 0.55, 0.6, 0.45))}))
+            if self.world.ice is not None:
+                w.append(("ned", "ice_underside", False, {"triangles": [self._ice()]}))
+        entities = [fm.SceneEntity(timestamp=_stamp(utime), frame_id=frame, id=eid, frame_locked=locked, **parts)
+                    for frame, eid, locked, parts in self._world_parts]
         self._typed_channel("/scene/world", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=entities), log_time=t)
         # The safety markers' topic exists from the start (a run without events has it empty).
         self._typed_channel("/scene/events", fch.SceneUpdateChannel).log(fm.SceneUpdate(), log_time=t)
 
-    def _vehicle_body(self, utime):
+    @staticmethod
+    def _vehicle_body():
         # REMUS 100: 1.6 m long, 0.19 m in diameter; body x forward.
-        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="vehicle", id="vehicle_body", frame_locked=True,
-                              arrows=[fm.ArrowPrimitive(pose=_pose(-0.8, 0, 0), shaft_length=1.3,
-                                                        shaft_diameter=0.19, head_length=0.3, head_diameter=0.25,
-                                                        color=fm.Color(r=1.0, g=0.55, b=0.0, a=1.0))])
+        return fm.ArrowPrimitive(pose=_pose(-0.8, 0, 0), shaft_length=1.3, shaft_diameter=0.19, head_length=0.3,
+                                 head_diameter=0.25, color=fm.Color(r=1.0, g=0.55, b=0.0, a=1.0))
 
-    def _box(self, utime, lo, hi):
+    @staticmethod
+    def _box(lo, hi):
         c = [(x, y, z) for z in (lo[2], hi[2]) for y in (lo[1], hi[1]) for x in (lo[0], hi[0])]
         edges = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)]
         pts = [fm.Point3(x=c[i][0], y=c[i][1], z=c[i][2]) for e in edges for i in e]
-        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="mission_box",
-                              lines=[fm.LinePrimitive(type=fm.LinePrimitiveLineType.LineList, pose=_pose(0, 0, 0),
-                                                      thickness=0.5, points=pts,
-                                                      color=fm.Color(r=0.9, g=0.9, b=0.9, a=0.8))])
+        return fm.LinePrimitive(type=fm.LinePrimitiveLineType.LineList, pose=_pose(0, 0, 0), thickness=0.5,
+                                points=pts, color=fm.Color(r=0.9, g=0.9, b=0.9, a=0.8))
 
-    def _ridges(self, utime, entity_id, ridges, rgba):
-        spheres = [fm.SpherePrimitive(pose=_pose(c[0], c[1], c[2], quat_zyx(0.0, 0.0, yaw)),
-                                      size=fm.Vector3(x=2 * s[0], y=2 * s[1], z=2 * s[2]),
-                                      color=fm.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]))
-                   for c, s, yaw in ridges]
-        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id=entity_id, spheres=spheres)
+    @staticmethod
+    def _ridges(ridges, rgba):
+        return [fm.SpherePrimitive(pose=_pose(c[0], c[1], c[2], quat_zyx(0.0, 0.0, yaw)),
+                                   size=fm.Vector3(x=2 * s[0], y=2 * s[1], z=2 * s[2]),
+                                   color=fm.Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]))
+                for c, s, yaw in ridges]
 
-    def _ice(self, utime):
+    def _ice(self):
         xs, ys, d = self.world.ice
         lo = min(min(r) for r in d)
         hi = max(max(r) for r in d)
@@ -327,9 +354,7 @@ class Mapping:
             for i in range(nx - 1):
                 a, b, c, e = j * nx + i, j * nx + i + 1, (j + 1) * nx + i, (j + 1) * nx + i + 1
                 idx += [a, b, e, a, e, c]
-        return fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="ice_underside",
-                              triangles=[fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols,
-                                                                  indices=idx)])
+        return fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols, indices=idx)
 
     # messages ------------------------------------------------------------
     def publish(self, channel, data, utime_fallback=None):
@@ -342,73 +367,122 @@ class Mapping:
             if lt is None:
                 route = (None, self._raw_channel(channel), None, None)
             else:
-                route = (lt, self._json_channel(channel, lt).base, lt.encode_json, _SCENE.get(lt.name))
+                route = (lt, self._json_channel(channel, lt).base, lt.decode_json, _SCENE.get(lt.name))
             self._routes[key] = route
-        lt, sink, encode, scene = route
+        lt, sink, fast, scene = route
         if lt is None:
             utime = self.last_utime if utime_fallback is None else utime_fallback
-            sink.log(bytes(data), utime * 1000)
+            if not self.lazy or sink.has_sinks():
+                sink.log(bytes(data), utime * 1000)
             return utime
-        msg = lt.cls.decode(data)
-        utime = getattr(msg, "utime", None)
+        if self.lazy and not sink.has_sinks():  # nobody sees the JSON: the scene alone, and the time
+            return self._publish_unseen(channel, data, lt, scene, utime_fallback)
+        # The JSON straight from the bytes (lcmjson.py); lcm-gen's decoder for the
+        # scene builders, and for what the fast path leaves (non-finite floats,
+        # nested types, malformed data, a utime that is not a mission time).
+        fast_out = None
+        if fast is not None:
+            try:
+                fast_out = fast(data)
+            except (struct.error, ValueError, IndexError):
+                fast_out = None
+        if fast_out is not None and fast_out[1] is not None and fast_out[1] >= 0:
+            text, utime = fast_out
+            msg = lt.cls.decode(data) if scene is not None else None
+        else:
+            msg = lt.cls.decode(data)
+            utime = getattr(msg, "utime", None)
+            if not isinstance(utime, int) or utime < 0:
+                utime = self.last_utime if utime_fallback is None else utime_fallback
+            text = lt.encode_json(msg) if lt.encode_json is not None else None
+            if text is None:
+                text = _dumps(to_plain(msg))
+        if utime > self.last_utime:
+            self.last_utime = utime
+        sink.log(text.encode("utf-8"), utime * 1000)
+        if scene is not None:
+            scene(self, channel, msg, utime)
+        return utime
+
+    def _publish_unseen(self, channel, data, lt, scene, utime_fallback):
+        utime = None
+        msg = lt.cls.decode(data) if scene is not None or not lt.utime_first else None
+        if msg is not None:
+            utime = getattr(msg, "utime", None)
+        elif len(data) >= 16:
+            utime = _I64.unpack_from(data, 8)[0]
         if not isinstance(utime, int) or utime < 0:
             utime = self.last_utime if utime_fallback is None else utime_fallback
         if utime > self.last_utime:
             self.last_utime = utime
-        # The type's compiled encoder; the general path for nested types and non-finite floats.
-        text = encode(msg) if encode is not None else None
-        sink.log((text if text is not None else _dumps(to_plain(msg))).encode("utf-8"), utime * 1000)
         if scene is not None:
             scene(self, channel, msg, utime)
         return utime
 
     def _vehicle(self, channel, m, utime):
         truth = channel == "VEHICLE_TRUTH"
-        child = "vehicle_truth" if truth else "vehicle"
-        q = quat_zyx(m.eta[3], m.eta[4], m.eta[5])
+        eta = m.eta
+        if not truth or self.vehicle_depth is None:
+            self.vehicle_depth = eta[2]
+        tf = self._want("/tf", fch.FrameTransformChannel)
+        pose = None if truth else self._want("/vehicle/pose", fch.PoseInFrameChannel)
+        if tf is None and pose is None:
+            return
+        q = quat_zyx(eta[3], eta[4], eta[5])
+        p = fm.Vector3(x=eta[0], y=eta[1], z=eta[2])
+        stamp = _stamp(utime)
         t = utime * 1000
-        self._typed_channel("/tf", fch.FrameTransformChannel).log(
-            fm.FrameTransform(timestamp=_stamp(utime), parent_frame_id="ned", child_frame_id=child,
-                              translation=fm.Vector3(x=m.eta[0], y=m.eta[1], z=m.eta[2]), rotation=q), log_time=t)
-        if not truth:
-            self.vehicle_depth = m.eta[2]
-            self._typed_channel("/vehicle/pose", fch.PoseInFrameChannel).log(
-                fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned", pose=_pose(m.eta[0], m.eta[1], m.eta[2], q)),
-                log_time=t)
-        elif self.vehicle_depth is None:
-            self.vehicle_depth = m.eta[2]
+        if tf is not None:
+            tf.log(fm.FrameTransform(timestamp=stamp, parent_frame_id="ned",
+                                     child_frame_id="vehicle_truth" if truth else "vehicle", translation=p,
+                                     rotation=q), log_time=t)
+        if pose is not None:
+            pose.log(fm.PoseInFrame(timestamp=stamp, frame_id="ned", pose=fm.Pose(position=p, orientation=q)),
+                     log_time=t)
 
     def _reference(self, channel, m, utime):
+        ch = self._want("/reference/pose", fch.PoseInFrameChannel)
+        if ch is None:
+            return
         s = m.state
-        self._typed_channel("/reference/pose", fch.PoseInFrameChannel).log(
-            fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned",
-                           pose=_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4]))), log_time=utime * 1000)
+        ch.log(fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned",
+                              pose=_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4]))), log_time=utime * 1000)
 
     def _plan(self, channel, m, utime):
         planner = m.planner if m.planner in ("ltp", "stp") else channel.lower()
+        ch = self._want(f"/plan/{planner}", fch.PosesInFrameChannel)
+        if ch is None:
+            return
         states = [m.initial_state] + list(m.states)
         poses = [_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4])) for s in states]
-        self._typed_channel(f"/plan/{planner}", fch.PosesInFrameChannel).log(
-            fm.PosesInFrame(timestamp=_stamp(utime), frame_id="ned", poses=poses), log_time=utime * 1000)
+        ch.log(fm.PosesInFrame(timestamp=_stamp(utime), frame_id="ned", poses=poses), log_time=utime * 1000)
 
     def _sample(self, channel, m, utime):
-        self.samples.append((m.position[0], m.position[1], m.position[2], m.value))
-        level = self.world.hotspot_level
-        spheres = [fm.SpherePrimitive(pose=_pose(x, y, z), size=fm.Vector3(x=2.0, y=2.0, z=2.0),
-                                      color=chla_color(v, level)) for x, y, z, v in self.samples]
-        self._typed_channel("/scene/samples", fch.SceneUpdateChannel).log(
-            fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="chla_samples",
-                                                    spheres=spheres)]), log_time=utime * 1000)
+        x, y, z, v = m.position[0], m.position[1], m.position[2], m.value
+        self.samples.append((x, y, z, v))
+        self._sample_spheres.append(fm.SpherePrimitive(pose=_pose(x, y, z), size=fm.Vector3(x=2.0, y=2.0, z=2.0),
+                                                       color=chla_color(v, self.world.hotspot_level)))
+        ch = self._want("/scene/samples", fch.SceneUpdateChannel)
+        if ch is None:
+            return
+        ch.log(fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="chla_samples",
+                                                       spheres=self._sample_spheres)]), log_time=utime * 1000)
 
     def _ridge_detections(self, channel, m, utime):
+        ch = self._want("/scene/ridges", fch.SceneUpdateChannel)
+        if ch is None:
+            return
         ridges = [(m.center[k], m.semi_axes[k], m.yaw[k]) for k in range(m.num_ridges)]
-        self._typed_channel("/scene/ridges", fch.SceneUpdateChannel).log(
-            fm.SceneUpdate(entities=[self._ridges(utime, "ridges_detected", ridges, (0.95, 0.6, 0.2, 0.25))]),
-            log_time=utime * 1000)
+        ch.log(fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="ridges_detected",
+                                                       spheres=self._ridges(ridges, (0.95, 0.6, 0.2, 0.25)))]),
+               log_time=utime * 1000)
 
     def _gp_map(self, channel, m, utime):
         nx, ny, nz = m.nx, m.ny, m.nz
         if nx < 1 or ny < 1 or nz < 1 or len(m.mean) != nx * ny * nz:
+            return
+        out = self._want("/scene/gp_map", fch.SceneUpdateChannel)
+        if out is None:
             return
         ox, oy, oz = m.origin
         dx, dy, dz = m.spacing
@@ -452,19 +526,20 @@ class Mapping:
                         cubes.append(fm.CubePrimitive(pose=_pose(ox + i * dx, oy + j * dy, oz + kk * dz),
                                                       size=size, color=color))
         entities.append(fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="gp_hotspot", cubes=cubes))
-        self._typed_channel("/scene/gp_map", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=entities),
-                                                                         log_time=utime * 1000)
+        out.log(fm.SceneUpdate(entities=entities), log_time=utime * 1000)
 
     def _event(self, channel, m, utime):
         t = utime * 1000
-        self._typed_channel("/events", fch.LogChannel).log(
-            fm.Log(timestamp=_stamp(utime), level=_SEVERITY.get(m.severity, fm.LogLevel.Unknown),
-                   message=m.text, name=m.source, file=channel, line=int(m.kind)), log_time=t)
-        if m.severity == 0:
+        log = self._want("/events", fch.LogChannel)
+        if log is not None:
+            log.log(fm.Log(timestamp=_stamp(utime), level=_SEVERITY.get(m.severity, fm.LogLevel.Unknown),
+                           message=m.text, name=m.source, file=channel, line=int(m.kind)), log_time=t)
+        markers = self._want("/scene/events", fch.SceneUpdateChannel)
+        if m.severity == 0 or markers is None:
             return
         rgba = fm.Color(r=1.0, g=0.8, b=0.0, a=0.9) if m.severity == 1 else fm.Color(r=1.0, g=0.1, b=0.1, a=0.9)
         p = m.position
-        self._typed_channel("/scene/events", fch.SceneUpdateChannel).log(fm.SceneUpdate(entities=[fm.SceneEntity(
+        markers.log(fm.SceneUpdate(entities=[fm.SceneEntity(
             timestamp=_stamp(utime), frame_id="ned", id=f"event_{m.source}_{m.seq}",
             spheres=[fm.SpherePrimitive(pose=_pose(p[0], p[1], p[2]), size=fm.Vector3(x=3, y=3, z=3), color=rgba)],
             texts=[fm.TextPrimitive(pose=_pose(p[0], p[1], p[2] - 3), billboard=True, font_size=12,
