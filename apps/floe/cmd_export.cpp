@@ -1,7 +1,6 @@
 // floe export: a run folder in other tools' formats. Each format is its own
 // option and its own function; several can be asked for at once.
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -33,14 +32,13 @@ void forward_signal(int sig) {
 
 }  // namespace
 
-int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args, int nice) {
+int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args) {
   std::vector<std::string> argv{FLOE_VENV_PYTHON, std::string(FLOE_FOXGLOVE_SCRIPTS) + "/" + script, "--gen-dir",
                                 FLOE_FOXGLOVE_GEN_DIR};
   argv.insert(argv.end(), args.begin(), args.end());
   const pid_t pid = fork();
   if (pid < 0) return 127;
   if (pid == 0) {
-    if (nice > 0) setpriority(PRIO_PROCESS, 0, getpriority(PRIO_PROCESS, 0) + nice);
     std::vector<char*> c;
     for (auto& a : argv) c.push_back(a.data());
     c.push_back(nullptr);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "command.hpp"
 #include "floe/core/args.hpp"
@@ -40,7 +41,7 @@ void write_world(const floe::core::ConfigDocument& doc, std::uint64_t seed, cons
 }
 
 int run_foxglove(const std::vector<std::string>& argv) {
-  floe::core::Args args(argv, "floe foxglove [CONFIG.yaml] [--set key.path=value ...] [--port 8765]");
+  floe::core::Args args(argv, "floe foxglove [CONFIG.yaml] [--set key.path=value ...] [--port 8765] [--status-every 30]");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "Serves the LCM bus of a running mission to Foxglove on ws://127.0.0.1:PORT (Foxglove:\n"
@@ -48,17 +49,25 @@ int run_foxglove(const std::vector<std::string>& argv) {
               << "floe export --mcap. CONFIG.yaml (the one given to floe launch, with the same --set)\n"
               << "names the LCM URL and the world (ice, ridges, mission box); without it the default URL\n"
               << "and no world. --port 0 takes any free port. Runs until Ctrl-C. Start it next to the\n"
-              << "launch (inside the same network namespace when the run uses one). The bridge runs at\n"
-              << "niceness +10, below the mission's processes.\n";
+              << "launch (inside the same network namespace when the run uses one). The bridge runs\n"
+              << "under SCHED_IDLE (niceness 19): it only gets a CPU the mission's processes leave idle.\n"
+              << "When it falls behind, state-like channels show their latest message and events,\n"
+              << "samples and process status their newest 1000; a status line every --status-every\n"
+              << "seconds (0: only at the end) and at the end counts what was received, shown and\n"
+              << "dropped, and the datagrams the kernel dropped on the bridge's socket.\n";
     return 0;
   }
   const auto sets = args.options("--set");
   const int port = args.integer("--port", 8765);
   if (port < 0 || port > 65535) throw floe::core::UsageError("--port: expected 0..65535, got " + std::to_string(port));
+  const double status_every = args.number("--status-every", 30.0);
+  std::ostringstream every;
+  every << status_every;
+  if (!(status_every >= 0.0)) throw floe::core::UsageError("--status-every: expected seconds >= 0, got " + every.str());
   const auto pos = args.positionals(0, 1);
   floe::app::require_foxglove_venv("the live bridge");
   std::string url = floe::runtime::RunConfig{}.lcm_url;
-  std::vector<std::string> tool_args{"--port", std::to_string(port)};
+  std::vector<std::string> tool_args{"--port", std::to_string(port), "--status-every", every.str()};
   fs::path world_dir;
   if (!pos.empty()) {
     auto doc = floe::core::ConfigDocument::load_file(pos[0]);
@@ -79,9 +88,9 @@ int run_foxglove(const std::vector<std::string>& argv) {
     throw floe::core::UsageError("--set needs CONFIG.yaml");
   }
   tool_args.insert(tool_args.end(), {"--lcm-url", url});
-  // The bridge yields the CPU to the mission's processes (niceness +10): a
-  // viewer must not make the vehicle miss its deadlines.
-  const int rc = floe::app::run_foxglove_tool("bridge.py", tool_args, 10);
+  // The bridge puts itself under SCHED_IDLE before it starts a thread
+  // (bridge.py): a viewer must not make the vehicle miss its deadlines.
+  const int rc = floe::app::run_foxglove_tool("bridge.py", tool_args);
   if (!world_dir.empty()) fs::remove_all(world_dir);
   return rc;
 }

@@ -13,10 +13,9 @@ namespace floe::app {
 void require_foxglove_venv(const std::string& what);
 
 // Runs scripts/floe_foxglove/<script> with the venv's interpreter and `args`
-// (the generated-types directory of the build is passed as --gen-dir) at
-// scheduling priority `nice` above ours; returns its exit code (127 when it
-// cannot start).
-int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args, int nice = 0);
+// (the generated-types directory of the build is passed as --gen-dir);
+// returns its exit code (127 when it cannot start).
+int run_foxglove_tool(const std::string& script, const std::vector<std::string>& args);
 
 // floe export --mcap: RUN_DIR/run.lcmlog -> out (default RUN_DIR/run.mcap); the exit code.
 int export_mcap(const std::string& run_dir, const std::string& out);

@@ -160,9 +160,11 @@ class Bridge:
             self._last_broadcast = utime
         return True
 
-    def status(self):
+    def status(self, channels=4):
+        """One line: received, shown, dropped (the `channels` channels with the
+        most drops; None: all), pending, the kernel's drops, CPU."""
         q = self.queue
-        top = ", ".join(f"{c} {n}" for c, n in q.dropped.most_common(4))
+        top = ", ".join(f"{c} {n}" for c, n in q.dropped.most_common(channels))
         kd = kernel_udp_drops()
         cpu = resource.getrusage(resource.RUSAGE_SELF)
         return (f"mission time {self.mapping.last_utime / 1e6:.1f} s: {q.received} LCM messages received, "
@@ -222,7 +224,7 @@ def main(argv=None):
     finally:
         bridge.join()
         server.stop()
-    print(f"floe foxglove: stopped; {bridge.status()}", flush=True)
+    print(f"floe foxglove: stopped; {bridge.status(channels=None)}", flush=True)
     return 0
 
 

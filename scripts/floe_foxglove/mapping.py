@@ -148,6 +148,21 @@ def to_plain(v):
     return v
 
 _I64 = struct.Struct(">q")
+
+
+def json_of(lt, data):
+    """(JSON bytes, utime) of an LCM message of type `lt` through its compiled
+    decoder (lcmjson.py), or None where lcm-gen's path must take it: no
+    compiled decoder, non-finite floats, malformed data, no utime >= 0."""
+    if lt.decode_json is None:
+        return None
+    try:
+        out = lt.decode_json(data)
+    except (struct.error, ValueError, IndexError):
+        return None
+    if out is None or out[1] is None or out[1] < 0:
+        return None
+    return out[0].encode("utf-8"), out[1]
 _dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
 
 
@@ -357,8 +372,10 @@ class Mapping:
         return fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols, indices=idx)
 
     # messages ------------------------------------------------------------
-    def publish(self, channel, data, utime_fallback=None):
-        """Maps one LCM message; returns the message's mission time (us)."""
+    def publish(self, channel, data, utime_fallback=None, prepared=None):
+        """Maps one LCM message; returns the message's mission time (us).
+        `prepared`: what json_of(data) gave for it (computed elsewhere, e.g. by
+        the export's worker processes), or None."""
         self.counts[channel] = self.counts.get(channel, 0) + 1
         key = (channel, data[:8])  # one lookup per message: channel and fingerprint
         route = self._routes.get(key)
@@ -380,13 +397,8 @@ class Mapping:
         # The JSON straight from the bytes (lcmjson.py); lcm-gen's decoder for the
         # scene builders, and for what the fast path leaves (non-finite floats,
         # nested types, malformed data, a utime that is not a mission time).
-        fast_out = None
-        if fast is not None:
-            try:
-                fast_out = fast(data)
-            except (struct.error, ValueError, IndexError):
-                fast_out = None
-        if fast_out is not None and fast_out[1] is not None and fast_out[1] >= 0:
+        fast_out = prepared if prepared is not None else json_of(lt, data) if fast is not None else None
+        if fast_out is not None:
             text, utime = fast_out
             msg = lt.cls.decode(data) if scene is not None else None
         else:
@@ -395,11 +407,10 @@ class Mapping:
             if not isinstance(utime, int) or utime < 0:
                 utime = self.last_utime if utime_fallback is None else utime_fallback
             text = lt.encode_json(msg) if lt.encode_json is not None else None
-            if text is None:
-                text = _dumps(to_plain(msg))
+            text = (text if text is not None else _dumps(to_plain(msg))).encode("utf-8")
         if utime > self.last_utime:
             self.last_utime = utime
-        sink.log(text.encode("utf-8"), utime * 1000)
+        sink.log(text, utime * 1000)
         if scene is not None:
             scene(self, channel, msg, utime)
         return utime

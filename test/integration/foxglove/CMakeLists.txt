@@ -20,3 +20,9 @@ set_tests_properties(foxglove.new_lcm_type PROPERTIES LABELS "integration" TIMEO
 add_test(NAME foxglove.layout_in_sync
   COMMAND ${venv_python} ${FLOE_SOURCE_DIR}/scripts/floe_foxglove/layout.py --check)
 set_tests_properties(foxglove.layout_in_sync PROPERTIES LABELS "integration" TIMEOUT 60)
+
+# The live bridge's buffer stays bounded while its converter is paused.
+add_test(NAME foxglove.bridge_drops_when_behind
+  COMMAND ${venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/relay_test.py --gen-dir ${FLOE_FOXGLOVE_GEN_DIR})
+set_tests_properties(foxglove.bridge_drops_when_behind PROPERTIES LABELS "integration" TIMEOUT 180
+  ENVIRONMENT "FLOE_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FLOE_SOURCE_DIR=${FLOE_SOURCE_DIR}")
