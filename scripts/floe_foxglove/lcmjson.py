@@ -15,9 +15,9 @@ compile_decoder(name, members) returns a function data -> (text, utime), or
 None for a layout it does not handle (a nested struct, an array of strings,
 more than two dimensions). The function returns None when the message holds
 a non-finite float (its JSON form has null there: the caller takes lcm-gen's
-path) and raises struct.error or UnicodeDecodeError-free ValueError-like
-errors only on truncated data (the caller then takes lcm-gen's path too, which
-reports the error)."""
+path), and raises struct.error or ValueError on truncated or malformed data
+(the caller then takes lcm-gen's path too, which reports the error). utime is
+the value of an int64 member `utime`, None without one."""
 import json
 import struct
 

@@ -135,6 +135,8 @@ class Registry:
 
 def to_plain(v):
     """The JSON form of a decoded lcm-gen message (see gen_schemas.py)."""
+    if isinstance(v, map):  # lcm-gen's Python decodes a boolean array as map(bool, ...)
+        v = list(v)
     if isinstance(v, float):
         return v if math.isfinite(v) else None
     if isinstance(v, (tuple, list)):
@@ -372,21 +374,19 @@ class Mapping:
         return fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols, indices=idx)
 
     # messages ------------------------------------------------------------
-    def publish(self, channel, data, utime_fallback=None, prepared=None):
-        """Maps one LCM message; returns the message's mission time (us).
-        `prepared`: what json_of(data) gave for it (computed elsewhere, e.g. by
-        the export's worker processes), or None."""
+    def publish(self, channel, data, utime_fallback=None):
+        """Maps one LCM message; returns the message's mission time (us)."""
         self.counts[channel] = self.counts.get(channel, 0) + 1
         key = (channel, data[:8])  # one lookup per message: channel and fingerprint
         route = self._routes.get(key)
         if route is None:
             lt = self.reg.by_fingerprint.get(bytes(data[:8]))
             if lt is None:
-                route = (None, self._raw_channel(channel), None, None)
+                route = (None, self._raw_channel(channel), None)
             else:
-                route = (lt, self._json_channel(channel, lt).base, lt.decode_json, _SCENE.get(lt.name))
+                route = (lt, self._json_channel(channel, lt).base, _SCENE.get(lt.name))
             self._routes[key] = route
-        lt, sink, fast, scene = route
+        lt, sink, scene = route
         if lt is None:
             utime = self.last_utime if utime_fallback is None else utime_fallback
             if not self.lazy or sink.has_sinks():
@@ -397,7 +397,7 @@ class Mapping:
         # The JSON straight from the bytes (lcmjson.py); lcm-gen's decoder for the
         # scene builders, and for what the fast path leaves (non-finite floats,
         # nested types, malformed data, a utime that is not a mission time).
-        fast_out = prepared if prepared is not None else json_of(lt, data) if fast is not None else None
+        fast_out = json_of(lt, data)
         if fast_out is not None:
             text, utime = fast_out
             msg = lt.cls.decode(data) if scene is not None else None

@@ -26,3 +26,9 @@ add_test(NAME foxglove.bridge_drops_when_behind
   COMMAND ${venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/relay_test.py --gen-dir ${FLOE_FOXGLOVE_GEN_DIR})
 set_tests_properties(foxglove.bridge_drops_when_behind PROPERTIES LABELS "integration" TIMEOUT 180
   ENVIRONMENT "FLOE_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FLOE_SOURCE_DIR=${FLOE_SOURCE_DIR}")
+
+# The compiled LCM -> JSON writer equals the general path, for every layout.
+add_test(NAME foxglove.compiled_json
+  COMMAND ${venv_python} ${CMAKE_CURRENT_SOURCE_DIR}/lcmjson_test.py --gen-dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set_tests_properties(foxglove.compiled_json PROPERTIES LABELS "integration" TIMEOUT 120
+  ENVIRONMENT "FLOE_BIN_DIR=${CMAKE_BINARY_DIR}/bin;FLOE_SOURCE_DIR=${FLOE_SOURCE_DIR}")
