@@ -12,8 +12,8 @@ with separators (",", ":"): floats as repr(), integers as decimal, booleans
 as true/false, strings JSON-escaped (ASCII), byte arrays as lists of integers.
 
 compile_decoder(name, members) returns a function data -> (text, utime), or
-None for a layout it does not handle (a nested struct, an array of strings,
-more than two dimensions). The function returns None when the message holds
+None for a layout it does not handle (a nested struct, a 2-D array of
+strings, more than two dimensions). The function returns None when the message holds
 a non-finite float (its JSON form has null there: the caller takes lcm-gen's
 path), and raises struct.error or ValueError on truncated or malformed data
 (the caller then takes lcm-gen's path too, which reports the error). utime is
@@ -95,9 +95,29 @@ def compile_decoder(name, members):
     for mname, t, dims in members:
         if len(dims) > 2:
             return None
-        if t == "string":
-            if dims:
+        if t == "string" and dims:  # an array of strings: one length-prefixed string after another
+            if len(dims) > 1:
                 return None
+            flush()
+            d = dims[0]
+            if d.isdigit():
+                count = d
+            elif d in value_of:
+                count = value_of[d]
+            else:
+                return None
+            body.append("    parts = []")
+            body.append(f"    for _ in range({count}):")
+            body.append("        n = _u32(data, o)[0]")
+            body.append("        parts.append(_q(data[o + 4:o + 3 + n].decode('utf-8', 'replace')))")
+            body.append("        o += 4 + n")
+            body.append(f"    v{nv} = '[' + ','.join(parts) + ']'")
+            _emit_key(template, mname)
+            template.append("%s")
+            args.append(f"v{nv}")
+            nv += 1
+            continue
+        if t == "string":
             flush()
             body.append(f"    n = _u32(data, o)[0]")
             body.append(f"    s{nv} = _q(data[o + 4:o + 3 + n].decode('utf-8', 'replace'))")

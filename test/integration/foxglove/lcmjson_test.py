@@ -1,11 +1,11 @@
 """The JSON that lcmjson.py compiles per LCM type, against the general path
 (lcm-gen's decoder, then json.dumps of the plain form), on seeded random
 messages of floe_test_msgs.layout_probe_t (every primitive, fixed and
-variable 1-D and 2-D arrays, booleans, bytes, strings with quotes, escapes and
-non-ASCII text) and on one message of every floe type: the same text
-byte for byte, the same utime; None (the general path, which writes null)
-when a float is not finite, and for truncated data; a decoder for every floe
-type but the one with an array of strings."""
+variable 1-D and 2-D arrays, booleans, bytes, strings and arrays of strings
+with quotes, escapes and non-ASCII text) and on one message of every floe
+type: the same text byte for byte, the same utime; None (the general path,
+which writes null) when a float is not finite, and for truncated data; a
+compiled decoder for every floe type."""
 import argparse
 import math
 import os
@@ -45,6 +45,8 @@ def random_probe(cls, rng):
     m.var_flags = [rng.random() < 0.5 for _ in range(m.m)]
     m.var_bytes = bytes(rng.randrange(256) for _ in range(m.m))
     m.var_i64 = [rng.randrange(-2**63, 2**63) for _ in range(m.n)]
+    m.tags = [rng.choice(STRINGS) for _ in range(2)]
+    m.names = [rng.choice(STRINGS) for _ in range(m.n)]
     m.tail = rng.randrange(-2**15, 2**15)
     return m
 
@@ -81,9 +83,7 @@ def main():
     for name, t in sorted(reg.by_name.items()):
         if not name.startswith("floe_msgs."):
             continue
-        if t.decode_json is None:
-            expect(name == "floe_msgs.process_status_t", f"{name}: no compiled decoder")
-            continue
+        expect(t.decode_json is not None, f"{name}: no compiled decoder")
         data = t.cls().encode()
         out = json_of(t, data)
         expect(out is not None and out[0].decode() == general(t, data), f"{name}: the compiled JSON differs")
