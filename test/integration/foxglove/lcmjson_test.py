@@ -84,7 +84,12 @@ def main():
         if not name.startswith("floe_msgs."):
             continue
         expect(t.decode_json is not None, f"{name}: no compiled decoder")
-        data = t.cls().encode()
+        m = t.cls()
+        for field, spec in t.schema.get("properties", {}).items():
+            # lcm-gen 1.3.1's Python default for a byte array is "" (a str), which it cannot encode.
+            if getattr(m, field, None) == "" and spec.get("type") == "array":
+                setattr(m, field, b"")
+        data = m.encode()
         out = json_of(t, data)
         expect(out is not None and out[0].decode() == general(t, data), f"{name}: the compiled JSON differs")
     print("-- 400 random layout_probe_t messages and every floe type: the compiled JSON is the general one")
