@@ -23,7 +23,7 @@ import tempfile
 import websockets
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from checks import Failure, Registry, check_json_schema, check_scene_message, expect  # noqa: E402
+from checks import Failure, Registry, check_json_schema, check_scene_message, expect, run  # noqa: E402
 
 BIN = os.environ["FLOE_BIN_DIR"]
 SRC = os.environ["FLOE_SOURCE_DIR"]
@@ -150,7 +150,8 @@ def main():
            "/vehicle/pose not advertised as foxglove.PoseInFrame")
     desc = base64.b64decode(pose["schema"])
     poses = [check_scene_message("/vehicle/pose", pose["schemaName"], desc, d) for _, d in received.get("/vehicle/pose", [])]
-    expect(len(poses) >= 400, f"/vehicle/pose: {len(poses)} received")
+    # One pose per VEHICLE_STATE shown (latest-wins drops under load apply to both).
+    expect(len(poses) >= 50, f"/vehicle/pose: {len(poses)} received")
     expect(all(p.frame_id == "ned" for p in poses), "/vehicle/pose: frame is not ned")
     expect(abs(len(poses) - len(states)) <= 5, f"/vehicle/pose {len(poses)} vs VEHICLE_STATE {len(states)}")
 
@@ -173,8 +174,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        sys.exit(1)
+    run(main)

@@ -27,6 +27,15 @@ def expect(cond, what):
         raise Failure(what)
 
 
+def run(main):
+    """A test's entry point: a Failure is one FAIL line and exit 1."""
+    try:
+        main()
+    except Failure as e:
+        print(f"FAIL: {e}", file=sys.stderr)
+        sys.exit(1)
+
+
 def check_json_schema(name, schema_bytes):
     """A valid JSON Schema (2020-12 meta-schema); returns a validator for it."""
     schema = json.loads(schema_bytes)

@@ -23,7 +23,7 @@ import lcm
 from mcap.reader import make_reader
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from checks import (Failure, Registry, check_json_schema, check_scene_message, expect,  # noqa: E402
+from checks import (Failure, Registry, check_json_schema, check_scene_message, expect, run,  # noqa: E402
                     roundtrip_bytes)
 
 BIN = os.environ["FLOE_BIN_DIR"]
@@ -210,8 +210,4 @@ def check(gen, run, work):
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        sys.exit(1)
+    run(main)

@@ -14,7 +14,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.environ["FLOE_SOURCE_DIR"], "scripts"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from checks import Failure, expect  # noqa: E402
+from checks import expect, run  # noqa: E402
 from floe_foxglove.mapping import Registry, _dumps, json_of, to_plain  # noqa: E402
 
 STRINGS = ["", "ctd", 'say "hi"\\', "tab\tnew\nline", "Grønland ≥ 5 °C", "\x01\x1f"]
@@ -96,8 +96,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        sys.exit(1)
+    run(main)

@@ -20,7 +20,7 @@ import lcm
 from mcap.reader import make_reader
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from checks import SRC, Failure, Registry, check_json_schema, expect, roundtrip_bytes  # noqa: E402
+from checks import SRC, Registry, check_json_schema, expect, roundtrip_bytes, run  # noqa: E402
 
 EXPORT = os.path.join(SRC, "scripts", "floe_foxglove", "export.py")
 
@@ -107,8 +107,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        sys.exit(1)
+    run(main)

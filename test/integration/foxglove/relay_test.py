@@ -15,7 +15,7 @@ import lcm
 
 sys.path.insert(0, os.path.join(os.environ["FLOE_SOURCE_DIR"], "scripts"))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from checks import Failure, expect  # noqa: E402
+from checks import expect, run  # noqa: E402
 from floe_foxglove.bridge import Bridge, keep_all_for  # noqa: E402
 from floe_foxglove.mapping import Mapping, Registry, World  # noqa: E402
 from floe_foxglove.relay import RelayQueue  # noqa: E402
@@ -94,8 +94,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Failure as e:
-        print(f"FAIL: {e}", file=sys.stderr)
-        sys.exit(1)
+    run(main)
