@@ -47,8 +47,9 @@ int run_log(const std::vector<std::string>& argv) {
     // The master's models as published: version -> every (time, checksum) it
     // had. A restarted floe-gp numbers its versions from the start again, so
     // one version can stand for different models; a plan is on the master's
-    // model when the master published that version with that checksum at or
-    // before the plan's time.
+    // model when the master published that version with that checksum (at
+    // any time: in realtime a model can reach the replica stamped a little
+    // after the plan's problem time).
     std::map<std::int64_t, std::vector<std::pair<std::int64_t, std::int64_t>>> master;
     std::int64_t first_snapshot = -1, last_snapshot = -1, highest_version = -1;
     int restarts = 0;
@@ -86,7 +87,6 @@ int run_log(const std::vector<std::string>& argv) {
       std::string published;
       if (it != master.end())
         for (const auto& [utime, checksum] : it->second) {
-          if (utime > p.utime) continue;
           same = same || checksum == p.checksum;
           published += (published.empty() ? "" : ", ") + std::to_string(checksum);
         }
@@ -95,7 +95,7 @@ int run_log(const std::vector<std::string>& argv) {
       } else {
         ++mismatched;
         std::cout << "t " << p.t << " s: plan on version " << p.version << " with checksum " << p.checksum
-                  << (published.empty() ? " (no such master version before it)" : " (master: " + published + ")")
+                  << (published.empty() ? " (no such master version)" : " (master: " + published + ")")
                   << "\n";
       }
     }
