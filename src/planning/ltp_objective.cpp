@@ -11,6 +11,46 @@ namespace floe::planning {
 GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_variance, double w_mean, int threads)
     : gp_(gp), w_variance_(w_variance), w_mean_(w_mean), threads_(std::max(1, threads)) {}
 
+GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, const LtpWeights& weights, int threads)
+    : GpRewardCost(gp, weights.variance, weights.mean, threads) {
+  if (weights.objective == LtpObjective::Bloom) {
+    w_level_ = weights.level_set;
+    level_ = weights.level;
+    const double sn = gp.hyperparameters().noise_std;
+    noise_var_ = sn * sn;
+  }
+}
+
+LevelSetReward level_set_reward(const floe::gp::PointPrediction& p, double level, double noise_var, int order) {
+  // s = sqrt(V + sigma_n^2), z = (m - h) / s, g(z) = 4 Phi(z) Phi(-z), L = s g(z):
+  //   ds = dV / (2 s),  d2s = d2V / (2 s) - ds ds^T / s
+  //   z s = m - h  =>  dz = (dm - z ds) / s,  d2z = (d2m - dz ds^T - ds dz^T - z d2s) / s
+  //   g' = 4 phi(z) (Phi(-z) - Phi(z)),  g'' = -z g' - 8 phi(z)^2
+  //   dL = g ds + s g' dz,  d2L = g d2s + g' (ds dz^T + dz ds^T) + s (g'' dz dz^T + g' d2z)
+  constexpr double kInvSqrt2 = 0.70710678118654752440;
+  constexpr double kInvSqrt2Pi = 0.39894228040143267794;
+  LevelSetReward r;
+  const double s = std::sqrt(std::max(p.variance, 0.0) + std::max(noise_var, 1e-12));
+  const double z = (p.mean - level) / s;
+  const double upper = 0.5 * std::erfc(-z * kInvSqrt2);  // Phi(z)
+  const double lower = 0.5 * std::erfc(z * kInvSqrt2);   // Phi(-z), accurate in the tail
+  const double g = 4.0 * upper * lower;
+  r.value = s * g;
+  if (order < 1) return r;
+  const double phi = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+  const double g1 = 4.0 * phi * (lower - upper);
+  const Eigen::Vector3d ds = p.variance_gradient / (2.0 * s);
+  const Eigen::Vector3d dz = (p.mean_gradient - z * ds) / s;
+  r.gradient = g * ds + s * g1 * dz;
+  if (order < 2) return r;
+  const double g2 = -z * g1 - 8.0 * phi * phi;
+  const Eigen::Matrix3d d2s = p.variance_hessian / (2.0 * s) - ds * ds.transpose() / s;
+  const Eigen::Matrix3d cross = ds * dz.transpose() + dz * ds.transpose();
+  const Eigen::Matrix3d d2z = (p.mean_hessian - cross - z * d2s) / s;
+  r.hessian = g * d2s + g1 * cross + s * (g2 * dz * dz.transpose() + g1 * d2z);
+  return r;
+}
+
 int GpRewardCost::parts_for(std::size_t samples, std::size_t points, int order) const {
   const std::size_t size = part_points(samples, points, order);
   return static_cast<int>((points + size - 1) / size);
@@ -101,6 +141,12 @@ void GpRewardCost::evaluate(const Eigen::Matrix3Xd& positions, int order, Eigen:
       hessians[static_cast<std::size_t>(k)] =
           -2.0 * (w_variance_ * (p.variance_gradient * p.variance_gradient.transpose() + v * p.variance_hessian) +
                   w_mean_ * (p.mean_gradient * p.mean_gradient.transpose() + m * p.mean_hessian));
+    if (w_level_ != 0.0) {
+      const LevelSetReward l = level_set_reward(p, level_, noise_var_, order);
+      values[k] -= w_level_ * l.value;
+      if (order >= 1) gradients.col(k) -= w_level_ * l.gradient;
+      if (order >= 2) hessians[static_cast<std::size_t>(k)] -= w_level_ * l.hessian;
+    }
   }
 }
 

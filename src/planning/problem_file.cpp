@@ -207,6 +207,12 @@ ProblemFile parse_problem(const floe::core::ConfigDocument& document) {
     w.required("variance", p.weights.variance, weight());
     w.required("mean", p.weights.mean, weight());
     p.weights.input = read_weights3(w, "input");
+    // Optional (absent: the paper's objective): the Bloom level-set term.
+    w.optional_enum("objective", p.weights.objective,
+                    std::vector<std::pair<std::string, LtpObjective>>{{"paper", LtpObjective::Paper},
+                                                                      {"bloom", LtpObjective::Bloom}});
+    w.optional("level_set", p.weights.level_set, weight());
+    w.optional("level", p.weights.level, floe::core::in_range(-1e4, 1e4));
     w.finish();
     p.initial_inputs = read_initial_inputs(root, p.horizon.steps);
     file.ltp = std::move(p);
@@ -305,6 +311,8 @@ std::string problem_json(const LtpProblem& p, const GpData& gp) {
   write_common(w, gp, p.state, p.constraints, p.horizon);
   w.key("weights").begin_object().field("variance", p.weights.variance).field("mean", p.weights.mean);
   write_vec(w, "input", p.weights.input);
+  if (p.weights.objective == LtpObjective::Bloom)
+    w.field("objective", "bloom").field("level_set", p.weights.level_set).field("level", p.weights.level);
   w.end_object();
   if (p.initial_inputs) w.key("initial_inputs").rows(p.initial_inputs->transpose());
   w.end_object();

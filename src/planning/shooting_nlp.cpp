@@ -47,7 +47,7 @@ ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads)
   ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.weights.input;
   s.input_reference = InputMatrix::Zero(3, problem.horizon.steps);
-  s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights.variance, problem.weights.mean, gp_threads);
+  s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights, gp_threads);
   return s;
 }
 

@@ -40,7 +40,9 @@ namespace floe::planning {
 struct LtpConfig {
   double rate = 0.5;           // Hz, > 0: T_ltp = 1 / rate, also the plan's step length
   int steps = 20;              // N_ltp, 1..1000
-  LtpWeightSchedule weights;   // weights: {variance >= 0, mean_gain >= 0, mean_exponent 0..5, input [3]}
+  LtpWeightSchedule weights;   // objective: paper | bloom; level (hotspot level, Bloom);
+                               // weights: {variance >= 0, mean_gain >= 0, mean_exponent 0..5,
+                               //           level_set >= 0 (Bloom), input [3]}
   double latency = 0.0;        // s, 0..100: a plan posed at t is valid from t + latency (lockstep)
   LtpPlannerSettings planner;  // guesses, warm_start, alternatives_per_call, alternatives_every, threads,
                                // feasibility_tol, fallback

@@ -12,7 +12,8 @@
 //
 // LTP objective (paper (5), Q = diag(w_var, w_mean), R = diag(w_input)):
 //   sum_{k=1..N} -(w_var V(p_k)^2 + w_mean m(p_k)^2) + sum_{k=0..N-1} nu_k^T R nu_k
-// with m, V the GP posterior mean and latent variance at p_k = eta_k[0:3].
+// with m, V the GP posterior mean and latent variance at p_k = eta_k[0:3];
+// the Bloom objective adds -w_level L(p_k) to each step (LtpObjective).
 // STP objective (paper (6), Gamma = diag(w_tracking)):
 //   sum_{j=0..N-1} (nu_j - nu_ref_j)^T Gamma (nu_j - nu_ref_j),
 //   nu_ref_j = reference.inputs[min(floor((offset + j dt) / reference.dt), len - 1)].
@@ -113,9 +114,18 @@ struct Horizon {
 // nothing is relaxed and the problem is the unrecovered one, bit for bit).
 std::vector<double> ice_recovery_bounds(const State& initial, const Constraints& constraints, const Horizon& horizon);
 
+// Which reward the LTP maximises (ltp_objective.hpp):
+//   Paper: w_var V^2 + w_mean m^2                                  (paper eq. 5)
+//   Bloom: w_var V^2 + w_level s 4 Phi(z) Phi(-z) + w_mean m^2,
+//          s = sqrt(V + sigma_n^2), z = (m - level) / s           (level-set term)
+enum class LtpObjective { Paper, Bloom };
+
 struct LtpWeights {
+  LtpObjective objective = LtpObjective::Paper;
   double variance = 1000.0;           // w_var
   double mean = 0.0;                  // w_mean (the paper's mission: 5 n^0.7)
+  double level_set = 0.0;             // w_level (Bloom only)
+  double level = 1.0;                 // the hotspot level (mg/m^3) whose crossing the Bloom term maps
   Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
 };
 

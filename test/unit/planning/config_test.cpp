@@ -109,3 +109,31 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_NE(error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
   EXPECT_NE(error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
 }
+
+TEST(PlanningConfig, LtpObjectiveIsPaperUnlessBloomIsChosen) {
+  fp::LtpConfig paper;
+  fp::load_ltp_config(ConfigDocument::from_string("ltp: {}", "c.yaml").section("ltp"), paper);
+  EXPECT_EQ(paper.weights.objective, fp::LtpObjective::Paper);
+  EXPECT_EQ(paper.weights.at(100).level_set, 0.0);
+  fp::LtpConfig bloom;
+  fp::load_ltp_config(
+      ConfigDocument::from_string("ltp: {objective: bloom, level: 1.2, weights: {level_set: 30}}", "c.yaml").section("ltp"),
+      bloom);
+  const fp::LtpWeights w = bloom.weights.at(100);
+  EXPECT_EQ(w.objective, fp::LtpObjective::Bloom);
+  EXPECT_EQ(w.level_set, 30.0);
+  EXPECT_EQ(w.level, 1.2);
+  const auto error_of = [](const std::string& yaml) {
+    try {
+      fp::LtpConfig c;
+      fp::load_ltp_config(ConfigDocument::from_string(yaml, "c.yaml").section("ltp"), c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("ltp: {objective: straddle}").find("ltp.objective"), std::string::npos);
+  EXPECT_NE(error_of("ltp: {objective: bloom, weights: {level_set: -1}}").find("ltp.weights.level_set"), std::string::npos);
+  // A level-set weight with the paper's objective would be silently ignored: refused.
+  EXPECT_NE(error_of("ltp: {weights: {level_set: 30}}").find("ltp.weights.level_set"), std::string::npos);
+}

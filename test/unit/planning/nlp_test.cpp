@@ -380,3 +380,125 @@ TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
     EXPECT_EQ(derivative_checker_errors(report), 0) << name << ":\n" << report.substr(0, 4000);
   }
 }
+
+// ---- the Bloom objective's level-set term (ltp_objective.hpp) ----------------
+
+namespace {
+
+// A generated LTP switched to the Bloom objective, its level the GP mean at
+// the start so the contour runs through the horizon.
+fp::LtpProblem bloom_problem(int samples, std::uint64_t seed, double level_set = 40.0) {
+  fp::LtpProblem p = fp::generate_ltp(samples, seed).problem;
+  p.weights.objective = fp::LtpObjective::Bloom;
+  p.weights.level_set = level_set;
+  p.weights.level = p.gp.predict(p.state.head<3>(), floe::gp::Derivatives::None).mean + 0.02;
+  return p;
+}
+
+}  // namespace
+
+TEST(LevelSetReward, DerivativesMatchFiniteDifferences) {
+  for (const int n : {0, 60}) {
+    const fp::LtpProblem p = bloom_problem(n, 31 + static_cast<std::uint64_t>(n));
+    const double noise_var = std::pow(p.gp.hyperparameters().noise_std, 2);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> U(-30.0, 30.0);
+    for (int trial = 0; trial < 20; ++trial) {
+      Eigen::Vector3d x = p.state.head<3>() + Eigen::Vector3d(U(rng), U(rng), 0.1 * U(rng));
+      x.z() = std::clamp(x.z(), 8.0, 28.0);
+      // Levels on, near and far from the mean here: z about 0, +-1 and beyond 3.
+      const double m = p.gp.predict(x, floe::gp::Derivatives::None).mean;
+      for (const double offset : {0.0, 0.05, -0.1, 0.6}) {
+        auto reward = [&](const Eigen::Vector3d& q, int order) {
+          floe::gp::PointPrediction pp;
+          p.gp.predict_points(q.data(), 1, order >= 2 ? floe::gp::Derivatives::Hessian : floe::gp::Derivatives::Gradient, &pp);
+          return fp::level_set_reward(pp, m + offset, noise_var, order);
+        };
+        const fp::LevelSetReward r = reward(x, 2);
+        EXPECT_GE(r.value, 0.0);
+        // Relative to the largest entry, with a floor above the differences'
+        // rounding (erfc and the GP's to ~1e-15 |L|, over h) and 1e-12 absolute
+        // (deep in the tail, z < -20, where L < 1e-80 and h^2 terms dominate).
+        const double tol_g = std::max({1e-5 * r.gradient.cwiseAbs().maxCoeff(), 1e-9 * r.value, 1e-12});
+        const double tol_h = std::max({1e-4 * r.hessian.cwiseAbs().maxCoeff(), 1e-7 * r.value, 1e-12});
+        for (int j = 0; j < 3; ++j) {
+          const double h = 1e-4;  // m; the error shrinks as h^2 down to here, then rounding takes over
+          Eigen::Vector3d xp = x, xm = x;
+          xp[j] += h;
+          xm[j] -= h;
+          const double fd_g = (reward(xp, 0).value - reward(xm, 0).value) / (2 * h);
+          EXPECT_NEAR(r.gradient[j], fd_g, tol_g) << "n " << n << " trial " << trial << " offset " << offset;
+          const Eigen::Vector3d fd_h = (reward(xp, 1).gradient - reward(xm, 1).gradient) / (2 * h);
+          for (int i = 0; i < 3; ++i)
+            EXPECT_NEAR(r.hessian(i, j), fd_h[i], tol_h) << "n " << n << " trial " << trial << " offset " << offset;
+        }
+      }
+    }
+  }
+}
+
+TEST(LevelSetReward, IsTheBandWidthOnTheContourAndVanishesFarFromIt) {
+  floe::gp::PointPrediction p;
+  p.mean = 1.0;
+  p.variance = 0.04;  // s = 0.2 with no noise
+  EXPECT_NEAR(fp::level_set_reward(p, 1.0, 0.0, 0).value, 0.2, 1e-6);  // on the contour: s
+  p.variance = 1e-4;  // mapped: the same contour pays 100x less
+  EXPECT_NEAR(fp::level_set_reward(p, 1.0, 0.0, 0).value, 0.01, 1e-6);
+  p.variance = 0.04;
+  p.mean = 0.0;  // five standard deviations below the level
+  EXPECT_LT(fp::level_set_reward(p, 1.0, 0.0, 0).value, 1e-6);
+  // Symmetric in m - h.
+  p.mean = 1.13;
+  const double above = fp::level_set_reward(p, 1.0, 0.0, 0).value;
+  p.mean = 0.87;
+  EXPECT_DOUBLE_EQ(fp::level_set_reward(p, 1.0, 0.0, 0).value, above);
+}
+
+TEST(GpRewardCost, PaperObjectiveAndAZeroLevelSetWeightAreThePapersBitForBit) {
+  const fp::GeneratedLtp g = fp::generate_ltp(60, 41);
+  fp::ShootingProblem p = fp::make_shooting_problem(g.problem);
+  const fp::InputMatrix in = fp::default_initial_inputs(p.constraints, p.steps);
+  const Eigen::Matrix3Xd pos = fp::rollout(p.initial_state, in, p.dt).topRows<3>();
+  auto evaluate = [&](const fp::PositionCost& c) {
+    Eigen::VectorXd v;
+    Eigen::Matrix3Xd gr;
+    std::vector<Eigen::Matrix3d> h;
+    c.evaluate(pos, 2, v, gr, h);
+    Eigen::VectorXd all(v.size() * 13);
+    for (Eigen::Index k = 0; k < v.size(); ++k) {
+      all[13 * k] = v[k];
+      all.segment<3>(13 * k + 1) = gr.col(k);
+      all.segment<9>(13 * k + 4) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(h[static_cast<std::size_t>(k)].data());
+    }
+    return all;
+  };
+  const Eigen::VectorXd paper = evaluate(fp::GpRewardCost(g.problem.gp, g.problem.weights.variance, g.problem.weights.mean));
+  EXPECT_EQ(evaluate(*p.position_cost), paper);
+  fp::LtpWeights bloom = g.problem.weights;
+  bloom.objective = fp::LtpObjective::Bloom;
+  bloom.level_set = 0.0;
+  EXPECT_EQ(evaluate(fp::GpRewardCost(g.problem.gp, bloom)), paper);
+  bloom.level_set = 10.0;
+  EXPECT_NE(evaluate(fp::GpRewardCost(g.problem.gp, bloom)), paper);
+}
+
+TEST(ShootingNlp, DerivativesOfTheBloomLtp) {
+  for (const int n : {0, 60}) {
+    fp::ShootingProblem p = fp::make_shooting_problem(bloom_problem(n, 51 + static_cast<std::uint64_t>(n)));
+    p.steps = 6;
+    p.input_reference = fp::InputMatrix::Zero(3, 6);
+    const auto nlp = make_nlp(p);
+    check_derivatives(*nlp, 5 + static_cast<std::uint64_t>(n), 3);
+  }
+}
+
+TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrorsInTheBloomLtp) {
+  fp::SolverOptions options;
+  fp::NlpSolver solver(options);
+  for (const int n : {0, 80}) {
+    const fp::ShootingProblem p = fp::make_shooting_problem(bloom_problem(n, 61 + static_cast<std::uint64_t>(n)));
+    const fp::InputMatrix start = fp::steered_inputs(p.initial_state, p.constraints, fp::Horizon{p.steps, p.dt}, 0.8, -0.1, 3);
+    const std::string report = solver.derivative_check(p, start);
+    EXPECT_EQ(derivative_checker_errors(report), 0) << "bloom n=" << n << ":\n" << report.substr(0, 4000);
+  }
+}

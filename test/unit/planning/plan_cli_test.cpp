@@ -299,3 +299,30 @@ TEST_F(PlanCli, SizeLimitsAreRefusedAtOnce) {
   big.replace(x_at, y_end - x_at, rows + "]," + ys + "]");
   expect_error("big.json", big, "gp.X: expected at most 5000 samples, got 20000");
 }
+
+TEST_F(PlanCli, BloomObjectiveRoundTripsAndPaperFilesStayAsTheyWere) {
+  // Without `objective` a file is the paper's problem, and a paper problem is
+  // written without the Bloom fields (files unchanged).
+  EXPECT_EQ(ltp_.find("objective"), std::string::npos);
+  const auto paper = fp::parse_problem(floe::core::ConfigDocument::from_string(ltp_, "p.json"));
+  ASSERT_TRUE(paper.ltp);
+  EXPECT_EQ(paper.ltp->weights.objective, fp::LtpObjective::Paper);
+  const std::string bloom_text = ltp_with("\"input\":[1,1,1]", "\"input\":[1,1,1],\"objective\":\"bloom\",\"level_set\":40,\"level\":0.9");
+  const auto bloom = fp::parse_problem(floe::core::ConfigDocument::from_string(bloom_text, "b.json"));
+  ASSERT_TRUE(bloom.ltp);
+  EXPECT_EQ(bloom.ltp->weights.objective, fp::LtpObjective::Bloom);
+  EXPECT_EQ(bloom.ltp->weights.level_set, 40.0);
+  EXPECT_EQ(bloom.ltp->weights.level, 0.9);
+  const fp::GeneratedLtp g = fp::generate_ltp(20, 3);
+  const auto again = fp::parse_problem(floe::core::ConfigDocument::from_string(fp::problem_json(bloom.ltp.value(), g.gp), "w.json"));
+  EXPECT_EQ(again.ltp->weights.objective, fp::LtpObjective::Bloom);
+  EXPECT_EQ(again.ltp->weights.level_set, 40.0);
+  EXPECT_EQ(again.ltp->weights.level, 0.9);
+  // The Bloom problem solves, to a different plan from the paper's.
+  const CliRun p = run("'" + write("p.json", ltp_) + "'");
+  const CliRun b = run("'" + write("b.json", bloom_text) + "'");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("\"status\":\"solved\""), std::string::npos) << b.out;
+  EXPECT_NE(without_time(b.out), without_time(p.out));
+  expect_error("o.json", ltp_with("\"input\":[1,1,1]", "\"input\":[1,1,1],\"objective\":\"straddle\""), "weights.objective");
+}
