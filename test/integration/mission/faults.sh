@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The paper mission under injected faults (faults: block), each case asserting
+# The paper mission (config/paper.yaml) under injected faults (faults: block), each case asserting
 # what the fault table of the README says must hold: no collision, no
 # clearance warning, the fault named in run.json and summary.json, and a
 # verdict that is never a plain "completed" (exit 3: completed with faults).
@@ -20,7 +20,7 @@
 #   chla_nan      lockstep: the Chla sensor returns NaN for 30 s; the samples
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
-cfg="$SRC/config/under_ice.yaml"
+cfg="$SRC/config/paper.yaml"
 case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|dvl_nan|chla_nan}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift

@@ -2,9 +2,11 @@
 # floe-gp relearns its hyperparameters in the background (gp.fit) without
 # blocking its updates; in lockstep the new values take effect at a fixed
 # mission time, so two runs agree, and the planners' replicas follow them.
+# On the paper's mission (config/paper.yaml), whose hyperparameters are fixed
+# unless the fit is switched on.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 for r in a b; do
-  "$FLOE" launch "$SRC/config/under_ice.yaml" --out "$WORK/$r" --no-progress --no-report --set clock.end_time=100 \
+  "$FLOE" launch "$SRC/config/paper.yaml" --out "$WORK/$r" --no-progress --no-report --set clock.end_time=100 \
     --set "gp.fit={enabled: true, period_s: 40, starts: 2, seed: 3}" --set gp.fit_apply_delay=5 \
     2>"$WORK/$r.err" || fail "run $r exited $? ($(tail -2 "$WORK/$r.err"))"
 done

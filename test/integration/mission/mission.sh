@@ -5,10 +5,12 @@
 #              a sample >= 1.0 mg/m^3 within the run, identical summaries (all but
 #              wall-clock fields) across two runs, and every figure from the recorded run;
 #   lawnmower  the baseline through the same STP completes with zero collisions;
-#   ridge_seeds  two canopies that route the mission along a ridge: zero collisions.
+#   ridge_seeds  two canopies that route the paper's mission (config/paper.yaml)
+#              along a ridge: zero collisions.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
 case=${1:?adaptive|lawnmower|ridge_seeds}
+[ "$case" = ridge_seeds ] && cfg="$SRC/config/paper.yaml"
 launch() {
   local name=$1; shift
   "$FLOE" launch "$cfg" --out "$WORK/$name" --no-progress --set clock.end_time=300 "$@" 2>"$WORK/$name.err" \
@@ -18,7 +20,7 @@ check() {  # check RUN EXPR MESSAGE
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if ($2) else 1)" "$WORK/$1/summary.json" || fail "$3"
 }
 if [ "$case" = ridge_seeds ]; then
-  # Seeds 7 and 8 draw canopies under which the planners route along ridge 2
+  # Seeds 7 and 8 draw canopies under which the paper's planners route along ridge 2
   # at t = 130-150 s and the vehicle, turning wider than the planner, ran into
   # it with an 8 m ridge margin (min ridge values 0.95, 0.95).
   for seed in 7 8; do
