@@ -1,5 +1,9 @@
-# The paper's case study (Section 4) as five cooperating processes, encoded
-# from shared/spec/case-study.md. Every key is documented in config/README.md.
+# floe's bloom-mapping mission on the paper's case study (Section 4): the same
+# world, vehicle, safety rules and duration as config/paper.yaml (the paper
+# exactly), with the map's hyperparameters learned online, a prior that says
+# nothing about where the bloom is, and the LTP's bloom objective (maps where
+# Chla crosses the hotspot level while seeking the peak). Five cooperating
+# processes; every key is documented in config/README.md.
 #   build/bin/floe launch config/under_ice.yaml
 #   build/bin/floe launch config/under_ice.yaml --set clock.mode=realtime
 #   build/bin/floe launch config/under_ice.yaml --set planner.kind=lawnmower
@@ -61,14 +65,25 @@ gp:
   rate: 5
   snapshot_period: 30
   map_period: 60
+  # The paper's values until the first fit; from then on maximum likelihood on
+  # the samples so far, every 60 s (non-blocking, applied 5 s after it starts).
   hyperparameters: {signal_std: 0.175, lengthscales: [125, 125, 6.3], noise_std: 0.001}
-  prior_mean: {type: gaussian, amplitude: 1.0, center: [150, 150, 10], lengthscales: [125, 125, 6.3]}
-  fit: {enabled: false}
+  # A constant prior mean carries no location (the paper's Gaussian bump at the
+  # box centre says where the bloom is). 0: no chlorophyll where nothing was
+  # measured, so unvisited water adds no bloom volume or inventory of its own,
+  # only uncertainty (the science block's intervals).
+  prior_mean: {type: constant, value: 0.0}
+  # The lower bound on sigma keeps the first fits, on samples from water without
+  # bloom (all near 0), from declaring the field flat (sigma 0.01, l 1000 m):
+  # a floor on how much Chla varies, not on where.
+  fit: {enabled: true, period_s: 60, starts: 4, bounds: {signal_std: [0.1, 10]}}
 
 ltp:
+  objective: bloom       # w_var V^2 + w_level L + w_mean(n) m^2 (planning/ltp_objective.hpp)
+  level: 1.0             # the hotspot level L maps (report.hotspot_level)
   rate: 0.5              # T_ltp = 2 s
   steps: 20              # N_ltp
-  weights: {variance: 1000, mean_gain: 5, mean_exponent: 0.7, input: [1, 1, 1]}   # Q = diag(1e3, 5 n^0.7), R = I
+  weights: {variance: 1000, level_set: 100, mean_gain: 0.5, mean_exponent: 0.7, input: [1, 1, 1]}
   guesses: 8                 # alternative initial guesses (turn left/right, dive, climb, ...) besides the warm start
   alternatives_per_call: 1   # one of them per alternatives round, round-robin
   alternatives_every: 2      # a round every 2nd cycle (4 s): all 8 guesses every 32 s

@@ -70,11 +70,11 @@ void load_ltp_config(ConfigReader r, LtpConfig& c) {
   r.optional("steps", c.steps, floe::core::int_in_range(1, floe::core::limits::kMaxHorizonSteps));
   auto w = r.optional_section("weights");
   w.optional("variance", c.weights.variance, floe::core::nonnegative());
-  w.optional("mean_gain", c.weights.mean_gain, floe::core::nonnegative());
-  w.optional("mean_exponent", c.weights.mean_exponent, floe::core::in_range(0.0, 5.0));
   w.optional("level_set", c.weights.level_set, floe::core::nonnegative());
   if (c.weights.level_set != 0.0 && c.weights.objective != LtpObjective::Bloom)
     w.fail("level_set", "0 or absent unless ltp.objective is bloom", std::to_string(c.weights.level_set));
+  w.optional("mean_gain", c.weights.mean_gain, floe::core::nonnegative());
+  w.optional("mean_exponent", c.weights.mean_exponent, floe::core::in_range(0.0, 5.0));
   std::array<double, 3> input{c.weights.input[0], c.weights.input[1], c.weights.input[2]};
   w.optional("input", input);
   c.weights.input = Eigen::Vector3d(input[0], input[1], input[2]);

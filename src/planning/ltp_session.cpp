@@ -12,9 +12,9 @@ double exploitation_weight(double gain, double exponent, std::size_t samples) {
 LtpWeights LtpWeightSchedule::at(std::size_t samples) const {
   LtpWeights w;
   w.objective = objective;
-  w.variance = variance;
   w.level_set = level_set;
   w.level = level;
+  w.variance = variance;
   w.mean = exploitation_weight(mean_gain, mean_exponent, samples);
   w.input = input;
   return w;

@@ -29,11 +29,11 @@ double exploitation_weight(double gain, double exponent, std::size_t samples);
 
 struct LtpWeightSchedule {
   LtpObjective objective = LtpObjective::Paper;
+  double level_set = 0.0;                // w_level (Bloom)
+  double level = 1.0;                    // hotspot level (Bloom)
   double variance = 1000.0;              // w_var
   double mean_gain = 5.0;                // w_mean(n) = mean_gain n^mean_exponent
   double mean_exponent = 0.7;
-  double level_set = 0.0;                // w_level (Bloom)
-  double level = 1.0;                    // hotspot level (Bloom)
   Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
   LtpWeights at(std::size_t samples) const;
 };

@@ -122,10 +122,10 @@ enum class LtpObjective { Paper, Bloom };
 
 struct LtpWeights {
   LtpObjective objective = LtpObjective::Paper;
-  double variance = 1000.0;           // w_var
-  double mean = 0.0;                  // w_mean (the paper's mission: 5 n^0.7)
   double level_set = 0.0;             // w_level (Bloom only)
   double level = 1.0;                 // the hotspot level (mg/m^3) whose crossing the Bloom term maps
+  double variance = 1000.0;           // w_var
+  double mean = 0.0;                  // w_mean (the paper's mission: 5 n^0.7)
   Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
 };
 

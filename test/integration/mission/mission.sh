@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The under-ice mission (config/under_ice.yaml), shortened to 300 s, in lockstep:
-#   adaptive   zero collisions and zero clearance warnings (the simulator's monitor),
+#   adaptive   floe's mission (hyperparameters learned online, the bloom objective):
+#              zero collisions and zero clearance warnings (the simulator's monitor),
 #              no STP failure, the vehicle never above its reference by the clearance margin,
-#              a sample >= 1.0 mg/m^3 within the run, identical summaries (all but
-#              wall-clock fields) across two runs, and every figure from the recorded run;
+#              hyperparameters fitted, every science field reported (finite), identical
+#              summaries (all but wall-clock fields) across two runs, and every figure
+#              from the recorded run;
 #   lawnmower  the baseline through the same STP completes with zero collisions;
 #   ridge_seeds  two canopies that route the paper's mission (config/paper.yaml)
 #              along a ridge: zero collisions.
@@ -53,9 +55,33 @@ for r in a b; do
   # The lead rule keeps the STP feasible where the vehicle lags into ridge 2's margin (t = 134-142 s).
   check $r 'd["planners"]["stp"]["failures"] == 0' "run $r: STP failures $(json "$WORK/$r/summary.json" 'd["planners"]["stp"]["statuses"]')"
   check $r 'd["tracking"]["max_shallower_m"] < 1.0' "run $r: the vehicle ran 1 m (planner.clearance_margin) above its reference"
-  check $r 'd["samples"]["time_to_first_hotspot_sample_s"] is not None and d["samples"]["time_to_first_hotspot_sample_s"] <= 300' \
-    "run $r: no sample >= 1.0 mg/m^3 in 300 s"
+  check $r 'd["science"]["hyperparameters"]["lengthscales"] != [125.0, 125.0, 6.3]' "run $r: the hyperparameters were not fitted"
 done
+# Every survey product and truth metric the science block promises, finite.
+python3 - "$WORK/a/summary.json" <<'PY' || fail "science block incomplete"
+import json, math, sys
+s = json.load(open(sys.argv[1]))["science"]
+want = {
+    "hyperparameters": ["signal_std", "lengthscales", "noise_std"],
+    "volume": ["mean_m3", "lo_m3", "hi_m3", "interval"],
+    "inventory": ["mean_mg", "sd_mg", "column_map"],
+    "peak": ["position_m", "depth_m", "value", "sd", "draw_argmax_radius90_m", "draw_max_lo", "draw_max_hi"],
+    "truth": ["rmse_box", "rmse_hotspot", "coverage95_box", "coverage95_hotspot", "msse", "nlpd", "confidently_wrong",
+              "iou", "f1", "volume_true_m3", "volume_error_rel", "volume_truth_in_interval", "inventory_true_mg",
+              "inventory_error_rel", "inventory_z", "peak_location_error_m", "peak_depth_error_m", "peak_value_error"],
+}
+bad = []
+def finite(v):
+    if isinstance(v, list): return all(finite(x) for x in v)
+    return isinstance(v, str) or isinstance(v, bool) or (isinstance(v, (int, float)) and math.isfinite(v))
+for block, keys in want.items():
+    for k in keys:
+        if k not in s.get(block, {}) or not finite(s[block][k]):
+            bad.append(block + "." + k)
+if "exceedance_map" not in s: bad.append("exceedance_map")
+if bad:
+    print("missing or not finite:", ", ".join(bad)); sys.exit(1)
+PY
 python3 - "$WORK/a/summary.json" "$WORK/b/summary.json" <<'PY' || fail "the two summaries differ (beyond wall-clock fields)"
 import json, sys
 WALL = {"wall_time_s", "real_time_factor", "ticks_per_wall_second", "solve_time_s", "processes"}
@@ -76,4 +102,4 @@ PY
 for f in fig2_trajectory_3d fig3_north_east_depth gp_slices gp_rmse solve_times samples; do
   [ -s "$WORK/a/figures/$f.png" ] || fail "figure $f.png missing"
 done
-note "adaptive: $(json "$WORK/a/summary.json" '"mean Chla %.3f, first >= 1.0 at %.0f s, min clearance %.2f m, min ridge value %.3f, RTF %.1f" % (d["samples"]["mean_chla"], d["samples"]["time_to_first_hotspot_sample_s"], d["safety"]["min_ice_clearance_m"], d["safety"]["min_ridge_value"], d["run"]["real_time_factor"])')"
+note "adaptive: $(json "$WORK/a/summary.json" '"mean Chla %.3f, first >= 1.0 at %s s, min clearance %.2f m, min ridge value %.3f, RTF %.1f, sigma %.3f" % (d["samples"]["mean_chla"], d["samples"]["time_to_first_hotspot_sample_s"], d["safety"]["min_ice_clearance_m"], d["safety"]["min_ridge_value"], d["run"]["real_time_factor"], d["science"]["hyperparameters"]["signal_std"])')"
