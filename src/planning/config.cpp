@@ -21,6 +21,9 @@ void load_solver_options(ConfigReader r, SolverOptions& o) {
   r.optional("linear_solver", o.linear_solver, floe::core::one_of({"frontal", "mumps"}));
   r.optional("print_level", o.print_level, floe::core::int_in_range(0, 12));
   r.optional("gp_threads", o.gp_threads, floe::core::int_in_range(1, 64));
+  r.optional("warm_mu_init", o.warm.mu_init, floe::core::positive());
+  r.optional("warm_bound_push", o.warm.bound_push, floe::core::positive());
+  r.optional("warm_mult_bound_push", o.warm.mult_bound_push, floe::core::positive());
   if (r.has("ipopt")) {
     const YAML::Node extra = r.raw("ipopt");
     if (!extra.IsMap()) r.fail("ipopt", "a map of Ipopt options {key: value}", floe::core::describe_node(extra));
@@ -36,6 +39,20 @@ void load_solver_options(ConfigReader r, SolverOptions& o) {
   r.finish();
 }
 
+namespace {
+
+// warm_start: off | primal | primal_dual; false and true mean off and primal.
+void load_warm_start(ConfigReader& r, WarmStart& mode) {
+  r.optional_enum("warm_start", mode,
+                  std::vector<std::pair<std::string, WarmStart>>{{"off", WarmStart::Off},
+                                                                 {"primal", WarmStart::Primal},
+                                                                 {"primal_dual", WarmStart::PrimalDual},
+                                                                 {"false", WarmStart::Off},
+                                                                 {"true", WarmStart::Primal}});
+}
+
+}  // namespace
+
 void load_fallback_settings(ConfigReader r, FallbackSettings& s) {
   r.optional("depth_margin_m", s.depth_margin, floe::core::nonnegative());
   r.optional("clearance_margin_m", s.clearance_margin, floe::core::nonnegative());
@@ -45,7 +62,7 @@ void load_fallback_settings(ConfigReader r, FallbackSettings& s) {
 
 void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
   r.optional("guesses", s.guesses, floe::core::int_at_least(1));
-  r.optional("warm_start", s.warm_start);
+  load_warm_start(r, s.warm_start);
   r.optional("alternatives_per_call", s.alternatives_per_call, floe::core::int_at_least(0));
   r.optional("alternatives_every", s.alternatives_every, floe::core::int_at_least(1));
   r.optional("threads", s.threads, floe::core::int_in_range(1, 64));
@@ -58,6 +75,7 @@ void load_stp_planner_settings(ConfigReader r, StpPlannerSettings& s) {
   r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
   r.optional("certify_reference", s.certify_reference);
   r.optional("ice_recovery", s.ice_recovery);
+  load_warm_start(r, s.warm_start);
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
   r.finish();
 }

@@ -202,7 +202,7 @@ MultistartResult combine_starts(std::vector<StartReport> starts, double feasibil
 MultistartResult solve_multistart(NlpSolver& solver, const ShootingProblem& problem,
                                   const std::vector<InitialGuess>& guesses, double feasibility_tol) {
   std::vector<StartReport> starts;
-  for (const InitialGuess& guess : guesses) starts.push_back({guess.name, solver.solve(problem, guess.inputs)});
+  for (const InitialGuess& guess : guesses) starts.push_back({guess.name, solver.solve(problem, guess.inputs, guess.duals.empty() ? nullptr : &guess.duals)});
   return combine_starts(std::move(starts), feasibility_tol);
 }
 
@@ -221,7 +221,8 @@ MultistartResult solve_multistart(const std::vector<NlpSolver*>& solvers, const 
     threads.emplace_back([&, t] {
       try {
         for (std::size_t i = next++; i < guesses.size(); i = next++) {
-          starts[i] = {guesses[i].name, solvers[t]->solve(problem, guesses[i].inputs)};
+          starts[i] = {guesses[i].name, solvers[t]->solve(problem, guesses[i].inputs,
+                                                             guesses[i].duals.empty() ? nullptr : &guesses[i].duals)};
           busy[t] += starts[i].solution.solve_time_s;
         }
       } catch (...) {

@@ -45,7 +45,33 @@ InputMatrix fit_columns(const InputMatrix& inputs, int n) {
   return out;
 }
 
+bool same_ridges(const std::vector<Ridge>& a, const std::vector<Ridge>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].center != b[i].center || a[i].semi_axes != b[i].semi_axes) return false;
+  return true;
+}
+
+// The multipliers of a solution that needed no solve (a certified STP
+// reference: every constraint inactive, the objective's gradient zero): all zero.
+Multipliers zero_multipliers(int steps, int ridges) {
+  Multipliers d;
+  d.z_lower = Eigen::VectorXd::Zero(8 * steps);
+  d.z_upper = Eigen::VectorXd::Zero(8 * steps);
+  d.lambda = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(steps) * (5 + ridges));
+  return d;
+}
+
 }  // namespace
+
+const char* to_string(WarmStart mode) {
+  switch (mode) {
+    case WarmStart::Off: return "off";
+    case WarmStart::Primal: return "primal";
+    case WarmStart::PrimalDual: return "primal_dual";
+  }
+  return "off";
+}
 
 const char* to_string(PlanSource source) {
   switch (source) {
@@ -91,8 +117,17 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   const int n = problem.horizon.steps;
   std::vector<InitialGuess> guesses;
   const std::optional<Plan> shifted = previous_in_force(previous, t, false, problem.constraints, settings_.fallback);
-  const bool warm = settings_.warm_start && shifted;
-  if (warm) guesses.push_back({"warm", fit_columns(shifted->inputs, n)});
+  const bool warm = settings_.warm_start != WarmStart::Off && shifted;
+  if (warm) {
+    InitialGuess start("warm", fit_columns(shifted->inputs, n));
+    // The duals belong to the plan in force only when this planner's last
+    // call solved it (and the constraint rows are the same ones).
+    if (settings_.warm_start == WarmStart::PrimalDual && duals_ && previous->t0 == duals_->t0 &&
+        previous->steps() == n && same_ridges(duals_->ridges, problem.constraints.ridges))
+      start.duals = shift_multipliers(duals_->multipliers, steps_elapsed(*previous, t), n,
+                                      static_cast<int>(problem.constraints.ridges.size()));
+    guesses.push_back(std::move(start));
+  }
   const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
   // Rounds are counted over warm calls only: the first warm call has one.
   const bool alternatives_now =
@@ -134,10 +169,12 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   result.starts = ms.starts;
   result.total_iterations = ms.total_iterations;
   result.total_time_s = ms.total_time_s;
+  duals_.reset();
   if (ms.winner >= 0) {
     result.winner_name = ms.starts[static_cast<std::size_t>(ms.winner)].name;
     result.source = PlanSource::Solve;
     result.plan = make_plan(t, problem.horizon.dt, problem.state, ms.best.inputs);
+    if (settings_.warm_start == WarmStart::PrimalDual) duals_ = Duals{t, problem.constraints.ridges, ms.best.duals};
     return result;
   }
   result.message = std::string("no feasible start (best status ") + to_string(ms.best.status) +
@@ -186,18 +223,34 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   ShootingProblem sp = make_shooting_problem(problem);
   if (settings_.ice_recovery)
     sp.constraints.recovery_z_min = ice_recovery_bounds(problem.state, problem.constraints, problem.horizon);
-  // Tracking: the reference itself is the natural first guess.
-  const InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
+  // Tracking: the reference itself is the natural first guess; in the loop
+  // (warm_start) the previous call's solution shifted to t.
+  InputMatrix guess = problem.initial_inputs ? *problem.initial_inputs : sp.input_reference;
+  Multipliers duals;
+  const int ridges = static_cast<int>(problem.constraints.ridges.size());
+  if (settings_.warm_start != WarmStart::Off && !problem.initial_inputs && warm_ &&
+      warm_->plan.steps() == problem.horizon.steps && same_ridges(warm_->ridges, problem.constraints.ridges)) {
+    const int shift = steps_elapsed(warm_->plan, t);
+    if (shift < problem.horizon.steps) {
+      guess = shift_plan(warm_->plan, shift, problem.constraints, settings_.fallback).inputs;
+      if (settings_.warm_start == WarmStart::PrimalDual)
+        duals = shift_multipliers(warm_->multipliers, shift, problem.horizon.steps, ridges);
+    }
+  }
+  warm_.reset();
   StpStepResult result;
   for (double z : sp.constraints.recovery_z_min)
     result.ice_recovery_m = std::max(result.ice_recovery_m, sp.constraints.z_min() - z);
   std::optional<Solution> certified;
   if (settings_.certify_reference) certified = certified_reference(sp, settings_.feasibility_tol);
-  result.solution = certified ? std::move(*certified) : solver_.solve(sp, guess);
+  result.solution = certified ? std::move(*certified) : solver_.solve(sp, guess, duals.empty() ? nullptr : &duals);
   if (is_feasible(result.solution, settings_.feasibility_tol)) {
     result.source = PlanSource::Solve;
     result.plan = make_plan(t, problem.horizon.dt, problem.state, result.solution.inputs);
     last_ = result.plan;
+    if (settings_.warm_start != WarmStart::Off)
+      warm_ = WarmPoint{result.plan, problem.constraints.ridges,
+                        certified ? zero_multipliers(problem.horizon.steps, ridges) : result.solution.duals};
     if (result.ice_recovery_m > 0.0) {
       std::ostringstream m;
       m << "ice recovery: the state starts above the ice margin; the plan dives to it (bound relaxed by up to "

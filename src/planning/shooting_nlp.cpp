@@ -218,9 +218,9 @@ bool ShootingNlp::get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Nu
   return true;
 }
 
-bool ShootingNlp::get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index,
-                                     bool init_lambda, Number*) {
-  if (init_z || init_lambda) return false;  // no multiplier warm start (primal start only)
+bool ShootingNlp::get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U, Index m,
+                                     bool init_lambda, Number* lambda) {
+  if ((init_z || init_lambda) && !write_warm_start(n, init_z, z_L, z_U, m, init_lambda, lambda)) return false;
   if (init_x) {
     const Eigen::VectorXd x0 = pack(init_inputs_, init_states_);
     for (Index i = 0; i < n; ++i) x[i] = x0[i];
@@ -364,12 +364,34 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
   return true;
 }
 
-void ShootingNlp::finalize_solution(Ipopt::SolverReturn status, Index, const Number* x, const Number*, const Number*,
-                                    Index, const Number*, const Number*, Number, const Ipopt::IpoptData* ip_data,
-                                    Ipopt::IpoptCalculatedQuantities*) {
+void ShootingNlp::finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_L,
+                                    const Number* z_U, Index m, const Number*, const Number* lambda, Number,
+                                    const Ipopt::IpoptData* ip_data, Ipopt::IpoptCalculatedQuantities*) {
   status_ = status;
+  keep_multipliers(n, z_L, z_U, m, lambda);
   if (ip_data != nullptr) iterations_ = ip_data->iter_count();
   if (x != nullptr) unpack(x, sol_inputs_, sol_states_);
+}
+
+// ---- primal-dual warm start --------------------------------------------------
+
+bool ShootingNlp::write_warm_start(Index n, bool init_z, Number* z_L, Number* z_U, Index m, bool init_lambda,
+                                   Number* lambda) const {
+  const int ridges = static_cast<int>(problem_.constraints.ridges.size());
+  if (!warm_duals_.fits(problem_.steps, ridges) || n != num_variables() || m != num_constraints()) return false;
+  if (init_z)
+    for (Index i = 0; i < n; ++i) z_L[i] = warm_duals_.z_lower[i], z_U[i] = warm_duals_.z_upper[i];
+  if (init_lambda)
+    for (Index i = 0; i < m; ++i) lambda[i] = warm_duals_.lambda[i];
+  return true;
+}
+
+void ShootingNlp::keep_multipliers(Index n, const Number* z_L, const Number* z_U, Index m, const Number* lambda) {
+  sol_duals_ = Multipliers{};
+  if (z_L == nullptr || z_U == nullptr || lambda == nullptr) return;
+  sol_duals_.z_lower = Eigen::Map<const Eigen::VectorXd>(z_L, n);
+  sol_duals_.z_upper = Eigen::Map<const Eigen::VectorXd>(z_U, n);
+  sol_duals_.lambda = Eigen::Map<const Eigen::VectorXd>(lambda, m);
 }
 
 bool ShootingNlp::intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number, Number,

@@ -6,6 +6,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -179,9 +180,56 @@ std::optional<Solution> certified_reference(const ShootingProblem& problem, doub
   return s;
 }
 
+bool Multipliers::fits(int steps, int ridges) const {
+  const Eigen::Index n = 8 * static_cast<Eigen::Index>(steps);
+  const Eigen::Index m = static_cast<Eigen::Index>(steps) * (5 + ridges);
+  return z_lower.size() == n && z_upper.size() == n && lambda.size() == m;
+}
+
+Multipliers shift_multipliers(const Multipliers& duals, int shift, int steps, int ridges) {
+  if (shift <= 0 || !duals.fits(steps, ridges)) return duals;
+  Multipliers out = duals;
+  const auto shift_blocks = [&](const Eigen::VectorXd& from, Eigen::VectorXd& to, Eigen::Index offset, int width) {
+    if (width == 0) return;
+    for (int k = 0; k < steps; ++k) {
+      const int src = std::min(k + shift, steps - 1);
+      to.segment(offset + static_cast<Eigen::Index>(k) * width, width) =
+          from.segment(offset + static_cast<Eigen::Index>(src) * width, width);
+    }
+  };
+  shift_blocks(duals.z_lower, out.z_lower, 0, 8);
+  shift_blocks(duals.z_upper, out.z_upper, 0, 8);
+  shift_blocks(duals.lambda, out.lambda, 0, 5);
+  shift_blocks(duals.lambda, out.lambda, 5 * static_cast<Eigen::Index>(steps), ridges);
+  return out;
+}
+
 struct NlpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   std::unique_ptr<floe::ipopt_support::CpuTimeLimitUser> cpu_time_limit;  // Ipopt::CpuTime on while it lives
+  // The options a warm solve changes, as the cold solves have them.
+  double cold_mu_init = 0.1;
+  bool warm_set = false;  // the application holds the warm options now
+
+  static constexpr const char* kPushes[] = {"warm_start_bound_push", "warm_start_bound_frac",
+                                            "warm_start_slack_bound_push", "warm_start_slack_bound_frac"};
+  // Switches the application between the cold options and those of a
+  // primal-dual warm start (Ipopt reads its options at every OptimizeTNLP).
+  void use_warm_start(bool warm, const WarmStartSettings& w) {
+    Ipopt::OptionsList& list = *app->Options();
+    if (warm == warm_set) return;
+    if (warm) {
+      list.GetNumericValue("mu_init", cold_mu_init, "");
+      list.SetStringValue("warm_start_init_point", "yes");
+      list.SetNumericValue("mu_init", w.mu_init);
+      for (const char* key : kPushes) list.SetNumericValue(key, w.bound_push);
+      list.SetNumericValue("warm_start_mult_bound_push", w.mult_bound_push);
+    } else {
+      list.SetStringValue("warm_start_init_point", "no");
+      list.SetNumericValue("mu_init", cold_mu_init);
+    }
+    warm_set = warm;
+  }
 };
 
 NlpSolver::NlpSolver(SolverOptions options) : options_(std::move(options)), impl_(std::make_unique<Impl>()) {
@@ -191,7 +239,8 @@ NlpSolver::NlpSolver(SolverOptions options) : options_(std::move(options)), impl
 
 NlpSolver::~NlpSolver() = default;
 
-Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& initial_inputs) {
+Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& initial_inputs,
+                          const Multipliers* duals) {
   if (initial_inputs.cols() != problem.steps)
     throw std::invalid_argument("NlpSolver::solve: initial inputs do not span the horizon");
   const auto now = [this] { return options_.clock ? options_.clock() : 0.0; };
@@ -211,6 +260,9 @@ Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& ini
   auto* nlp = new ShootingNlp(problem, inputs0, states0);
   Ipopt::SmartPtr<Ipopt::TNLP> holder(nlp);
   nlp->set_exact_hessian(options_.hessian == HessianMode::Exact);
+  const bool warm = duals != nullptr && duals->fits(problem.steps, static_cast<int>(problem.constraints.ridges.size()));
+  if (warm) nlp->set_warm_start_multipliers(*duals);
+  impl_->use_warm_start(warm, options_.warm);
   if (options_.max_wall_time > 0.0 && options_.clock) {
     const double deadline = t0 + options_.max_wall_time;
     nlp->set_iteration_callback([this, deadline](int) { return options_.clock() < deadline; });
@@ -228,6 +280,8 @@ Solution NlpSolver::solve(const ShootingProblem& problem, const InputMatrix& ini
                                finalized ? map_status(nlp->solver_return()) : SolveStatus::Error);
   s.iterations = nlp->iterations();
   s.solve_time_s = t1 - t0;
+  s.warm = warm;
+  if (finalized) s.duals = nlp->solution_multipliers();
   s.ipopt_status = finalized ? solver_return_name(nlp->solver_return())
                              : "APPLICATION_STATUS_" + std::to_string(static_cast<int>(app_status));
   return s;

@@ -86,6 +86,8 @@ struct PlanRow {
 struct PlannerLog {
   std::vector<double> solve_times;
   std::vector<double> iterations;
+  // The fresh plans that Ipopt solved (iterations > 0: not a certified STP reference).
+  std::vector<double> ipopt_solve_times, ipopt_iterations;
   std::vector<std::pair<double, double>> solve_time_vs_samples;  // (n, s)
   std::map<int, std::size_t> statuses;
   std::size_t failures = 0;       // solves that did not give a new plan
@@ -194,6 +196,10 @@ RunLog read_run_log(const std::string& path) {
       if (m.in_force_is_new) {
         p.solve_times.push_back(m.solve_time_s);
         p.iterations.push_back(m.iterations);
+        if (m.iterations > 0) {
+          p.ipopt_solve_times.push_back(m.solve_time_s);
+          p.ipopt_iterations.push_back(m.iterations);
+        }
         p.solve_time_vs_samples.emplace_back(m.gp_samples, m.solve_time_s);
         if (m.winning_start > 0) ++p.non_warm_wins;
       } else {
@@ -508,6 +514,14 @@ void write_summary_json(const fs::path& dir, const RunLog& L, const ProductOptio
       w.field("plans", p.plans);
       write_stats(w, "solve_time_s", stats_of(p.solve_times));
       write_stats(w, "iterations", stats_of(p.iterations));
+      // The Ipopt path alone (fresh plans with iterations > 0), and its iterations in all.
+      w.key("ipopt").begin_object();
+      write_stats(w, "solve_time_s", stats_of(p.ipopt_solve_times));
+      write_stats(w, "iterations", stats_of(p.ipopt_iterations));
+      double total = 0.0;
+      for (double i : p.ipopt_iterations) total += i;
+      w.field("iterations_total", total);
+      w.end_object();
       w.field("failures", p.failures);
       w.field("fallbacks", p.fallbacks);
       w.field("non_warm_start_wins", p.non_warm_wins);

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "floe/planning/problem.hpp"
@@ -33,8 +34,15 @@
 namespace floe::planning {
 
 struct InitialGuess {
+  InitialGuess() = default;
+  InitialGuess(std::string name_, InputMatrix inputs_, Multipliers duals_ = {})
+      : name(std::move(name_)), inputs(std::move(inputs_)), duals(std::move(duals_)) {}
   std::string name;
   InputMatrix inputs;  // 3 x N
+  // Multipliers for a primal-dual warm start (NlpSolver::solve); empty: a
+  // cold start from `inputs`. LtpPlanner gives them to its warm start alone
+  // (start 0, the previous plan shifted); the alternatives start cold.
+  Multipliers duals;
 };
 
 // A steered guess: from `state`, turn by `heading_change` (rad) at up to the

@@ -51,10 +51,23 @@ enum class PlanSource {
 };
 const char* to_string(PlanSource source);
 
+// How a planner in the loop starts a solve after a call whose solve
+// succeeded (a fresh feasible plan): Off - cold, as the first call (LTP: the
+// alternatives alone; STP: from the reference inputs); Primal - from the
+// previous solution shifted to t (inputs; states rolled out from the new
+// initial state), Ipopt's multipliers initialised as cold; PrimalDual - the
+// same primal point with the previous solve's multipliers shifted alike
+// (shift_multipliers) and Ipopt's warm_start_init_point with
+// SolverOptions::warm. The first call, a call after a failed one, and a call
+// whose ridges differ from the previous solve's (other constraint rows)
+// start cold (LTP: Primal, when a previous plan is in force).
+enum class WarmStart { Off, Primal, PrimalDual };
+const char* to_string(WarmStart mode);
+
 struct LtpPlannerSettings {
   int guesses = 8;                 // alternative starts incl. the default (multistart.hpp), >= 1: ranked_guesses
                                    // when solved together, initial_guesses when spread round-robin
-  bool warm_start = true;          // start 0 = the previous plan shifted to t
+  WarmStart warm_start = WarmStart::Primal;  // start 0 = the previous plan shifted to t (Off: no such start)
   // Spreading the starts over time: with a warm start, each call solves it
   // and only this many of the guesses, taken round-robin from call to call
   // (0: all of them every call). Without a warm start (the first call, or
@@ -94,6 +107,14 @@ class LtpPlanner {
   LtpPlannerSettings settings_;
   std::size_t rotation_ = 0;  // next guess of the round-robin
   std::size_t warm_calls_ = 0;
+  // The multipliers of the plan this planner last put in force by a solve
+  // (PrimalDual), with what they belong to; reset by a call without one.
+  struct Duals {
+    double t0 = 0.0;
+    std::vector<Ridge> ridges;
+    Multipliers multipliers;
+  };
+  std::optional<Duals> duals_;
 };
 
 struct StpPlannerSettings {
@@ -107,6 +128,8 @@ struct StpPlannerSettings {
   // the last solution or the fallback. floe-stp turns it on (stp.ice_recovery);
   // off here so the library solves the spec's problem as written.
   bool ice_recovery = false;
+  // Off: every solve from the reference inputs (the spec's STP guess).
+  WarmStart warm_start = WarmStart::Off;
   FallbackSettings fallback;
 };
 
@@ -129,6 +152,14 @@ class StpPlanner {
   NlpSolver solver_;
   StpPlannerSettings settings_;
   std::optional<Plan> last_;
+  // The previous call's fresh plan, its multipliers and ridges, when that
+  // call solved (warm_start); none after a failed call.
+  struct WarmPoint {
+    Plan plan;
+    std::vector<Ridge> ridges;
+    Multipliers multipliers;
+  };
+  std::optional<WarmPoint> warm_;
 };
 
 // The lead rule (floe-stp): when the vehicle cannot keep up, the planner

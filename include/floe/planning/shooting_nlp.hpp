@@ -64,6 +64,17 @@ struct ShootingProblem {
   std::shared_ptr<const PositionCost> position_cost;  // null: none (STP)
 };
 
+// Ipopt's multipliers at the end of a solve, in the NLP's layout
+// (shooting_nlp.hpp): z_lower, z_upper per variable (8 N, 8 per step:
+// nu_k, eta_{k+1}), lambda per constraint (5 N defect rows, 5 per step, then
+// N R ridge rows, R per step). Empty: none (no solve, or Ipopt never finished).
+struct Multipliers {
+  Eigen::VectorXd z_lower, z_upper, lambda;
+  bool empty() const { return lambda.size() == 0 && z_lower.size() == 0; }
+  // The right sizes for a problem of `steps` steps and `ridges` ridges.
+  bool fits(int steps, int ridges) const;
+};
+
 // gp_threads: GpRewardCost's threads (SolverOptions::gp_threads; ltp_objective.hpp).
 ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads = 1);
 ShootingProblem make_shooting_problem(const StpProblem& problem);
@@ -105,11 +116,16 @@ class ShootingNlp : public Ipopt::TNLP {
   // the gradient.
   void set_exact_hessian(bool exact) { exact_hessian_ = exact; }
 
+  // A primal-dual warm start: Ipopt asks for these multipliers (with
+  // warm_start_init_point yes) together with the starting point.
+  void set_warm_start_multipliers(Multipliers duals) { warm_duals_ = std::move(duals); }
+
   // Result of the last solve.
   Ipopt::SolverReturn solver_return() const { return status_; }
   const InputMatrix& solution_inputs() const { return sol_inputs_; }
   const StateMatrix& solution_states() const { return sol_states_; }
   int iterations() const { return iterations_; }
+  const Multipliers& solution_multipliers() const { return sol_duals_; }
 
   // Ipopt::TNLP
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& index_style) override;
@@ -165,6 +181,10 @@ class ShootingNlp : public Ipopt::TNLP {
   InputMatrix sol_inputs_;
   StateMatrix sol_states_;
   int iterations_ = 0;
+  Multipliers warm_duals_;  // given multipliers (empty: a cold start)
+  Multipliers sol_duals_;   // Ipopt's at finalize_solution
+  bool write_warm_start(Index n, bool init_z, Number* z_L, Number* z_U, Index m, bool init_lambda, Number* lambda) const;
+  void keep_multipliers(Index n, const Number* z_L, const Number* z_U, Index m, const Number* lambda);
 };
 
 }  // namespace floe::planning

@@ -23,6 +23,18 @@ const char* to_string(SolveStatus status);
 
 enum class HessianMode { Exact, LimitedMemory };
 
+// The Ipopt options of a primal-dual warm start (a solve given multipliers,
+// NlpSolver::solve): Ipopt's warm_start_init_point yes, a small initial
+// barrier parameter (a start near the previous optimum is near the central
+// path of a small mu, and mu_init 0.1 would first drive it away), and the
+// warm_start_* pushes that move the primal point and the bound multipliers
+// into the interior by little. Cold solves keep the solver's own settings.
+struct WarmStartSettings {
+  double mu_init = 1e-4;          // Ipopt mu_init of a warm solve
+  double bound_push = 1e-6;       // warm_start_bound_push, _bound_frac, _slack_bound_push, _slack_bound_frac
+  double mult_bound_push = 1e-6;  // warm_start_mult_bound_push
+};
+
 struct SolverOptions {
   double tol = 1e-6;                 // Ipopt tol (spec default)
   int max_iter = 500;                // Ipopt max_iter (spec default); the lockstep bound
@@ -47,6 +59,7 @@ struct SolverOptions {
   // for every value; more than 1 pays off only with cores to spare (a single
   // solve, not starts already solved in parallel) and a GP of >= 64 samples.
   int gp_threads = 1;
+  WarmStartSettings warm;            // options of the solves given multipliers
   std::vector<std::pair<std::string, std::string>> ipopt;  // extra "key=value" options, applied last
   // Wall clock in seconds supplied by the caller (the library reads no clock):
   // used for solve_time_s and the wall-time limit. Empty: solve_time_s = 0.
@@ -55,6 +68,11 @@ struct SolverOptions {
 
 // "key=value" -> {key, value}; InputError when there is no '='.
 std::pair<std::string, std::string> parse_ipopt_option(const std::string& assignment);
+
+// The multipliers of a horizon started `shift` steps later: step k takes the
+// entries of step k + shift, the last `shift` steps repeat the last step's
+// (the shifted plan's tail continues it). shift <= 0: unchanged.
+Multipliers shift_multipliers(const Multipliers& duals, int shift, int steps, int ridges);
 
 // The spec's answer.
 struct Solution {
@@ -66,6 +84,8 @@ struct Solution {
   StateMatrix states;        // eta_1 .. eta_N re-simulated from `inputs`
   double max_constraint_violation = 0.0;
   std::string ipopt_status;  // Ipopt's own SolverReturn name, for logs
+  bool warm = false;         // solved from given multipliers (a primal-dual warm start)
+  Multipliers duals;         // Ipopt's multipliers at its last iterate (empty when none)
 };
 
 // A status with a usable plan: solved or acceptable AND the re-simulated
@@ -83,8 +103,11 @@ class NlpSolver {
   const SolverOptions& options() const { return options_; }
 
   // Solves from `initial_inputs` (3 x N; clamped to the input bounds, rolled
-  // out through the model, states clamped to their bounds).
-  Solution solve(const ShootingProblem& problem, const InputMatrix& initial_inputs);
+  // out through the model, states clamped to their bounds). With `duals`
+  // that fit the problem (Multipliers::fits) the solve is a primal-dual warm
+  // start (options().warm); otherwise, and with none, a cold start.
+  Solution solve(const ShootingProblem& problem, const InputMatrix& initial_inputs,
+                 const Multipliers* duals = nullptr);
 
   // Single-start solves of the spec: default guess, or `initial_inputs` when given.
   Solution solve(const LtpProblem& problem);

@@ -32,7 +32,7 @@ TEST(PlanningConfig, DefaultsAndValues) {
   fp::LtpPlannerSettings l;
   fp::load_ltp_planner_settings(doc.section("ltp"), l);
   EXPECT_EQ(l.guesses, 4);
-  EXPECT_FALSE(l.warm_start);
+  EXPECT_EQ(l.warm_start, floe::planning::WarmStart::Off);
   EXPECT_EQ(l.fallback.depth_margin, 3.0);
   EXPECT_EQ(l.fallback.clearance_margin, 5.0);
   fp::StpPlannerSettings s;
