@@ -5,7 +5,7 @@ file(GLOB floe_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd
 add_executable(floe main.cpp ${floe_command_sources} export_netcdf.cpp)
 target_include_directories(floe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(floe PRIVATE floe_core floe_small_alloc floe_warnings)
-foreach(lib floe_world floe_vehicle floe_control floe_control_envelope floe_gp floe_planning floe_runtime floe_science floe_report)
+foreach(lib floe_world floe_vehicle floe_control floe_control_envelope floe_gp floe_planning floe_runtime floe_planner_link floe_science floe_report)
   if(TARGET ${lib})
     target_link_libraries(floe PRIVATE ${lib})
   endif()

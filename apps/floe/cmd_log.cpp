@@ -9,15 +9,18 @@
 #include "floe/runtime/channels.hpp"
 #include "floe/core/args.hpp"
 #include "floe/runtime/log.hpp"
+#include "log_export_plans.hpp"
 
 namespace ch = floe::runtime::channels;
 
 namespace {
 
 int run_log(const std::vector<std::string>& argv) {
+  if (!argv.empty() && argv[0] == "export-plans")
+    return floe::app::run_log_export_plans(std::vector<std::string>(argv.begin() + 1, argv.end()));
   floe::core::Args args(argv,
                         "floe log info RUN.lcmlog | floe log diff A.lcmlog B.lcmlog [--ignore CHANNEL ...] | "
-                        "floe log gp-sync RUN.lcmlog");
+                        "floe log gp-sync RUN.lcmlog | floe log export-plans RUN_DIR [--planner stp|ltp] [--out F.json]");
   if (args.help_requested()) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "info: messages per channel.\n"
@@ -27,7 +30,9 @@ int run_log(const std::vector<std::string>& argv) {
               << "      1 when not (the differences are listed).\n"
               << "gp-sync: did the planners plan on floe-gp's model? Each LTP plan carries the version and\n"
               << "      checksum of its replica; they are checked against the master's GP_MODEL messages.\n"
-              << "      Exit 1 on any plan whose replica differed from the master's model of that version.\n";
+              << "      Exit 1 on any plan whose replica differed from the master's model of that version.\n"
+              << "export-plans: the problems one planner posed, as a plan sequence for floe plan --warm\n"
+              << "      (floe log export-plans --help).\n";
     return 0;
   }
   const auto ignore = args.options("--ignore");

@@ -13,6 +13,7 @@ add_library(floe_planning
   multistart.cpp
   planners.cpp
   problem.cpp
+  plan_sequence.cpp
   problem_file.cpp
   shooting_nlp.cpp
   solver.cpp

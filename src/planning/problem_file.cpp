@@ -154,13 +154,13 @@ Constraints read_constraints(const ConfigReader& root) {
   return c;
 }
 
-State read_state(const ConfigReader& root) {
-  const auto a = read_numbers<5>(root, "state");
+State read_state(const ConfigReader& root, const std::string& key = "state") {
+  const auto a = read_numbers<5>(root, key);
   if (!(position_ok(a[0], a[1], a[2]) && std::abs(a[3]) < kHalfPi && std::abs(a[4]) <= limits::kMaxHeading))
-    root.fail("state",
+    root.fail(key,
               "[x, y, z, theta, psi] with " + position_limits() + ", |theta| < pi/2, |psi| <= " +
                   number_text(limits::kMaxHeading) + " rad",
-              flow(root.raw("state")));
+              flow(root.raw(key)));
   State s;
   s << a[0], a[1], a[2], a[3], a[4];
   return s;
@@ -190,8 +190,19 @@ std::optional<InputMatrix> read_initial_inputs(const ConfigReader& root, int ste
 
 }  // namespace
 
-ProblemFile parse_problem(const floe::core::ConfigDocument& document) {
-  ConfigReader root = document.reader();
+State read_state_field(const ConfigReader& reader, const std::string& key) {
+  if (!reader.has(key)) reader.fail(key, "[x, y, z, theta, psi]", "nothing (the key is missing)");
+  return read_state(reader, key);
+}
+
+InputMatrix read_input_rows_field(const ConfigReader& reader, const std::string& key, int rows) {
+  if (!reader.has(key)) reader.fail(key, std::to_string(rows) + " rows of [u, q, r]", "nothing (the key is missing)");
+  return read_input_rows(reader, key, rows, std::to_string(rows) + " rows of [u, q, r]", rows);
+}
+
+ProblemFile parse_problem(const floe::core::ConfigDocument& document) { return parse_problem(document.reader()); }
+
+ProblemFile parse_problem(ConfigReader root) {
   ProblemFile file;
   root.required_enum("kind", file.kind, std::vector<std::pair<std::string, ProblemKind>>{{"ltp", ProblemKind::Ltp}, {"stp", ProblemKind::Stp}});
 
@@ -245,6 +256,20 @@ floe::gp::GaussianProcess GpData::build() const {
   floe::gp::GaussianProcess gp(hyper, prior);
   for (Eigen::Index i = 0; i < X.cols(); ++i) gp.add_sample(X.col(i), y[i]);
   return gp;
+}
+
+GpData gp_data_of(const floe::gp::GaussianProcess& gp) {
+  GpData d;
+  d.hyper = gp.hyperparameters();
+  d.prior = gp.prior_mean();
+  const std::vector<floe::gp::Sample> samples = gp.samples();
+  d.X.resize(3, static_cast<Eigen::Index>(samples.size()));
+  d.y.resize(static_cast<Eigen::Index>(samples.size()));
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    d.X.col(static_cast<Eigen::Index>(i)) = samples[i].position;
+    d.y[static_cast<Eigen::Index>(i)] = samples[i].value;
+  }
+  return d;
 }
 
 namespace {

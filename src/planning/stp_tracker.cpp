@@ -12,21 +12,22 @@ StpTracker::StpTracker(SolverOptions options, StpTrackerSettings settings, StpPl
 
 void StpTracker::add_ltp_plan(Plan plan, double valid_from) { pending_.emplace_back(valid_from, std::move(plan)); }
 
-StpReference StpTracker::reference(double t, const Constraints& constraints) const {
+StpReference stp_reference(double t, const std::optional<Plan>& ltp_plan, bool stale, const State& state,
+                           const Constraints& constraints, const StpTrackerSettings& settings) {
   StpReference ref;
-  if (ltp_ && ltp_stale_ && state_) {
-    ref.inputs = safe_fallback_inputs(*state_, constraints, settings_.steps, settings_.dt);
-    ref.dt = settings_.dt;
+  if (ltp_plan && stale) {
+    ref.inputs = safe_fallback_inputs(state, constraints, settings.steps, settings.dt);
+    ref.dt = settings.dt;
     ref.offset = 0.0;
-  } else if (ltp_) {
-    ref.inputs = ltp_->inputs;
-    ref.dt = ltp_->dt;
-    ref.offset = std::max(0.0, t - ltp_->t0);
+  } else if (ltp_plan) {
+    ref.inputs = ltp_plan->inputs;
+    ref.dt = ltp_plan->dt;
+    ref.offset = std::max(0.0, t - ltp_plan->t0);
   } else {
     Constraints bounds_only;
     bounds_only.bounds = constraints.bounds;
     ref.inputs = default_initial_inputs(bounds_only, 1);
-    ref.dt = settings_.dt;
+    ref.dt = settings.dt;
     ref.offset = 0.0;
   }
   return ref;
@@ -55,7 +56,7 @@ StpCycle StpTracker::step(double t, const State& vehicle, const Constraints& con
   }
   problem.state = *state_;
   problem.horizon = Horizon{settings_.steps, settings_.dt};
-  problem.reference = reference(t, constraints);
+  problem.reference = stp_reference(t, ltp_, ltp_stale_, *state_, constraints, settings_);
   problem.tracking = settings_.tracking;
   cycle.result = planner_.step(problem, t);
   if (cycle.result.ice_recovery_m > 0.0 && cycle.result.source == PlanSource::Solve) ++ice_recoveries_;

@@ -146,7 +146,13 @@ class StpPlanner {
   StpPlanner(SolverOptions options, StpPlannerSettings settings = {});
   StpStepResult step(const StpProblem& problem, double t);
   const std::optional<Plan>& last_feasible() const { return last_; }
-  void reset() { last_.reset(); }
+  // The next step may start warm (warm_start on, the previous call solved).
+  bool has_warm_start() const { return warm_.has_value(); }
+  // Forgets the last feasible solution and the warm start.
+  void reset() {
+    last_.reset();
+    warm_.reset();
+  }
 
  private:
   NlpSolver solver_;

@@ -32,6 +32,12 @@ struct ProblemFile {
 
 ProblemFile load_problem_file(const std::string& path);
 ProblemFile parse_problem(const floe::core::ConfigDocument& document);
+// The same from a map inside another file (plan_sequence.hpp); finishes `root`.
+ProblemFile parse_problem(floe::core::ConfigReader root);
+// Field readers of the format, for the files that extend it: a state
+// [x, y, z, theta, psi] and `rows` rows of [u, q, r], checked as in a problem.
+State read_state_field(const floe::core::ConfigReader& reader, const std::string& key);
+InputMatrix read_input_rows_field(const floe::core::ConfigReader& reader, const std::string& key, int rows);
 
 // The GP data of a problem file, kept raw so that a generated problem can be
 // written out (GaussianProcess does not expose its samples).
@@ -42,6 +48,8 @@ struct GpData {
   Eigen::VectorXd y = Eigen::VectorXd(0);       // raw measurements (prior not subtracted)
   floe::gp::GaussianProcess build() const;
 };
+// The data of a model (its hyperparameters, prior and ordered samples).
+GpData gp_data_of(const floe::gp::GaussianProcess& gp);
 
 // Problem files (JSON) for generated problems.
 std::string problem_json(const LtpProblem& problem, const GpData& gp);

@@ -51,6 +51,12 @@ struct StpCycle {
   StpStepResult result;          // the STP planner's answer (plan in force, source, solve)
 };
 
+// The STP's reference at t (step 4 above): the LTP plan in force from its
+// offset t - t0; the safe fallback from `state` when that plan is stale; and
+// before any LTP plan, straight ahead at the lowest speed.
+StpReference stp_reference(double t, const std::optional<Plan>& ltp_plan, bool stale, const State& state,
+                           const Constraints& constraints, const StpTrackerSettings& settings);
+
 class StpTracker {
  public:
   StpTracker(SolverOptions options, StpTrackerSettings settings, StpPlannerSettings planner = {});
@@ -71,8 +77,6 @@ class StpTracker {
   bool ltp_stale() const { return ltp_stale_; }
 
  private:
-  StpReference reference(double t, const Constraints& constraints) const;
-
   StpTrackerSettings settings_;
   StpPlanner planner_;
   std::deque<std::pair<double, Plan>> pending_;  // (valid_from, plan), in arrival order
