@@ -30,9 +30,9 @@ enum class HessianMode { Exact, LimitedMemory };
 // warm_start_* pushes that move the primal point and the bound multipliers
 // into the interior by little. Cold solves keep the solver's own settings.
 struct WarmStartSettings {
-  double mu_init = 1e-4;          // Ipopt mu_init of a warm solve
-  double bound_push = 1e-6;       // warm_start_bound_push, _bound_frac, _slack_bound_push, _slack_bound_frac
-  double mult_bound_push = 1e-6;  // warm_start_mult_bound_push
+  double mu_init = 1e-7;          // Ipopt mu_init of a warm solve
+  double bound_push = 1e-3;       // warm_start_bound_push, _bound_frac, _slack_bound_push, _slack_bound_frac
+  double mult_bound_push = 1e-3;  // warm_start_mult_bound_push
 };
 
 struct SolverOptions {

@@ -3,7 +3,7 @@
 if(TARGET floe_gp AND TARGET floe_planning)
   floe_add_unit_test(planning_unit_tests
     SOURCES config_test.cpp model_test.cpp nlp_test.cpp frontal_ldlt_test.cpp solve_test.cpp planners_test.cpp plan_cli_test.cpp
-            spread_starts_test.cpp lawnmower_test.cpp orchestration_test.cpp
+            spread_starts_test.cpp lawnmower_test.cpp orchestration_test.cpp warm_start_test.cpp
     LIBS floe_planning floe_small_alloc)  # the allocator the planner executables use
   # plan_cli_test runs FLOE_BIN_DIR/floe (built by the default target).
 else()

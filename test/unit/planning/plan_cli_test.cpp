@@ -299,3 +299,65 @@ TEST_F(PlanCli, SizeLimitsAreRefusedAtOnce) {
   big.replace(x_at, y_end - x_at, rows + "]," + ys + "]");
   expect_error("big.json", big, "gp.X: expected at most 5000 samples, got 20000");
 }
+
+// floe plan --warm: a plan sequence (docs/plan-sequence.md) solved per mode.
+namespace {
+
+std::string sequence_of(const std::vector<std::string>& entries, const std::string& kind = "stp",
+                        const std::string& format = "floe-plan-sequence") {
+  std::string s = "{\"format\": \"" + format + "\", \"version\": 1, \"kind\": \"" + kind + "\", \"problems\": [";
+  for (std::size_t i = 0; i < entries.size(); ++i) s += (i ? ", " : "") + entries[i];
+  return s + "]}";
+}
+
+std::string entry(double t, const std::string& problem, const std::string& previous = "") {
+  return "{\"t\": " + std::to_string(t) + (previous.empty() ? "" : ", \"previous\": " + previous) +
+         ", \"problem\": " + problem + "}";
+}
+
+}  // namespace
+
+TEST_F(PlanCli, WarmSequenceReportsEveryMode) {
+  const std::string path = write("seq.json", sequence_of({entry(1.0, stp_), entry(1.2, stp_)}));
+  const CliRun r = run("--warm '" + path + "' --per-problem");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto a = floe::core::ConfigDocument::from_string(r.out, "report");
+  EXPECT_EQ(a.root()["problems"].as<int>(), 2);
+  for (const char* mode : {"off", "primal", "primal_dual"}) {
+    ASSERT_TRUE(a.root()["modes"][mode].IsMap()) << mode << ": " << r.out;
+    EXPECT_EQ(a.root()["modes"][mode]["infeasible"].as<int>(), 0) << mode;
+  }
+  EXPECT_EQ(a.root()["per_problem"].size(), 2u);
+}
+
+TEST_F(PlanCli, BadWarmSequences) {
+  const auto expect_warm_error = [&](const std::string& name, const std::string& text, const std::string& field) {
+    const std::string path = write(name, text);
+    const CliRun r = run("--warm '" + path + "'");
+    EXPECT_EQ(r.code, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(field), std::string::npos) << name << " should name " << field << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  };
+  expect_warm_error("format.json", sequence_of({entry(1.0, stp_)}, "stp", "plans"), "format");
+  expect_warm_error("kind.json", sequence_of({entry(1.0, ltp_)}), "problems[0].problem.kind");
+  expect_warm_error("order.json", sequence_of({entry(2.0, stp_), entry(1.0, stp_)}), "problems[1].t");
+  expect_warm_error("empty.json", sequence_of({}), "problems");
+  expect_warm_error("previous.json",
+                    sequence_of({entry(1.0, stp_, "{\"t0\": 0.8, \"dt\": 0.2, \"initial_state\": [0, 0, 10, 0, 0], "
+                                                  "\"inputs\": [[2, 0, 0]]}")}),
+                    "problems[0].previous.inputs");
+  expect_warm_error("late.json",
+                    sequence_of({entry(1.0, stp_, "{\"t0\": 1.5, \"dt\": 0.2, \"initial_state\": [0, 0, 10, 0, 0], "
+                                                  "\"inputs\": [[2, 0, 0]]}")}),
+                    "problems[0].previous");
+  std::string bad_bounds = stp_;
+  const auto at = bad_bounds.find("\"u\":[");
+  ASSERT_NE(at, std::string::npos) << stp_.substr(0, 400);
+  bad_bounds.insert(at + 5, "9,");  // [9, lo, hi]: three numbers
+  expect_warm_error("bounds.json", sequence_of({entry(1.0, bad_bounds)}), "problems[0].problem.bounds.u");
+  const CliRun r = run("--warm '" + write("ok.json", sequence_of({entry(1.0, stp_)})) + "' --modes off,cold");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--modes"), std::string::npos) << r.err;
+}
