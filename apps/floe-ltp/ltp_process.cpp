@@ -6,6 +6,7 @@
 //     weights: {variance: 1000, mean_gain: 5, mean_exponent: 0.7, input: [1, 1, 1]}
 //                              # Q = diag(variance, mean_gain n^mean_exponent), R = diag(input)
 //     guesses: 8               # alternative starts (planning/multistart.hpp), besides the warm start
+//     warm_start: primal       # off | primal | primal_dual: start 0 from the plan in force (planners.hpp)
 //     alternatives_per_call: 1 # of them solved per call, round-robin (0: all every call)
 //     threads: 2               # starts solved in parallel (results do not depend on it)
 //     latency: 0               # s: a plan posed at t is valid from t + latency (lockstep);

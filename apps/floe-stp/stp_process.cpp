@@ -5,6 +5,7 @@
 //     steps: 10                 # N_stp (the step length is 1 / rate)
 //     tracking: [1, 1, 1]       # diag Gamma
 //     max_lead: 4               # m, see "lead rule" below (keep it below the planner's ridge distance)
+//     warm_start: off           # off | primal | primal_dual: how a solve after a successful one starts (planners.hpp)
 //     solver: {...}             # runtime::load_solver_options
 //   planner: {...}              # bounds, clearance (shared with floe-ltp)
 //

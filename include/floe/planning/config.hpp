@@ -14,10 +14,14 @@
 //   linear_solver: frontal   # frontal | mumps
 //   print_level: 0           # Ipopt print_level 0..12
 //   gp_threads: 1            # threads per GP evaluation of one solve (1..64; same answers)
+//   warm_mu_init: 1e-7       # Ipopt mu_init of a primal-dual warm start (> 0)
+//   warm_bound_push: 1e-3    # Ipopt warm_start_{bound,slack_bound}_{push,frac} of a warm start (> 0)
+//   warm_mult_bound_push: 1e-3  # Ipopt warm_start_mult_bound_push of a warm start (> 0)
 //   ipopt: {key: value}      # extra Ipopt options, applied last
-// ltp block (LtpPlannerSettings): guesses (8, >= 1), warm_start (true),
+// ltp block (LtpPlannerSettings): guesses (8, >= 1), warm_start (primal; off | primal | primal_dual),
 //   alternatives_per_call (0 = all, >= 0), alternatives_every (1, >= 1), threads (1, 1..64), feasibility_tol (1e-6, >= 0), fallback {...}
-// stp block (StpPlannerSettings): feasibility_tol, certify_reference (true), fallback {...}
+// stp block (StpPlannerSettings): feasibility_tol, certify_reference (true), ice_recovery,
+//   warm_start (off; off | primal | primal_dual), fallback {...}
 // fallback block (FallbackSettings): depth_margin_m (2), clearance_margin_m (5),
 //   lookahead_time_s (20), all >= 0
 #pragma once
