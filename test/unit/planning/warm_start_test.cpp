@@ -133,3 +133,43 @@ TEST(WarmStart, ConfigKeys) {
 }
 
 }  // namespace
+
+namespace {
+
+// LtpPlanner in the loop on the exported problems, each call given the plan
+// its previous call put in force (as LtpSession does).
+std::vector<fp::LtpPlanResult> plan_in_the_loop(const fp::PlanSequence& seq, fp::WarmStart mode) {
+  fp::LtpPlannerSettings settings;
+  settings.guesses = 1;  // the warm start and the default guess
+  settings.warm_start = mode;
+  fp::LtpPlanner planner({}, settings);
+  std::optional<fp::Plan> previous;
+  std::vector<fp::LtpPlanResult> out;
+  for (const auto& e : seq.entries) {
+    out.push_back(planner.plan(*e.ltp, e.t, previous));
+    previous = out.back().plan;
+  }
+  return out;
+}
+
+TEST(WarmStart, LtpPlannerGivesTheWarmStartItsMultipliers) {
+  const fp::PlanSequence seq = fp::load_plan_sequence(data("ltp_under_ice.json"));
+  const auto primal = plan_in_the_loop(seq, fp::WarmStart::Primal);
+  const auto dual = plan_in_the_loop(seq, fp::WarmStart::PrimalDual);
+  int primal_iterations = 0, dual_iterations = 0, dual_starts = 0;
+  for (std::size_t i = 1; i < seq.entries.size(); ++i) {
+    ASSERT_EQ(primal[i].starts.at(0).name, "warm");
+    ASSERT_EQ(dual[i].starts.at(0).name, "warm");
+    EXPECT_FALSE(primal[i].starts[0].solution.warm);
+    EXPECT_FALSE(dual[i].starts[1].solution.warm);  // the alternative starts cold
+    primal_iterations += primal[i].starts[0].solution.iterations;
+    dual_iterations += dual[i].starts[0].solution.iterations;
+    dual_starts += dual[i].starts[0].solution.warm ? 1 : 0;
+    EXPECT_EQ(dual[i].source, fp::PlanSource::Solve);
+  }
+  EXPECT_FALSE(dual[0].starts[0].solution.warm);  // the first call has nothing to start from
+  EXPECT_GT(dual_starts, 0);
+  EXPECT_LT(dual_iterations, primal_iterations);
+}
+
+}  // namespace
