@@ -130,7 +130,7 @@ int run_log_export_plans(const std::vector<std::string>& argv) {
   if (args.help_requested()) {
     std::cout << "usage: " << kSynopsis << "\n\n"
               << "Writes the problems a recorded mission posed to one planner, in order, each with the\n"
-              << "answer in force before it, as a plan sequence (README.md "Plan sequence files") that\n"
+              << "answer in force before it, as a plan sequence (README.md, Plan sequence files) that\n"
               << "`floe plan --warm FILE` solves cold and warm. They are rebuilt from RUN_DIR/run.lcmlog\n"
               << "and RUN_DIR/config.yaml as floe-ltp and floe-stp build them; the GP of every LTP\n"
               << "problem is checked against the plan's gp_checksum.\n\n"

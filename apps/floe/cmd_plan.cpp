@@ -57,7 +57,7 @@ const char* const kHelp =
     "                    counts under load in one run)\n"
     "  --verbose         per-start results of a multistart on stderr\n"
     "\n"
-    "  --warm SEQ.json   a plan sequence (README.md "Plan sequence files"; floe log export-plans writes\n"
+    "  --warm SEQ.json   a plan sequence (README.md, Plan sequence files; floe log export-plans writes\n"
     "                    one from a recorded mission): solve its problems in order the way the\n"
     "                    planner processes do, once per warm-start mode, and print per mode the\n"
     "                    Ipopt solves, their iterations (total, median, p95), solve times\n"
