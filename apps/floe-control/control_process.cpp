@@ -7,7 +7,8 @@
 //     reference: {source: planner | scripted, scripted: {...}}
 //
 // Tracks the planner position p̌(t) with velocity v̌(t): from PLANNER_REFERENCE
-// (floe-stp), extrapolated along v̌ to the control time, or from a scripted
+// (floe-stp), advanced to the control time along the planner's arc (its
+// input's pitch and yaw rates, control::advance), or from a scripted
 // trajectory. Until both a vehicle state and a reference have arrived it
 // commands nothing (propeller stopped, fins centred).
 //
@@ -80,6 +81,8 @@ class ControlProcess : public Process {
           ref.position[i] = m.position[i];
           ref.velocity[i] = m.velocity[i];
         }
+        ref.pitch_rate = m.input[1];  // the STP input in force: the reference is advanced along its arc
+        ref.yaw_rate = m.input[2];
         if (!supervisor_->planner_reference(utime_to_seconds(m.utime), ref, utime_to_seconds(now())))
           warn("planner reference refused (not finite, out of order or stamped ahead of now)");
       });

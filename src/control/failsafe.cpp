@@ -326,7 +326,9 @@ FailsafeSupervisor::FailsafeSupervisor(const FailsafeConfig& config, const floe:
       ice_age_("ice altitude", config.ice_max_age, start_s, 0.0) {}
 
 bool FailsafeSupervisor::planner_reference(double stamp_s, const Reference& reference, std::optional<double> now_s) {
-  if (!reference.position.allFinite() || !reference.velocity.allFinite()) return false;
+  if (!reference.position.allFinite() || !reference.velocity.allFinite() || !std::isfinite(reference.pitch_rate) ||
+      !std::isfinite(reference.yaw_rate))
+    return false;
   if (!reference_age_.stamp(stamp_s, now_s)) return false;
   planner_ = reference;
   planner_stamp_ = stamp_s;
@@ -347,17 +349,13 @@ FailsafeSupervisor::Output FailsafeSupervisor::update(double t_s, const floe::co
   out.reference_age_s = ref_status.age_s;
   const std::optional<double> ice = ice_age_.fresh(t_s) ? draft_ : std::nullopt;
 
-  // The planner's reference at t: p̌ + v̌·age, age bounded by the age limit.
+  // The planner's reference at t: advanced by its age (advance(): along the
+  // planner's arc, or p̌ + v̌·age without rates), age bounded by the age limit.
   std::optional<Reference> planner;
   if (ref_status.fresh()) {
     const double limit = config_.reference_max_age;
     const double age = std::clamp(t_s - *planner_stamp_, -limit, limit);  // t − stamp in normal operation
-    Reference r;
-    for (int i = 0; i < 3; ++i) {
-      r.velocity[i] = planner_->velocity[i];
-      r.position[i] = planner_->position[i] + planner_->velocity[i] * age;
-    }
-    planner = r;
+    planner = advance(*planner_, age);
   }
 
   const Mode before = mode_;

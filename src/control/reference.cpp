@@ -117,6 +117,34 @@ void ScriptedReference::horizontal_at(double s, Eigen::Vector2d& xy, Eigen::Vect
   }
 }
 
+Reference advance(const Reference& reference, double age_s) {
+  Reference out = reference;
+  if (reference.pitch_rate == 0.0 && reference.yaw_rate == 0.0) {
+    out.position = reference.position + reference.velocity * age_s;
+    return out;
+  }
+  const Eigen::Vector3d& v = reference.velocity;
+  const double u = v.norm();
+  const double theta0 = std::atan2(-v.z(), v.head<2>().norm());
+  const double psi0 = std::atan2(v.y(), v.x());
+  // State [x, y, z, θ, ψ]; F as in the header (cos θ > 0 for |θ| < π/2).
+  using State = Eigen::Matrix<double, 5, 1>;
+  const auto F = [&](const State& s) {
+    State d;
+    d << u * std::cos(s[4]) * std::cos(s[3]), u * std::sin(s[4]) * std::cos(s[3]), -u * std::sin(s[3]),
+        reference.pitch_rate, reference.yaw_rate / std::cos(s[3]);
+    return d;
+  };
+  State s;
+  s << reference.position, theta0, psi0;
+  const double h = age_s;
+  const State k1 = F(s), k2 = F(s + 0.5 * h * k1), k3 = F(s + 0.5 * h * k2), k4 = F(s + h * k3);
+  s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  out.position = s.head<3>();
+  out.velocity << u * std::cos(s[4]) * std::cos(s[3]), u * std::sin(s[4]) * std::cos(s[3]), -u * std::sin(s[3]);
+  return out;
+}
+
 Reference ScriptedReference::at(double t_s) const {
   const ScriptedReferenceSpec& sp = spec_;
   const double tau = t_s - sp.start_time;

@@ -8,6 +8,23 @@ namespace floe::planning {
 
 using floe::core::ConfigReader;
 
+namespace {
+
+// diag S of the input-rate penalty: three numbers >= 0.
+floe::core::Check<std::array<double, 3>> rate_weights() {
+  return {"three numbers >= 0 [u, q, r]", [](const std::array<double, 3>& w) {
+            return w[0] >= 0.0 && w[1] >= 0.0 && w[2] >= 0.0;
+          }};
+}
+
+Eigen::Vector3d load_rate_weights(ConfigReader& r, const Eigen::Vector3d& current) {
+  std::array<double, 3> w{current[0], current[1], current[2]};
+  r.optional("input_rate", w, rate_weights());
+  return Eigen::Vector3d(w[0], w[1], w[2]);
+}
+
+}  // namespace
+
 void load_solver_options(ConfigReader r, SolverOptions& o) {
   r.optional("tol", o.tol, floe::core::positive());
   r.optional("max_iter", o.max_iter, floe::core::int_at_least(0));
@@ -72,6 +89,7 @@ void load_ltp_config(ConfigReader r, LtpConfig& c) {
   std::array<double, 3> input{c.weights.input[0], c.weights.input[1], c.weights.input[2]};
   w.optional("input", input);
   c.weights.input = Eigen::Vector3d(input[0], input[1], input[2]);
+  c.weights.input_rate = load_rate_weights(w, c.weights.input_rate);
   w.finish();
   r.optional("latency", c.latency, floe::core::in_range(0.0, 100.0));
   auto faults = r.optional_section("faults");
@@ -89,6 +107,7 @@ StpTrackerSettings StpConfig::tracker() const {
   t.dt = 1.0 / rate;
   t.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
   t.max_lead = max_lead;
+  t.input_rate = Eigen::Vector3d(input_rate[0], input_rate[1], input_rate[2]);
   if (ltp_max_age > 0.0) t.ltp_max_age = ltp_max_age;
   return t;
 }
@@ -97,6 +116,7 @@ void load_stp_config(ConfigReader r, StpConfig& c) {
   r.optional("rate", c.rate, floe::core::positive());
   r.optional("steps", c.steps, floe::core::int_in_range(1, floe::core::limits::kMaxHorizonSteps));
   r.optional("tracking", c.tracking);
+  r.optional("input_rate", c.input_rate, rate_weights());
   r.optional("max_lead", c.max_lead, floe::core::in_range(0.5, 1000.0));
   r.optional("ltp_max_age", c.ltp_max_age, floe::core::in_range(0.0, 1e6));
   load_solver_options(r.optional_section("solver"), c.solver);

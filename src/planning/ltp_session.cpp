@@ -14,6 +14,7 @@ LtpWeights LtpWeightSchedule::at(std::size_t samples) const {
   w.variance = variance;
   w.mean = exploitation_weight(mean_gain, mean_exponent, samples);
   w.input = input;
+  w.input_rate = input_rate;
   return w;
 }
 

@@ -38,6 +38,16 @@ std::optional<Plan> previous_in_force(const std::optional<Plan>& previous, doubl
   return shift_plan(*previous, elapsed, constraints, fallback);
 }
 
+// The input `plan` had in force just before t (its last one once t is past
+// its end); none before its first step ends or without a plan. The LTP's
+// input-rate penalty starts from it.
+std::optional<Input> input_before(const std::optional<Plan>& plan, double t) {
+  if (!plan || plan->steps() == 0) return std::nullopt;
+  const int elapsed = steps_elapsed(*plan, t);
+  if (elapsed < 1) return std::nullopt;
+  return Input(plan->inputs.col(std::min(elapsed, plan->steps()) - 1));
+}
+
 // `inputs` resized to n columns: cut, or padded with its last column.
 InputMatrix fit_columns(const InputMatrix& inputs, int n) {
   InputMatrix out(3, n);
@@ -87,7 +97,8 @@ LtpPlanner::LtpPlanner(SolverOptions options, LtpPlannerSettings settings) : set
 }
 
 LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous) {
-  const ShootingProblem sp = make_shooting_problem(problem);
+  ShootingProblem sp = make_shooting_problem(problem);
+  if (!sp.previous_input) sp.previous_input = input_before(previous, t);
   const int n = problem.horizon.steps;
   std::vector<InitialGuess> guesses;
   const std::optional<Plan> shifted = previous_in_force(previous, t, false, problem.constraints, settings_.fallback);
@@ -126,7 +137,10 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   // evaluations instead; the answers are the same bits either way.
   const std::size_t spare = guesses.empty() ? 1 : solvers.size() / guesses.size();
   ShootingProblem split_gp;
-  if (spare > 1) split_gp = make_shooting_problem(problem, static_cast<int>(spare));
+  if (spare > 1) {
+    split_gp = make_shooting_problem(problem, static_cast<int>(spare));
+    split_gp.previous_input = sp.previous_input;
+  }
   const MultistartResult ms = solve_multistart(solvers, spare > 1 ? split_gp : sp, guesses, settings_.feasibility_tol);
   LtpPlanResult result;
   result.status = ms.best.status;
@@ -192,7 +206,9 @@ StpStepResult StpPlanner::step(const StpProblem& problem, double t) {
   for (double z : sp.constraints.recovery_z_min)
     result.ice_recovery_m = std::max(result.ice_recovery_m, sp.constraints.z_min() - z);
   std::optional<Solution> certified;
-  if (settings_.certify_reference) certified = certified_reference(sp, settings_.feasibility_tol);
+  // A feasible reference is the optimum only when it costs no input rate too.
+  if (settings_.certify_reference && input_rate_objective(sp, sp.input_reference) == 0.0)
+    certified = certified_reference(sp, settings_.feasibility_tol);
   result.solution = certified ? std::move(*certified) : solver_.solve(sp, guess);
   if (is_feasible(result.solution, settings_.feasibility_tol)) {
     result.source = PlanSource::Solve;

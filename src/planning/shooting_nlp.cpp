@@ -46,6 +46,8 @@ ShootingProblem common_part(const State& state, const Horizon& horizon, const Co
 ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads) {
   ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.weights.input;
+  s.input_rate_weights = problem.weights.input_rate;
+  s.previous_input = problem.previous_input;
   s.input_reference = InputMatrix::Zero(3, problem.horizon.steps);
   s.position_cost = std::make_shared<GpRewardCost>(problem.gp, problem.weights.variance, problem.weights.mean, gp_threads);
   return s;
@@ -54,6 +56,8 @@ ShootingProblem make_shooting_problem(const LtpProblem& problem, int gp_threads)
 ShootingProblem make_shooting_problem(const StpProblem& problem) {
   ShootingProblem s = common_part(problem.state, problem.horizon, problem.constraints);
   s.input_weights = problem.tracking;
+  s.input_rate_weights = problem.input_rate;
+  s.previous_input = problem.previous_input;
   s.input_reference = stp_reference_inputs(problem);
   return s;
 }
@@ -64,6 +68,7 @@ double input_objective(const ShootingProblem& problem, const InputMatrix& inputs
     const Input d = inputs.col(k) - problem.input_reference.col(k);
     f += d.dot(problem.input_weights.cwiseProduct(d));
   }
+  if (problem.has_input_rate()) f += input_rate_objective(problem, inputs);
   return f;
 }
 
@@ -77,6 +82,57 @@ double shooting_objective(const ShootingProblem& problem, const InputMatrix& inp
     f += values.sum();
   }
   return f;
+}
+
+// ---- input-rate term ---------------------------------------------------------
+// sum_{k=k0..N-1} d_k^T S d_k, d_k = nu_k - nu_{k-1}, nu_{-1} = previous_input
+// (k0 = 0) or no k = 0 term (k0 = 1). Gradient: +2 S d_k on nu_k, -2 S d_k on
+// nu_{k-1}. Hessian: 2 S on nu_k's diagonal once per difference nu_k is in,
+// -2 S at (nu_k, nu_{k-1}).
+
+namespace {
+
+int rate_first_step(const ShootingProblem& problem) { return problem.previous_input ? 0 : 1; }
+
+}  // namespace
+
+double input_rate_objective(const ShootingProblem& problem, const InputMatrix& inputs) {
+  double f = 0.0;
+  if (!problem.has_input_rate()) return f;
+  for (int k = rate_first_step(problem); k < problem.steps; ++k) {
+    const Input d = inputs.col(k) - (k == 0 ? *problem.previous_input : Input(inputs.col(k - 1)));
+    f += d.dot(problem.input_rate_weights.cwiseProduct(d));
+  }
+  return f;
+}
+
+double ShootingNlp::input_rate_value(const Number* x) const {
+  double f = 0.0;
+  for (int k = rate_first_step(problem_); k < problem_.steps; ++k) {
+    const Input d = input_at(x, k) - (k == 0 ? *problem_.previous_input : input_at(x, k - 1));
+    f += d.dot(problem_.input_rate_weights.cwiseProduct(d));
+  }
+  return f;
+}
+
+void ShootingNlp::add_input_rate_gradient(const Number* x, Number* grad_f) const {
+  for (int k = rate_first_step(problem_); k < problem_.steps; ++k) {
+    const Input d = input_at(x, k) - (k == 0 ? *problem_.previous_input : input_at(x, k - 1));
+    const Input g = 2.0 * problem_.input_rate_weights.cwiseProduct(d);
+    Eigen::Map<Input>(grad_f + input_index(k)) += g;
+    if (k >= 1) Eigen::Map<Input>(grad_f + input_index(k - 1)) -= g;
+  }
+}
+
+void ShootingNlp::add_input_rate_hessian_diagonal(int k, double obj_factor, Eigen::Matrix<double, 5, 5>& h) const {
+  const int differences = (k >= rate_first_step(problem_) ? 1 : 0) + (k + 1 < problem_.steps ? 1 : 0);
+  for (int j = 0; j < 3; ++j) h(kWU + j, kWU + j) += obj_factor * 2.0 * differences * problem_.input_rate_weights[j];
+}
+
+void ShootingNlp::write_input_rate_hessian_offdiagonal(double obj_factor, Number* values) const {
+  Index e = hess_rate_offset_;
+  for (int k = 1; k < problem_.steps; ++k)
+    for (int j = 0; j < 3; ++j) values[e++] = -obj_factor * 2.0 * problem_.input_rate_weights[j];
 }
 
 // ---- TNLP -------------------------------------------------------------------
@@ -161,6 +217,15 @@ void ShootingNlp::build_structure() {
       }
     }
   }
+  // The rate term couples nu_k and nu_{k-1} (declared only when it is on, so
+  // a problem without it has the structure it always had).
+  hess_rate_offset_ = static_cast<Index>(hess_rows_.size());
+  if (problem_.has_input_rate())
+    for (int k = 1; k < n; ++k)
+      for (int j = 0; j < 3; ++j) {
+        hess_rows_.push_back(input_index(k) + j);
+        hess_cols_.push_back(input_index(k - 1) + j);
+      }
 }
 
 Eigen::VectorXd ShootingNlp::pack(const InputMatrix& inputs, const StateMatrix& states) const {
@@ -257,6 +322,7 @@ bool ShootingNlp::eval_f(Index, const Number* x, bool new_x, Number& obj_value) 
     f += d.dot(problem_.input_weights.cwiseProduct(d));
   }
   if (problem_.position_cost) f += cost_values_.sum();
+  if (problem_.has_input_rate()) f += input_rate_value(x);
   obj_value = f;
   return std::isfinite(f);
 }
@@ -272,6 +338,7 @@ bool ShootingNlp::eval_grad_f(Index n, const Number* x, bool new_x, Number* grad
     if (problem_.position_cost)
       Eigen::Map<Eigen::Vector3d>(grad_f + state_index(k + 1)) = cost_gradients_.col(k);
   }
+  if (problem_.has_input_rate()) add_input_rate_gradient(x, grad_f);
   return true;
 }
 
@@ -341,6 +408,7 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
     // Defect c = eta_{k+1} - f: curvature -sum_i lambda_i d2 f_i.
     rk4_weighted_hessian(dyn_[static_cast<std::size_t>(k)], problem_.dt, -Eigen::Map<const State>(lambda + 5 * k), h);
     for (int j = 0; j < 3; ++j) h(kWU + j, kWU + j) += obj_factor * 2.0 * problem_.input_weights[j];
+    if (problem_.has_input_rate()) add_input_rate_hessian_diagonal(k, obj_factor, h);
     const int first = k == 0 ? kWU : kWTheta;
     for (int a = first; a < 5; ++a)
       for (int b = first; b <= a; ++b) values[e++] = h(a, b);
@@ -361,6 +429,7 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
       for (int a = 0; a < 3; ++a) values[e++] = h(a, a);
     }
   }
+  if (problem_.has_input_rate()) write_input_rate_hessian_offdiagonal(obj_factor, values);
   return true;
 }
 

@@ -57,6 +57,8 @@ StpCycle StpTracker::step(double t, const State& vehicle, const Constraints& con
   problem.horizon = Horizon{settings_.steps, settings_.dt};
   problem.reference = reference(t, constraints);
   problem.tracking = settings_.tracking;
+  problem.input_rate = settings_.input_rate;
+  problem.previous_input = input_;
   cycle.result = planner_.step(problem, t);
   if (cycle.result.ice_recovery_m > 0.0 && cycle.result.source == PlanSource::Solve) ++ice_recoveries_;
   input_ = cycle.result.plan.inputs.col(0);

@@ -89,8 +89,9 @@
 // tick's reference and mode:
 //   waiting   no planner reference yet and t ≤ startup_grace: no reference
 //             (floe-control then commands nothing, as before the first one);
-//   planner   the planner reference is fresh: p̌ + v̌·age, age = t − stamp
-//             (within ±reference_max_age: a bounded extrapolation);
+//   planner   the planner reference is fresh: advance(reference, age), age = t − stamp
+//             (p̌ + v̌·age, or along the planner's arc when it carries rates;
+//             within ±reference_max_age: a bounded extrapolation);
 //   failsafe  the planner reference is stale (or never came after the grace);
 //   handback  fresh planner output again: blending for handback_time, then
 //             planner. A stale reference during the blend goes straight back

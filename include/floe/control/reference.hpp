@@ -42,7 +42,22 @@ namespace floe::control {
 struct Reference {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // p̌, NED (m)
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // v̌, NED (m/s)
+  // The planner's pitch and yaw rates q, r (rad/s) in force from the
+  // reference's time on (the STP's input; 0: a straight reference).
+  double pitch_rate = 0.0;
+  double yaw_rate = 0.0;
 };
+
+// The reference age_s seconds on (age_s may be negative). With both rates 0:
+// p̌ + v̌ age_s, v̌ unchanged. Otherwise along the planners' model
+// (planning/model.hpp) with the rates held: speed u = |v̌|, pitch
+// θ = atan2(−v̌_z, |v̌_xy|), heading ψ = atan2(v̌_y, v̌_x), and
+//   ẋ = u cosψ cosθ, ẏ = u sinψ cosθ, ż = −u sinθ, θ̇ = q, ψ̇ = r / cosθ
+// advanced by one classical RK4 step, the step floe-stp advances its planner
+// state with between cycles. So a 20 Hz controller tracks the planner's arc
+// between 5 Hz references, not its tangent: the tangent's velocity steps at
+// every new reference, and the pitch loop answers each step with a fin step.
+Reference advance(const Reference& reference, double age_s);
 
 enum class ReferenceKind { line, turn, dive, lawnmower };
 enum class TurnDirection { starboard, port };

@@ -40,7 +40,8 @@ namespace floe::planning {
 struct LtpConfig {
   double rate = 0.5;           // Hz, > 0: T_ltp = 1 / rate, also the plan's step length
   int steps = 20;              // N_ltp, 1..1000
-  LtpWeightSchedule weights;   // weights: {variance >= 0, mean_gain >= 0, mean_exponent 0..5, input [3]}
+  LtpWeightSchedule weights;   // weights: {variance >= 0, mean_gain >= 0, mean_exponent 0..5, input [3],
+                               //           input_rate [3] >= 0 (diag S; 0: off, the paper)}
   double latency = 0.0;        // s, 0..100: a plan posed at t is valid from t + latency (lockstep)
   LtpPlannerSettings planner;  // guesses, warm_start, alternatives_per_call, alternatives_every, threads,
                                // feasibility_tol, fallback
@@ -54,6 +55,7 @@ struct StpConfig {
   double rate = 5.0;                   // Hz, > 0: T_stp = 1 / rate, also the plan's step length
   int steps = 10;                      // N_stp, 1..1000
   std::array<double, 3> tracking{1.0, 1.0, 1.0};  // diag Gamma
+  std::array<double, 3> input_rate{0.0, 0.0, 0.0};  // diag S of the input-rate penalty (>= 0; 0: off, the paper)
   double max_lead = 4.0;               // m, 0.5..1000: the lead rule's sphere
   double ltp_max_age = 0.0;            // s, >= 0: an LTP plan older than this is stale; 0: derived from the LTP's rate
   // feasibility_tol, certify_reference, ice_recovery (on in the process; off in the library), fallback

@@ -32,6 +32,7 @@ struct LtpWeightSchedule {
   double mean_gain = 5.0;                // w_mean(n) = mean_gain n^mean_exponent
   double mean_exponent = 0.7;
   Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
+  Eigen::Vector3d input_rate = Eigen::Vector3d::Zero();  // diag S of the input-rate penalty (problem.hpp)
   LtpWeights at(std::size_t samples) const;
 };
 

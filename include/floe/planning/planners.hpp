@@ -82,7 +82,9 @@ class LtpPlanner {
  public:
   LtpPlanner(SolverOptions options, LtpPlannerSettings settings = {});
   // `problem.state` is the planner state at time t; `previous` the plan in
-  // force (none at the start of a mission).
+  // force (none at the start of a mission). Without problem.previous_input the
+  // input-rate penalty (weights.input_rate) starts from the input `previous`
+  // had in force just before t.
   LtpPlanResult plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous);
   // A caller that finds a result late (realtime: it arrived after its
   // deadline) turns it into the previous plan kept in force.

@@ -16,6 +16,12 @@
 // STP objective (paper (6), Gamma = diag(w_tracking)):
 //   sum_{j=0..N-1} (nu_j - nu_ref_j)^T Gamma (nu_j - nu_ref_j),
 //   nu_ref_j = reference.inputs[min(floor((offset + j dt) / reference.dt), len - 1)].
+// Both planners may add an input-rate penalty (not in the paper; off by
+// default, S = 0):
+//   sum_{k=0..N-1} (nu_k - nu_{k-1})^T S (nu_k - nu_{k-1}),  S = diag(input_rate),
+// with nu_{-1} = previous_input, the input in force when the plan starts (no
+// k = 0 term without it). It keeps the planned rates from switching between
+// their bounds from one step to the next, which the vehicle cannot follow.
 #pragma once
 
 #include <Eigen/Core>
@@ -117,6 +123,7 @@ struct LtpWeights {
   double variance = 1000.0;           // w_var
   double mean = 0.0;                  // w_mean (the paper's mission: 5 n^0.7)
   Eigen::Vector3d input{1.0, 1.0, 1.0};  // diag R
+  Eigen::Vector3d input_rate = Eigen::Vector3d::Zero();  // diag S (per step; 0: no rate penalty)
 };
 
 struct LtpProblem {
@@ -126,6 +133,7 @@ struct LtpProblem {
   Horizon horizon;
   LtpWeights weights;
   std::optional<InputMatrix> initial_inputs;  // 3 x N warm start
+  std::optional<Input> previous_input;        // nu_{-1} of the rate penalty
 };
 
 struct StpReference {
@@ -142,6 +150,8 @@ struct StpProblem {
   Horizon horizon{10, 0.2};
   StpReference reference;
   Eigen::Vector3d tracking{1.0, 1.0, 1.0};  // diag Gamma
+  Eigen::Vector3d input_rate = Eigen::Vector3d::Zero();  // diag S (per step; 0: no rate penalty)
+  std::optional<Input> previous_input;      // nu_{-1} of the rate penalty (the input in force)
   std::optional<InputMatrix> initial_inputs;
 };
 

@@ -16,8 +16,10 @@
 //
 // Objective:
 //   sum_{k=1..N} c(p_k) + sum_{k=0..N-1} (nu_k - nu_ref_k)^T W (nu_k - nu_ref_k)
-// with c a PositionCost (LTP: -(w_var V^2 + w_mean m^2); STP: none) and
-// nu_ref = 0 for the LTP.
+//   + sum_{k=k0..N-1} (nu_k - nu_{k-1})^T S (nu_k - nu_{k-1})
+// with c a PositionCost (LTP: -(w_var V^2 + w_mean m^2); STP: none),
+// nu_ref = 0 for the LTP, and the input-rate term (S = 0 by default) from
+// k0 = 0 with nu_{-1} = previous_input when given, else from k0 = 1.
 //
 // Jacobian sparsity (declared once): for defect row i of step k the identity
 // entry of eta_{k+1}[i]; for k >= 1 the entry -1 of eta_k[i] (i < 3); and the
@@ -28,7 +30,8 @@
 // 5x5 block over w (3x3 over u, q, r for k = 0) from the defects'
 // curvature -sum_i lambda_i d2 f_i / dw2 and the input weights; per state
 // eta_k the 3x3 position block from c(p) and the ridges (only its diagonal
-// when there is no PositionCost).
+// when there is no PositionCost); with S != 0, the entries (nu_k[j], nu_{k-1}[j])
+// of the rate term, k = 1..N-1, j = 0..2 (its diagonal sits in the step blocks).
 #pragma once
 
 #include <IpTNLP.hpp>
@@ -36,6 +39,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "floe/planning/model.hpp"
@@ -62,6 +66,9 @@ struct ShootingProblem {
   Eigen::Vector3d input_weights{1.0, 1.0, 1.0};  // diag W
   InputMatrix input_reference;                   // 3 x N (zeros for the LTP)
   std::shared_ptr<const PositionCost> position_cost;  // null: none (STP)
+  Eigen::Vector3d input_rate_weights = Eigen::Vector3d::Zero();  // diag S >= 0 (0: no rate term)
+  std::optional<Input> previous_input;           // nu_{-1}: the input in force before nu_0
+  bool has_input_rate() const { return (input_rate_weights.array() != 0.0).any(); }
 };
 
 // gp_threads: GpRewardCost's threads (SolverOptions::gp_threads; ltp_objective.hpp).
@@ -70,8 +77,11 @@ ShootingProblem make_shooting_problem(const StpProblem& problem);
 
 // Objective on given inputs and states (the same function the NLP minimises).
 double shooting_objective(const ShootingProblem& problem, const InputMatrix& inputs, const StateMatrix& states);
-// Its input term alone: sum_k (nu_k - nu_ref_k)^T W (nu_k - nu_ref_k).
+// Its input terms alone: sum_k (nu_k - nu_ref_k)^T W (nu_k - nu_ref_k) plus the
+// input-rate term.
 double input_objective(const ShootingProblem& problem, const InputMatrix& inputs);
+// The input-rate term alone: sum_{k>=k0} (nu_k - nu_{k-1})^T S (nu_k - nu_{k-1}).
+double input_rate_objective(const ShootingProblem& problem, const InputMatrix& inputs);
 
 class ShootingNlp : public Ipopt::TNLP {
  public:
@@ -139,6 +149,13 @@ class ShootingNlp : public Ipopt::TNLP {
   void invalidate(bool new_x);
   State state_at(const Number* x, int k) const;  // eta_k, k = 0..N
   Input input_at(const Number* x, int k) const;
+  // The input-rate term's value, its gradient added into grad_f, its Hessian
+  // (times obj_factor) added into the step blocks' diagonals and its own
+  // off-diagonal entries (from hess_rate_offset_).
+  double input_rate_value(const Number* x) const;
+  void add_input_rate_gradient(const Number* x, Number* grad_f) const;
+  void add_input_rate_hessian_diagonal(int k, double obj_factor, Eigen::Matrix<double, 5, 5>& h) const;
+  void write_input_rate_hessian_offdiagonal(double obj_factor, Number* values) const;
 
   ShootingProblem problem_;
   InputMatrix init_inputs_;
@@ -151,6 +168,7 @@ class ShootingNlp : public Ipopt::TNLP {
   bool position_hessian_diag_ = false;
   // Per-step offsets of each step's entries into the value arrays.
   std::vector<Index> jac_step_offset_, hess_step_offset_, hess_pos_offset_;
+  Index hess_rate_offset_ = 0;  // first of the rate term's 3 (N-1) off-diagonal entries (when S != 0)
 
   // Caches (valid until the next new_x).
   int cost_order_ = -1;

@@ -38,6 +38,7 @@ struct StpTrackerSettings {
   int steps = 10;                               // N_stp
   double dt = 0.2;                              // s, T_stp (the step length is the period)
   Eigen::Vector3d tracking{1.0, 1.0, 1.0};      // diag Gamma
+  Eigen::Vector3d input_rate = Eigen::Vector3d::Zero();  // diag S of the input-rate penalty (nu_{-1}: nu_stp)
   double max_lead = 4.0;                        // m, the lead rule's sphere radius
   // s: an LTP plan this long after its start (t0) is stale; the process sets
   // it from the LTP's rate (core/input_age.hpp default_max_age). Infinite: never.

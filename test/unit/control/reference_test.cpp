@@ -207,3 +207,48 @@ TEST(ScriptedReference, RejectsInconsistentSpecs) {
   s.legs = 7;
   EXPECT_NO_THROW(ScriptedReference{s});
 }
+
+// advance(): the tangent without rates; the planner's arc with them (a level
+// turn at yaw rate r is a circle of radius u / r, a pitch rate turns v̌ in the
+// vertical plane), so the controller's reference between two planner
+// references stays on the path the planner flies.
+TEST(AdvanceReference, TangentWithoutRates) {
+  Reference ref;
+  ref.position = Eigen::Vector3d(10, 20, 8);
+  ref.velocity = Eigen::Vector3d(1.2, -1.6, 0.1);
+  const Reference a = floe::control::advance(ref, 0.15);
+  EXPECT_EQ(a.position, ref.position + ref.velocity * 0.15);
+  EXPECT_EQ(a.velocity, ref.velocity);
+}
+
+TEST(AdvanceReference, LevelTurnStaysOnTheCircle) {
+  const double u = 2.0, r = deg_to_rad(4.74), psi0 = 0.3;
+  Reference ref;
+  ref.position = Eigen::Vector3d(50, 60, 10);
+  ref.velocity = Eigen::Vector3d(u * std::cos(psi0), u * std::sin(psi0), 0.0);
+  ref.yaw_rate = r;
+  const double R = u / r;
+  // Starboard turn: the centre lies to the right of the heading.
+  const Eigen::Vector3d centre = ref.position + R * Eigen::Vector3d(-std::sin(psi0), std::cos(psi0), 0.0);
+  for (const double age : {0.05, 0.2, 0.7}) {
+    const Reference a = floe::control::advance(ref, age);
+    EXPECT_NEAR((a.position - centre).head<2>().norm(), R, 1e-6 * R) << age;
+    EXPECT_NEAR(a.position.z(), 10.0, 1e-12);
+    EXPECT_NEAR(std::atan2(a.velocity.y(), a.velocity.x()), psi0 + r * age, 1e-9) << age;
+    EXPECT_NEAR(a.velocity.norm(), u, 1e-12);
+  }
+}
+
+TEST(AdvanceReference, PitchRateTurnsTheVelocityDown) {
+  Reference ref;
+  ref.position = Eigen::Vector3d(0, 0, 10);
+  ref.velocity = Eigen::Vector3d(2.0, 0.0, 0.0);
+  ref.pitch_rate = -0.1;  // nose down: the path bends toward depth
+  const double age = 0.2;
+  const Reference a = floe::control::advance(ref, age);
+  // theta(t) = q t: z(t) = 10 + (u / q)(cos(q t) - 1) with q < 0, i.e. deeper.
+  const double q = ref.pitch_rate;
+  EXPECT_NEAR(a.position.z(), 10.0 + 2.0 / q * (std::cos(q * age) - 1.0), 1e-9);
+  EXPECT_NEAR(a.position.x(), 2.0 / q * std::sin(q * age), 1e-9);
+  EXPECT_NEAR(a.velocity.z(), -2.0 * std::sin(q * age), 1e-9);
+}

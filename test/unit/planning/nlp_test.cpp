@@ -187,6 +187,13 @@ fp::ShootingProblem small_problem(std::shared_ptr<const fp::PositionCost> cost, 
   return p;
 }
 
+// The same with the input-rate penalty on, from a previous input or not.
+fp::ShootingProblem with_input_rate(fp::ShootingProblem p, bool previous) {
+  p.input_rate_weights = Eigen::Vector3d(4.0, 30.0, 7.0);
+  if (previous) p.previous_input = fp::Input(1.9, -0.1, 0.12);
+  return p;
+}
+
 int derivative_checker_errors(const std::string& report) {
   if (report.find("No errors detected by derivative checker") != std::string::npos) return 0;
   std::smatch m;
@@ -207,6 +214,46 @@ TEST(ShootingNlp, StructureSizes) {
   EXPECT_EQ(nlp->hessian_nonzeros(), 6 + 5 * 15 + 3 * 6);
   const auto with_cost = make_nlp(small_problem(std::make_shared<BumpCost>(), 6));
   EXPECT_EQ(with_cost->hessian_nonzeros(), 6 + 5 * 15 + 6 * 6);
+}
+
+TEST(ShootingNlp, InputRateTermAddsItsCouplingsOnly) {
+  const auto plain = make_nlp(small_problem(nullptr, 6));
+  const auto rate = make_nlp(with_input_rate(small_problem(nullptr, 6), true));
+  EXPECT_EQ(rate->jacobian_nonzeros(), plain->jacobian_nonzeros());
+  // (nu_k[j], nu_{k-1}[j]) for k = 1..5, j = 0..2.
+  EXPECT_EQ(rate->hessian_nonzeros(), plain->hessian_nonzeros() + 3 * 5);
+}
+
+TEST(ShootingNlp, InputRateObjectiveByHand) {
+  fp::ShootingProblem p = small_problem(nullptr, 3);
+  p.input_weights.setZero();
+  p.input_rate_weights = Eigen::Vector3d(1.0, 10.0, 100.0);
+  fp::InputMatrix in(3, 3);
+  in << 2.0, 2.0, 2.0,  //
+      0.1, -0.1, -0.1,  //
+      0.0, 0.0, 0.05;
+  // Differences nu_1 - nu_0 = (0, -0.2, 0), nu_2 - nu_1 = (0, 0, 0.05).
+  EXPECT_NEAR(fp::input_rate_objective(p, in), 10.0 * 0.04 + 100.0 * 0.0025, 1e-12);
+  p.previous_input = fp::Input(1.5, 0.1, 0.0);  // adds nu_0 - nu_{-1} = (0.5, 0, 0)
+  EXPECT_NEAR(fp::input_rate_objective(p, in), 0.25 + 10.0 * 0.04 + 100.0 * 0.0025, 1e-12);
+  EXPECT_NEAR(fp::input_objective(p, in), fp::input_rate_objective(p, in), 1e-15);
+  const auto nlp = make_nlp(p);
+  const fp::StateMatrix st = fp::rollout(p.initial_state, in, p.dt);
+  EXPECT_NEAR(eval_f(*nlp, nlp->pack(in, st)), fp::input_rate_objective(p, in), 1e-12);
+  p.input_rate_weights.setZero();
+  EXPECT_EQ(fp::input_rate_objective(p, in), 0.0);
+}
+
+TEST(ShootingNlp, DerivativesWithTheInputRateTerm) {
+  for (const bool previous : {false, true}) {
+    const auto nlp = make_nlp(with_input_rate(small_problem(std::make_shared<BumpCost>(), 5), previous));
+    check_derivatives(*nlp, 7 + (previous ? 1 : 0), 3);
+  }
+  fp::StpProblem stp = fp::generate_stp(0, 5).problem;
+  stp.input_rate = Eigen::Vector3d(2.0, 5.0, 5.0);
+  stp.previous_input = fp::Input(2.0, 0.05, -0.05);
+  const auto nlp = make_nlp(fp::make_shooting_problem(stp));
+  check_derivatives(*nlp, 9, 3);
 }
 
 TEST(ShootingNlp, DerivativesWithoutPositionCost) {
@@ -374,6 +421,11 @@ TEST(ShootingNlp, IpoptDerivativeCheckerFindsNoErrors) {
   problems.push_back({"ltp n=0", fp::make_shooting_problem(fp::generate_ltp(0, 22).problem)});
   problems.push_back({"ltp n=80", fp::make_shooting_problem(fp::generate_ltp(80, 23).problem)});
   problems.push_back({"bumps", small_problem(std::make_shared<BumpCost>(), 8)});
+  problems.push_back({"bumps + input rate", with_input_rate(small_problem(std::make_shared<BumpCost>(), 8), true)});
+  fp::LtpProblem ltp = fp::generate_ltp(80, 24).problem;
+  ltp.weights.input_rate = Eigen::Vector3d(1.0, 50.0, 50.0);
+  ltp.previous_input = fp::Input(2.0, 0.1, -0.1);
+  problems.push_back({"ltp n=80 + input rate", fp::make_shooting_problem(ltp)});
   for (const auto& [name, p] : problems) {
     const fp::InputMatrix start = fp::steered_inputs(p.initial_state, p.constraints, fp::Horizon{p.steps, p.dt}, 0.8, -0.1, 3);
     const std::string report = solver.derivative_check(p, start);
