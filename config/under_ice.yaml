@@ -68,7 +68,8 @@ gp:
 ltp:
   rate: 0.5              # T_ltp = 2 s
   steps: 20              # N_ltp
-  weights: {variance: 1000, mean_gain: 5, mean_exponent: 0.7, input: [1, 1, 1]}   # Q = diag(1e3, 5 n^0.7), R = I
+  weights: {variance: 1000, mean_gain: 5, mean_exponent: 0.7, input: [1, 1, 1],    # Q = diag(1e3, 5 n^0.7), R = I
+            input_rate: [0, 100, 100]}   # S: without it the plan switches q between +-8.6 deg/s every step (stern chatter)
   guesses: 8                 # alternative initial guesses (turn left/right, dive, climb, ...) besides the warm start
   alternatives_per_call: 1   # one of them per alternatives round, round-robin
   alternatives_every: 2      # a round every 2nd cycle (4 s): all 8 guesses every 32 s
@@ -79,6 +80,7 @@ stp:
   rate: 5                # T_stp = 0.2 s
   steps: 10              # N_stp
   tracking: [1, 1, 1]    # Gamma = I
+  input_rate: [0, 5, 5]  # S: smooths the LTP's steps in q, r over ~1 s (S/Gamma T_stp)
   max_lead: 4            # m: the vehicle stays within ~4.4 m of the planner state
   certify_reference: true    # a feasible LTP reference is the STP optimum: no Ipopt call then
   solver: {max_iter: 200, tol: 1.0e-6, max_wall_time_s: 0.15}  # realtime only
