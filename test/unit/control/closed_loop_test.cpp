@@ -4,8 +4,11 @@
 // printed and recorded as test properties.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "closed_loop.hpp"
@@ -168,3 +171,107 @@ TEST(ClosedLoop, LawnmowerWithFeasibleTurns) {
   EXPECT_LE(m.max_position_error, 4.0);
   EXPECT_LE(m.rms_depth_error, 0.5);
 }
+
+// ---- planner-shaped references at the planners' bounds -----------------------
+// The reference floe-stp publishes: the planner model (planning/model.hpp)
+// flown at 5 Hz with inputs nu = [u, q, r] held over each 0.2 s step, and
+// between two references the controller's advance() along the arc, as
+// floe-control does. The planner state is the reference itself (p, and
+// theta, psi from v); `inputs(t, ref)` gives the input of the step from t.
+namespace {
+
+using PlannerInputs = std::function<Eigen::Vector3d(double t, const floe::control::Reference& state)>;
+
+double pitch_of(const floe::control::Reference& r) { return std::atan2(-r.velocity.z(), r.velocity.head<2>().norm()); }
+
+std::vector<floe::control::testing::ClosedLoopSample> run_planner_shaped(const PlannerInputs& inputs,
+                                                                         double duration,
+                                                                         const floe::control::GuidanceParams& guidance = {}) {
+  floe::control::Reference ref;
+  ref.position = Eigen::Vector3d(20.0, 20.0, 12.0);
+  ref.velocity = 2.0 * Eigen::Vector3d(std::cos(deg_to_rad(45.0)), std::sin(deg_to_rad(45.0)), 0.0);
+  floe::vehicle::VehicleState x0 = floe::vehicle::VehicleState::Zero();
+  x0.head<3>() = ref.position;
+  x0(floe::vehicle::kPsi) = deg_to_rad(45.0);
+  x0(floe::vehicle::kU) = 2.0;
+  x0(floe::vehicle::kRpm) = 2.0 * floe::control::AutopilotGains{}.speed_feedforward;
+  const double stp_dt = 0.2;
+  double t_ref = 0.0;
+  bool first = true;
+  return floe::control::testing::run_reference_loop(
+      x0,
+      [&](double t, const floe::core::MotionState&) {
+        if (first || t >= t_ref + stp_dt - 1e-9) {
+          if (!first) ref = floe::control::advance(ref, t - t_ref);  // the arc flown since the last cycle
+          const Eigen::Vector3d nu = inputs(t, ref);
+          ref.velocity *= nu[0] / ref.velocity.norm();
+          ref.pitch_rate = nu[1];
+          ref.yaw_rate = nu[2];
+          t_ref = t;
+          first = false;
+        }
+        return floe::control::advance(ref, t - t_ref);
+      },
+      duration, 20.0, guidance);
+}
+
+}  // namespace
+
+// The yaw-rate bound from the envelope (floe vehicle envelope: 5.79 deg/s with
+// full rudder at 2 m/s, recommended 4.74 deg/s) in a plan shaped as the STP
+// shapes it: straight, a starboard turn at the bound, straight, a port turn at
+// the bound, the yaw rate moving toward each new value as the STP's input-rate
+// penalty moves it (a first-order lag of about S/Gamma T_stp = 1 s). With the
+// guidance retuned for these bounds (delta 2 m, approach speed 1.5 m/s) it is
+// tracked within 1 m RMS once settled (the paper's guidance, delta 5 m and 1
+// m/s, lags 1.7 m RMS); at Table 1's 8.6 deg/s the vehicle cannot follow the
+// same plan.
+TEST(ClosedLoop, PlannerShapedTurnsAtTheYawRateBound) {
+  const auto plan = [](double r_bound) {
+    auto r = std::make_shared<double>(0.0);
+    return [r_bound, r](double t, const floe::control::Reference&) {
+      const double target = t < 20 ? 0.0 : t < 96 ? r_bound : t < 116 ? 0.0 : t < 192 ? -r_bound : 0.0;
+      *r += (target - *r) * (0.2 / 1.0);
+      return Eigen::Vector3d(2.0, 0.0, *r);
+    };
+  };
+  floe::control::GuidanceParams retuned;
+  retuned.delta = 2.0;
+  retuned.approach_speed_max = 1.5;
+  const ClosedLoopMetrics m = evaluate(run_planner_shaped(plan(deg_to_rad(4.74)), 220.0, retuned), 30.0);
+  report("planner_turns_4.74dps", m);
+  EXPECT_LE(m.rms_position_error, 1.0);   // 0.50 m measured
+  EXPECT_LE(m.max_position_error, 1.25);  // 1.08 m, entering the turns (the rudder meets its limit there)
+  const ClosedLoopMetrics paper = evaluate(run_planner_shaped(plan(deg_to_rad(4.74)), 220.0), 30.0);
+  report("planner_turns_4.74dps_paper_guidance", paper);
+  EXPECT_GT(paper.max_position_error, 1.0);
+  const ClosedLoopMetrics table1 = evaluate(run_planner_shaped(plan(deg_to_rad(8.6)), 220.0, retuned), 30.0);
+  report("planner_turns_8.6dps", table1);
+  EXPECT_GT(table1.max_position_error, 5.0);
+}
+
+// A planner-shaped yo-yo between 8 and 25 m at the pitch bound (+-15 deg,
+// entered and left at the pitch-rate bound 8.6 deg/s), the paper's guidance:
+// tracked, and the stern plane changes sign about once per leg, not at every
+// reference (1.6 per minute measured). At a pitch bound equal to the
+// guidance's pitch limit the vehicle, flying a smaller path angle than its
+// pitch, lags in depth (0.73 m RMS, 1.04 m max): a planner pitch bound below
+// the guidance limit would leave it room to catch up.
+TEST(ClosedLoop, PlannerShapedYoyoAtThePitchBoundWithoutChatter) {
+  const double theta_max = deg_to_rad(15.0), q_max = deg_to_rad(8.6), dt = 0.2;
+  bool down = true;
+  const auto inputs = [&](double, const floe::control::Reference& state) {
+    if (down && state.position.z() >= 25.0) down = false;
+    if (!down && state.position.z() <= 8.0) down = true;
+    const double target = down ? -theta_max : theta_max;
+    const double q = std::clamp((target - pitch_of(state)) / dt, -q_max, q_max);
+    return Eigen::Vector3d(2.0, q, 0.0);
+  };
+  const auto log = run_planner_shaped(inputs, 300.0);
+  const ClosedLoopMetrics m = evaluate(log, 30.0);
+  report("planner_yoyo_15deg", m);
+  EXPECT_LE(m.rms_position_error, 1.0);
+  EXPECT_LE(m.max_position_error, 1.5);
+  EXPECT_LE(m.stern_sign_changes_per_min, 6.0);
+}
+
