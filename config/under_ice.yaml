@@ -51,6 +51,9 @@ sim:
 
 planner:
   kind: adaptive
+  # The paper's Table 1. The REMUS-100 turns at most 5.79 deg/s (floe vehicle envelope);
+  # its bounds (r_deg [-4.74, 4.74], guidance delta 2, approach_speed_max 1.5, x, y [3, 297])
+  # track to 0.9 m but sample less Chla here: README "Tracking, actuators and the planners' bounds".
   bounds: {x: [0, 300], y: [0, 300], z: [0, 30], theta_deg: [-15, 15], u: [2, 2], q_deg: [-8.6, 8.6], r_deg: [-8.6, 8.6]}
   min_clearance: 5.0
   clearance_margin: 1.0  # m: the vehicle stays within 0.60 m above the reference (summary tracking.max_shallower_m)

@@ -11,7 +11,8 @@
 //  3. the lead rule (apply_lead_rule, planners.hpp) pulls eta_check back
 //     toward the vehicle when it leads by more than max_lead (m), no farther
 //     than keeps the rest of the plan in force feasible;
-//  4. the STP (eq. 6) is solved from eta_check tracking the LTP plan in force
+//  4. the STP (eq. 6; with the input-rate penalty from nu_stp when
+//     settings.input_rate != 0) is solved from eta_check tracking the LTP plan in force
 //     (before the first LTP plan: straight ahead at the lowest speed; once the
 //     plan in force is older than ltp_max_age - a hung or silent LTP - the
 //     safe fallback sequence from eta_check, fallback.hpp, never the plan
