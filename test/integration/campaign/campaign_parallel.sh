@@ -10,7 +10,16 @@ source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 command -v parallel >/dev/null || fail "GNU parallel missing (scripts/setup installs it)"
 sed "s|@SRC@|$SRC|" "$SRC/test/integration/campaign/spec.yaml.in" > "$WORK/spec.yaml"
 C="$WORK/c"
-completed() { grep -l '"verdict": "completed"' "$C"/runs/*/run.json 2>/dev/null | wc -l; }
+# Completed as floe campaign counts it: run.json says so and summary.json is
+# written (the launcher writes run.json first; a stop between the two leaves
+# a mission the resume runs again).
+completed() {
+  local n=0 f
+  for f in $(grep -l '"verdict": "completed"' "$C"/runs/*/run.json 2>/dev/null); do
+    [ -e "$(dirname "$f")/summary.json" ] && n=$((n + 1))
+  done
+  echo $n
+}
 
 # Bad input: one line, exit 2, nothing created.
 printf 'base: %s/config/under_ice.yaml\nridges: {count: {integer: [0, 9]}}\n' "$SRC" > "$WORK/bad.yaml"
@@ -43,7 +52,9 @@ set +e; wait $pid; code=$?; set -e
 [ $code -eq 143 ] || fail "stopped campaign: exit $code, expected 143"
 done_before=$(completed)
 [ "$done_before" -ge 2 ] && [ "$done_before" -lt 4 ] || fail "after the stop: $done_before completed"
-for f in $(grep -l '"verdict": "completed"' "$C"/runs/*/run.json); do md5sum "$f"; done > "$WORK/kept.md5"
+for f in $(grep -l '"verdict": "completed"' "$C"/runs/*/run.json); do
+  [ -e "$(dirname "$f")/summary.json" ] && md5sum "$f"
+done > "$WORK/kept.md5"
 note "stopped with $done_before of 4 completed"
 grep -q "missions/h" "$WORK/run1.err" || fail "no progress line: $(cat "$WORK/run1.err")"
 

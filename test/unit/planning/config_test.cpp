@@ -109,3 +109,30 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_NE(error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
   EXPECT_NE(error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
 }
+
+TEST(PlanningConfig, InputRateWeights) {
+  fp::LtpConfig ltp;
+  fp::StpConfig stp;
+  fp::load_ltp_config(ConfigDocument::from_string("{}", "c.yaml").reader(), ltp);
+  fp::load_stp_config(ConfigDocument::from_string("{}", "c.yaml").reader(), stp);
+  EXPECT_EQ(ltp.weights.at(10).input_rate, Eigen::Vector3d::Zero());  // off: the paper's objectives
+  EXPECT_EQ(stp.tracker().input_rate, Eigen::Vector3d::Zero());
+  fp::load_ltp_config(ConfigDocument::from_string("weights: {input_rate: [0, 100, 50]}", "c.yaml").reader(), ltp);
+  fp::load_stp_config(ConfigDocument::from_string("input_rate: [1, 5, 5]", "c.yaml").reader(), stp);
+  EXPECT_EQ(ltp.weights.at(10).input_rate, Eigen::Vector3d(0, 100, 50));
+  EXPECT_EQ(stp.tracker().input_rate, Eigen::Vector3d(1, 5, 5));
+  const auto expect_error = [](const std::string& yaml, bool is_ltp, const std::string& text) {
+    try {
+      const auto doc = ConfigDocument::from_string(yaml, "c.yaml");
+      fp::LtpConfig l;
+      fp::StpConfig s;
+      if (is_ltp) fp::load_ltp_config(doc.section("ltp"), l);
+      else fp::load_stp_config(doc.section("stp"), s);
+      ADD_FAILURE() << "no error for " << yaml;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  expect_error("ltp: {weights: {input_rate: [0, -1, 0]}}", true, "ltp.weights.input_rate: expected three numbers >= 0");
+  expect_error("stp: {input_rate: [0, 5]}", false, "stp.input_rate");
+}

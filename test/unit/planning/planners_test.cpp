@@ -411,3 +411,68 @@ TEST(StpPlanner, IceRecoverySolvesWhereThePlainStpCannot) {
   EXPECT_EQ((ra.plan.inputs - rb.plan.inputs).norm(), 0.0);
   EXPECT_TRUE(rb.message.empty()) << rb.message;
 }
+
+// The input-rate penalty: a reference that steps in q is certified without
+// it (the STP's plan is the reference itself) and smoothed with it (a solve;
+// the first input lies between the input in force and the reference, and the
+// plan approaches the reference along the horizon). An LTP plan starts its
+// rate term from the previous plan's input.
+TEST(InputRate, TheStpSmoothsAReferenceStepFromTheInputInForce) {
+  fp::StpProblem p;
+  p.state << 150, 50, 14, 0.0, 0.3;
+  p.constraints = paper_constraints();
+  p.horizon = fp::Horizon{10, 0.2};
+  p.reference.inputs = fp::InputMatrix(3, 1);
+  p.reference.inputs.col(0) = fp::Input(2.0, 0.1, 0.0);
+  p.reference.dt = 2.0;
+  p.previous_input = fp::Input(2.0, -0.1, 0.0);
+  fp::StpPlanner plain(fp::SolverOptions{});
+  const fp::StpStepResult certified = plain.step(p, 10.0);
+  ASSERT_EQ(certified.source, fp::PlanSource::Solve);
+  EXPECT_EQ(certified.solution.ipopt_status, "REFERENCE_CERTIFIED");
+  EXPECT_EQ(certified.plan.inputs(1, 0), 0.1);
+
+  p.input_rate = Eigen::Vector3d(0.0, 5.0, 5.0);
+  fp::StpPlanner smoothing(fp::SolverOptions{});
+  const fp::StpStepResult smoothed = smoothing.step(p, 10.0);
+  ASSERT_EQ(smoothed.source, fp::PlanSource::Solve) << smoothed.message;
+  EXPECT_NE(smoothed.solution.ipopt_status, "REFERENCE_CERTIFIED");
+  const auto q = smoothed.plan.inputs.row(1);
+  EXPECT_GT(q[0], -0.1);
+  EXPECT_LT(q[0], 0.0);  // S/Gamma = 5: most of the step is still ahead
+  for (int k = 1; k < 10; ++k) EXPECT_GT(q[k], q[k - 1]) << k;
+  EXPECT_LT(q[9], 0.1);
+  // A reference that costs no rate is certified again.
+  p.previous_input = fp::Input(2.0, 0.1, 0.0);
+  fp::StpPlanner steady(fp::SolverOptions{});
+  EXPECT_EQ(steady.step(p, 10.0).solution.ipopt_status, "REFERENCE_CERTIFIED");
+}
+
+TEST(InputRate, TheLtpStartsFromThePreviousPlansInput) {
+  fp::GeneratedLtp g = fp::generate_ltp(40, 33);
+  g.problem.weights.input_rate = Eigen::Vector3d(0.0, 1e4, 1e4);
+  fp::LtpPlannerSettings settings;
+  settings.guesses = 1;
+  settings.warm_start = false;
+  fp::LtpPlanner planner(fp::SolverOptions{}, settings);
+  // A previous plan that held r = -0.1 rad/s over its first step (t0 = 98,
+  // dt = 2); r, unlike q, meets no state bound (theta) that could hold it back.
+  fp::Plan previous;
+  previous.t0 = 98.0;
+  previous.dt = g.problem.horizon.dt;
+  previous.initial_state = g.problem.state;
+  previous.inputs = fp::InputMatrix::Zero(3, g.problem.horizon.steps);
+  previous.inputs.row(0).setConstant(2.0);
+  previous.inputs.row(2).setConstant(-0.1);
+  previous.states = fp::rollout(previous.initial_state, previous.inputs, previous.dt);
+  const fp::LtpPlanResult r = planner.plan(g.problem, 100.0, previous);
+  ASSERT_EQ(r.source, fp::PlanSource::Solve) << r.message;
+  // With so heavy a rate weight the plan stays near the input in force.
+  EXPECT_LT(std::abs(r.plan.inputs(2, 0) + 0.1), 0.05);  // 0.028 measured
+  // Without the rate weight the same call is free to turn otherwise.
+  g.problem.weights.input_rate.setZero();
+  fp::LtpPlanner free(fp::SolverOptions{}, settings);
+  const fp::LtpPlanResult f = free.plan(g.problem, 100.0, previous);
+  ASSERT_EQ(f.source, fp::PlanSource::Solve) << f.message;
+  EXPECT_GT(std::abs(f.plan.inputs(2, 0) + 0.1), 0.1);  // 0.195: it turns the other way
+}
