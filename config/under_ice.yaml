@@ -55,6 +55,9 @@ sim:
 
 planner:
   kind: adaptive
+  # The paper's Table 1. The REMUS-100 turns at most 5.79 deg/s (floe vehicle envelope);
+  # its bounds (r_deg [-4.74, 4.74], guidance delta 2, approach_speed_max 1.5, x, y [3, 297])
+  # track to 0.9 m but sample less Chla here: README "Tracking, actuators and the planners' bounds".
   bounds: {x: [0, 300], y: [0, 300], z: [0, 30], theta_deg: [-15, 15], u: [2, 2], q_deg: [-8.6, 8.6], r_deg: [-8.6, 8.6]}
   min_clearance: 5.0
   clearance_margin: 1.0  # m: the vehicle stays within 0.60 m above the reference (summary tracking.max_shallower_m)
@@ -83,7 +86,8 @@ ltp:
   level: 1.0             # the hotspot level L maps (report.hotspot_level)
   rate: 0.5              # T_ltp = 2 s
   steps: 20              # N_ltp
-  weights: {variance: 1000, level_set: 100, mean_gain: 0.5, mean_exponent: 0.7, input: [1, 1, 1]}
+  weights: {variance: 1000, level_set: 100, mean_gain: 0.5, mean_exponent: 0.7, input: [1, 1, 1],
+            input_rate: [0, 100, 100]}   # S: without it the plan switches q between +-8.6 deg/s every step (stern chatter)
   guesses: 8                 # alternative initial guesses (turn left/right, dive, climb, ...) besides the warm start
   alternatives_per_call: 1   # one of them per alternatives round, round-robin
   alternatives_every: 2      # a round every 2nd cycle (4 s): all 8 guesses every 32 s
@@ -94,6 +98,7 @@ stp:
   rate: 5                # T_stp = 0.2 s
   steps: 10              # N_stp
   tracking: [1, 1, 1]    # Gamma = I
+  input_rate: [0, 5, 5]  # S: smooths the LTP's steps in q, r over ~1 s (S/Gamma T_stp)
   max_lead: 4            # m: the vehicle stays within ~4.4 m of the planner state
   certify_reference: true    # a feasible LTP reference is the STP optimum: no Ipopt call then
   solver: {max_iter: 200, tol: 1.0e-6, max_wall_time_s: 0.15}  # realtime only
