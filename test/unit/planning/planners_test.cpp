@@ -453,7 +453,7 @@ TEST(InputRate, TheLtpStartsFromThePreviousPlansInput) {
   g.problem.weights.input_rate = Eigen::Vector3d(0.0, 1e4, 1e4);
   fp::LtpPlannerSettings settings;
   settings.guesses = 1;
-  settings.warm_start = false;
+  settings.warm_start = fp::WarmStart::Off;
   fp::LtpPlanner planner(fp::SolverOptions{}, settings);
   // A previous plan that held r = -0.1 rad/s over its first step (t0 = 98,
   // dt = 2); r, unlike q, meets no state bound (theta) that could hold it back.
