@@ -6,6 +6,7 @@ add_library(floe_runtime
   process.cpp
   realtime_loop.cpp
   run_config.cpp
+  schedule.cpp
   supervision.cpp)
 target_link_libraries(floe_runtime PUBLIC floe_core floe_msgs ${FLOE_LCM_TARGET} PRIVATE floe_warnings)
 target_sources(floe_runtime PRIVATE launcher.cpp)

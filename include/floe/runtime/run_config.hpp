@@ -133,9 +133,6 @@ const std::vector<std::string>& run_level_keys();
 // lockstep ticks (in lockstep mode). Returns the period in microseconds.
 std::int64_t read_rate(floe::core::ConfigReader& r, const std::string& key, double& rate_hz,
                        const ClockConfig& clock, bool required = false);
-// The same check for a rate already read (key only names it in the error).
-std::int64_t period_for_rate(const floe::core::ConfigReader& r, const std::string& key, double rate_hz,
-                             const ClockConfig& clock);
 
 // Microseconds <-> seconds. Rounds to the nearest microsecond.
 std::int64_t seconds_to_utime(double seconds);
