@@ -1,7 +1,7 @@
 // floe-gp: the GP spatial model learned online from the Chla samples
 // (paper Sections 2.2, 3.1), distributed to the planners.
 //
-//   gp: {...}   # runtime::load_gp_block: the model (gp/config.hpp) and the
+//   gp: {...}   # gp::load_gp_config (gp/config.hpp): the model and the
 //               # process keys rate, snapshot_period, map_period, map_grid, fit_apply_delay
 //
 // At its rate it adds the samples that arrived (in sequence order, runtime::
@@ -45,8 +45,7 @@ class GpProcess : public Process {
  public:
   explicit GpProcess(const ProcessContext& ctx) : Process(ctx) {
     auto r = section();
-    floe::runtime::load_gp_block(r, config_, settings_);
-    const auto& clock = run_config().clock;
+    floe::gp::load_gp_config(r, config_);  // every key of the block
     publisher_ = std::make_unique<floe::runtime::GpPublisher>(floe::gp::make_gp(config_));
     subscribe(channels::kChlaSample, [this](const floe_msgs::chla_sample_t& m) {
       sequencer_.offer(m, utime_to_seconds(now()));
@@ -55,20 +54,19 @@ class GpProcess : public Process {
     subscribe(channels::kGpRequest, [this](const floe_msgs::gp_request_t&) { snapshot_requested_ = true; });
     gp_model_out_ = publishes(channels::kGpModel);
     gp_map_out_ = publishes(channels::kGpMap);
+    // A task at `rate` Hz, its period checked against the clock (the key names it in an error).
+    const auto task = [&](const std::string& task_name, const std::string& key, double rate,
+                          std::function<void(std::int64_t)> fn) {
+      add_task(task_name, rate, floe::runtime::period_for_rate(r, key, rate, run_config().clock), std::move(fn));
+    };
     // Snapshot first: at t = 0 it is the replicas' starting point.
-    add_task("snapshot", 1.0 / settings_.snapshot_period_s,
-             floe::runtime::period_for_rate(r, "snapshot_period", 1.0 / settings_.snapshot_period_s, clock),
-             [this](std::int64_t t) { gp_model_out_.publish(publisher_->make_snapshot(t)); });
-    add_task("update", settings_.rate_hz, floe::runtime::period_for_rate(r, "rate", settings_.rate_hz, clock),
-             [this](std::int64_t t) { update(t); });
-    if (settings_.map_period_s > 0)
-      add_task("map", 1.0 / settings_.map_period_s,
-               floe::runtime::period_for_rate(r, "map_period", 1.0 / settings_.map_period_s, clock),
-               [this](std::int64_t t) { publish_map(t); });
+    task("snapshot", "snapshot_period", 1.0 / config_.snapshot_period,
+         [this](std::int64_t t) { gp_model_out_.publish(publisher_->make_snapshot(t)); });
+    task("update", "rate", config_.rate, [this](std::int64_t t) { update(t); });
+    if (config_.map_period > 0)
+      task("map", "map_period", 1.0 / config_.map_period, [this](std::int64_t t) { publish_map(t); });
     if (config_.fit.enabled)
-      add_task("fit", 1.0 / config_.fit.period_s,
-               floe::runtime::period_for_rate(r, "fit.period_s", 1.0 / config_.fit.period_s, clock),
-               [this](std::int64_t t) { start_fit(t); });
+      task("fit", "fit.period_s", 1.0 / config_.fit.period_s, [this](std::int64_t t) { start_fit(t); });
   }
 
   ~GpProcess() override {
@@ -111,8 +109,8 @@ class GpProcess : public Process {
         lo[i] = 0.0;
         hi[i] = i < 2 ? 300.0 : 30.0;
       }
-    const Eigen::Vector3i counts(static_cast<int>(settings_.map_grid[0]), static_cast<int>(settings_.map_grid[1]),
-                                 static_cast<int>(settings_.map_grid[2]));
+    const Eigen::Vector3i counts(static_cast<int>(config_.map_grid[0]), static_cast<int>(config_.map_grid[1]),
+                                 static_cast<int>(config_.map_grid[2]));
     const auto grid = floe::gp::predict_grid(publisher_->model(), lo, hi, counts);
     floe_msgs::gp_map_t m{};
     m.utime = t;
@@ -135,7 +133,7 @@ class GpProcess : public Process {
     const floe::gp::GaussianProcess copy = publisher_->model();   // copy-on-write: updates go on meanwhile
     const floe::gp::FitOptions options = config_.fit;
     fit_ = std::async(std::launch::async, [copy, options] { return floe::gp::fit_hyperparameters(copy, options); });
-    fit_apply_at_ = t + seconds_to_utime(settings_.fit_apply_delay_s);
+    fit_apply_at_ = t + seconds_to_utime(config_.fit_apply_delay);
   }
 
   void maybe_apply_fit(std::int64_t t) {
@@ -156,7 +154,6 @@ class GpProcess : public Process {
   }
 
   floe::gp::GpConfig config_;
-  floe::runtime::GpProcessSettings settings_;
   std::unique_ptr<floe::runtime::GpPublisher> publisher_;
   floe::runtime::SampleSequencer sequencer_;  // samples added in sequence order, gaps asked for again
   std::future<floe::gp::FitResult> fit_;

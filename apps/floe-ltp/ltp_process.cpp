@@ -56,8 +56,7 @@ class LtpProcess : public Process {
  public:
   explicit LtpProcess(const ProcessContext& ctx) : Process(ctx) {
     floe::runtime::load_planner_settings(document().optional_section("planner"), settings_);
-    floe::runtime::GpProcessSettings gp_process;
-    floe::runtime::load_gp_block(document().optional_section("gp"), gp_config_, gp_process);
+    floe::gp::load_gp_config(document().optional_section("gp"), gp_config_);
     auto r = section();
     floe::planning::LtpConfig config;
     floe::planning::load_ltp_config(r, config);  // every key of the block

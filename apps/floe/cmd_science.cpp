@@ -58,10 +58,7 @@ RunInputs read_config(const fs::path& dir) {
     floe::world::load_world_config(doc.section("world"), in.world);
     in.have_world = true;
   }
-  if (doc.reader().has("gp")) {
-    floe::runtime::GpProcessSettings unused;
-    floe::runtime::load_gp_block(doc.section("gp"), in.gp, unused);
-  }
+  if (doc.reader().has("gp")) floe::gp::load_gp_config(doc.section("gp"), in.gp);
   return in;
 }
 

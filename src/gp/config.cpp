@@ -37,6 +37,16 @@ GpConfig::GpConfig() {
 }
 
 void load_gp_config(ConfigReader r, GpConfig& c) {
+  r.optional("rate", c.rate, floe::core::in_range(1e-3, 1000.0));
+  r.optional("snapshot_period", c.snapshot_period, floe::core::in_range(0.01, 1e6));
+  r.optional("map_period", c.map_period, floe::core::in_range(0.0, 1e6));
+  r.optional("map_grid", c.map_grid, Check<std::array<double, 3>>{
+      "three whole numbers of points in [1, 200]", [](const std::array<double, 3>& a) {
+        for (double v : a)
+          if (v < 1 || v > 200 || v != static_cast<int>(v)) return false;
+        return true;
+      }});
+  r.optional("fit_apply_delay", c.fit_apply_delay, floe::core::in_range(0.0, 1e6));
   {
     ConfigReader h = r.optional_section("hyperparameters");
     h.optional("signal_std", c.hyper.signal_std, floe::core::positive());

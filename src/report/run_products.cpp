@@ -246,10 +246,7 @@ FolderConfig read_folder_config(const fs::path& dir, Problems& problems) {
       const YAML::Node lead = doc.root()["stp"]["max_lead"];
       if (lead) f.max_lead_m = lead.as<double>();
     }
-    if (doc.reader().has("gp")) {
-      floe::runtime::GpProcessSettings unused;
-      floe::runtime::load_gp_block(doc.section("gp"), f.gp, unused);
-    }
+    if (doc.reader().has("gp")) floe::gp::load_gp_config(doc.section("gp"), f.gp);
   } catch (const std::exception& e) {
     std::string what = e.what();
     if (what.rfind(cfg.string(), 0) != 0) what = cfg.string() + ": " + what;

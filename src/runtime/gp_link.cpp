@@ -7,20 +7,6 @@ namespace floe::runtime {
 
 using floe::gp::GaussianProcess;
 
-void load_gp_block(floe::core::ConfigReader r, floe::gp::GpConfig& model, GpProcessSettings& p) {
-  r.optional("rate", p.rate_hz, floe::core::in_range(1e-3, 1000.0));
-  r.optional("snapshot_period", p.snapshot_period_s, floe::core::in_range(0.01, 1e6));
-  r.optional("map_period", p.map_period_s, floe::core::in_range(0.0, 1e6));
-  r.optional("map_grid", p.map_grid, floe::core::Check<std::array<double, 3>>{
-      "three whole numbers of points in [1, 200]", [](const std::array<double, 3>& a) {
-        for (double v : a)
-          if (v < 1 || v > 200 || v != static_cast<int>(v)) return false;
-        return true;
-      }});
-  r.optional("fit_apply_delay", p.fit_apply_delay_s, floe::core::in_range(0.0, 1e6));
-  floe::gp::load_gp_config(r, model);
-}
-
 std::int64_t model_checksum(const floe::gp::GaussianProcess& gp) { return static_cast<std::int64_t>(gp.state_hash()); }
 
 floe::gp::Hyperparameters hyperparameters_of(const floe_msgs::gp_model_t& m) {

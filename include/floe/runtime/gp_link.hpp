@@ -34,25 +34,6 @@
 
 namespace floe::runtime {
 
-// floe-gp's own keys, inside the `gp` block next to the model's (gp/config.hpp):
-//   gp:
-//     rate: 5                  # Hz: take in new samples, publish a delta
-//     snapshot_period: 30      # s between snapshots (a replica is in sync within this)
-//     map_period: 60           # s between map products (GP_MAP); 0: none
-//     map_grid: [16, 16, 7]    # points along x, y, z over the filter box
-//     fit_apply_delay: 5       # s: a fit started at t is applied at t + this (lockstep: deterministic)
-struct GpProcessSettings {
-  double rate_hz = 5.0;
-  double snapshot_period_s = 30.0;
-  double map_period_s = 60.0;
-  std::array<double, 3> map_grid{16, 16, 7};
-  double fit_apply_delay_s = 5.0;
-};
-
-// Reads the whole `gp` block (process keys and model keys); the planners use
-// it too, so that their replicas have the master's options.
-void load_gp_block(floe::core::ConfigReader r, floe::gp::GpConfig& model, GpProcessSettings& process);
-
 // Master side.
 class GpPublisher {
  public:

@@ -33,6 +33,12 @@ TEST(GpConfig, DefaultsAreThePaperMission) {
   EXPECT_EQ(c.options.filter.box_max, Eigen::Vector3d(300, 300, 30));
   EXPECT_DOUBLE_EQ(c.options.filter.value_min, -0.1);
   EXPECT_FALSE(c.fit.enabled);
+  // floe-gp's schedule.
+  EXPECT_DOUBLE_EQ(c.rate, 5.0);
+  EXPECT_DOUBLE_EQ(c.snapshot_period, 30.0);
+  EXPECT_DOUBLE_EQ(c.map_period, 60.0);
+  EXPECT_EQ(c.map_grid, (std::array<double, 3>{16, 16, 7}));
+  EXPECT_DOUBLE_EQ(c.fit_apply_delay, 5.0);
   const GaussianProcess gp = make_gp(c);
   EXPECT_EQ(gp.diagonal(), 1e-6);  // no jitter needed in the mission
 }
@@ -40,6 +46,11 @@ TEST(GpConfig, DefaultsAreThePaperMission) {
 TEST(GpConfig, ReadsEveryKey) {
   const GpConfig c = load(R"(
 gp:
+  rate: 2
+  snapshot_period: 10
+  map_period: 0
+  map_grid: [8, 9, 3]
+  fit_apply_delay: 1.5
   hyperparameters: {signal_std: 0.3, lengthscales: [100, 110, 5], noise_std: 0.002}
   prior_mean: {type: constant, value: 0.25}
   numerics: {jitter_ratio: 1.0e-7, min_pivot_ratio: 2, duplicate_policy: refactor, jitter_growth: 4, max_jitter_ratio: 0.01}
@@ -48,6 +59,11 @@ gp:
   fit: {enabled: true, period_s: 30, starts: 6, seed: 9, learn_noise: true, max_evaluations: 50,
         bounds: {signal_std: [0.05, 2], lengthscale: [2, 500], noise_std: [1.0e-3, 0.1]}}
 )");
+  EXPECT_DOUBLE_EQ(c.rate, 2.0);
+  EXPECT_DOUBLE_EQ(c.snapshot_period, 10.0);
+  EXPECT_DOUBLE_EQ(c.map_period, 0.0);
+  EXPECT_EQ(c.map_grid, (std::array<double, 3>{8, 9, 3}));
+  EXPECT_DOUBLE_EQ(c.fit_apply_delay, 1.5);
   EXPECT_DOUBLE_EQ(c.hyper.signal_std, 0.3);
   EXPECT_EQ(c.hyper.lengthscales, Eigen::Vector3d(100, 110, 5));
   EXPECT_EQ(c.prior.kind, PriorMean::Kind::Constant);
@@ -73,6 +89,15 @@ gp:
 }
 
 TEST(GpConfig, ErrorsNameTheKey) {
+  EXPECT_EQ(error_of("gp: {rate: 0}"), "run.yaml: gp.rate: expected a number in [0.001, 1000], got '0'");
+  EXPECT_EQ(error_of("gp: {snapshot_period: 0}"),
+            "run.yaml: gp.snapshot_period: expected a number in [0.01, 1000000], got '0'");
+  EXPECT_EQ(error_of("gp: {map_period: -1}"), "run.yaml: gp.map_period: expected a number in [0, 1000000], got '-1'");
+  EXPECT_EQ(error_of("gp: {map_grid: [16, 16, 0.5]}").rfind(
+                "run.yaml: gp.map_grid: expected three whole numbers of points in [1, 200]", 0),
+            0u);
+  EXPECT_EQ(error_of("gp: {fit_apply_delay: -2}"),
+            "run.yaml: gp.fit_apply_delay: expected a number in [0, 1000000], got '-2'");
   EXPECT_EQ(error_of("gp: {numerics: {duplicate_policy: average}}"),
             "run.yaml: gp.numerics.duplicate_policy: expected one of merge, skip, refactor, got 'average'");
   EXPECT_EQ(error_of("gp: {budget: {max_samples: 0}}"), "run.yaml: gp.budget.max_samples: expected an integer >= 1, got '0'");
