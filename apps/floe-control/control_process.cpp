@@ -1,10 +1,7 @@
 // floe-control: constant-bearing guidance and PID autopilot (paper Section 3.4).
 //
-//   control:
-//     rate: 20                  # Hz
-//     guidance: {...}           # control::load_guidance_params
-//     autopilot: {...}          # control::load_autopilot_gains
-//     reference: {source: planner | scripted, scripted: {...}}
+//   control: {...}   # control::load_control_config (control/config.hpp): rate,
+//                    # state_max_age, guidance, autopilot, reference, failsafe
 //
 // Tracks the planner position p̌(t) with velocity v̌(t): from PLANNER_REFERENCE
 // (floe-stp), extrapolated along v̌ to the control time, or from a scripted
@@ -18,8 +15,8 @@
 // the DVL's draft is stale or unknown), loiter clear of the ridges and inside
 // the box - until fresh references return and it hands back over
 // handback_time. Every engagement and release is a MISSION_EVENT (FAULT when
-// it engages). A vehicle state older than its age limit (from floe-sim's 20 Hz)
-// or not finite gets centred fins and a stopped propeller.
+// it engages). A vehicle state older than its age limit (control.state_max_age,
+// from floe-sim's 20 Hz) or not finite gets centred fins and a stopped propeller.
 #include <floe_msgs/actuator_command_t.hpp>
 #include <floe_msgs/ice_altitude_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
@@ -48,11 +45,8 @@ class ControlProcess : public Process {
  public:
   explicit ControlProcess(const ProcessContext& ctx) : Process(ctx) {
     auto r = section();
-    double rate = 20.0;
-    const std::int64_t period = floe::runtime::read_rate(r, "rate", rate, run_config().clock);
-    floe::control::FailsafeConfig failsafe;
-    floe::control::load_failsafe_config(r.optional_section("failsafe"), failsafe);  // before load_control_config finishes r
-    floe::control::load_control_config(r, config_);
+    floe::control::load_control_config(r, config_);  // every key of the block
+    const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config_.rate, run_config().clock);
     try {
       guidance_ = std::make_unique<floe::control::ConstantBearingGuidance>(config_.guidance);
       autopilot_ = std::make_unique<floe::control::Autopilot>(config_.autopilot);
@@ -61,14 +55,14 @@ class ControlProcess : public Process {
       } else {
         floe::world::WorldConfig world;  // the box and the known ridges; the canopy is not needed
         floe::world::load_world_config(document().optional_section("world"), world);
-        supervisor_ = std::make_unique<floe::control::FailsafeSupervisor>(failsafe, world.box, world.ridges, 0.0);
+        supervisor_ = std::make_unique<floe::control::FailsafeSupervisor>(config_.failsafe, world.box, world.ridges, 0.0);
       }
     } catch (const std::invalid_argument& e) {
       throw floe::core::ConfigError(r.file() + ": " + name() + ": expected a consistent control block, got: " + e.what());
     }
-    // floe-sim publishes the state at 20 Hz; waiting for the first one is not a fault.
-    state_age_ = std::make_unique<floe::core::InputAge>("vehicle state", floe::core::default_max_age(20.0), 0.0,
-                                                        failsafe.startup_grace);
+    // Waiting for the first vehicle state is not a fault within the startup grace.
+    state_age_ = std::make_unique<floe::core::InputAge>("vehicle state", config_.state_max_age, 0.0,
+                                                        config_.failsafe.startup_grace);
     subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) {
       state_ = m;
       state_age_->stamp(utime_to_seconds(m.utime), utime_to_seconds(now()));
@@ -90,7 +84,7 @@ class ControlProcess : public Process {
       });
     }
     actuator_command_out_ = publishes(channels::kActuatorCommand);
-    add_task("control", rate, period, [this, period](std::int64_t t) { control(t, utime_to_seconds(period)); });
+    add_task("control", config_.rate, period, [this, period](std::int64_t t) { control(t, utime_to_seconds(period)); });
   }
 
  private:

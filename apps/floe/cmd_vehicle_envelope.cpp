@@ -251,8 +251,10 @@ int run_vehicle_envelope(const std::vector<std::string>& argv) {
     const auto doc = floe::core::ConfigDocument::load_file(*config_path);
     fv::load_vehicle_config(doc.reader().optional_section("vehicle"), vehicle);
     floe::core::ConfigReader r = doc.reader().optional_section("control");
-    r.optional("rate", closed_options.rate, floe::core::in_range(1.0, 1000.0));
     fc::load_control_config(r, control);
+    if (!(control.rate >= 1.0 && control.rate <= 1000.0))
+      r.fail("rate", "a number in [1, 1000] (the envelope's closed-loop rate)", number_text(control.rate));
+    closed_options.rate = control.rate;
   }
   const fv::Remus100 model(vehicle.params);  // still water
   const double reach = fv::speed_for_rpm(model, model.parameters().rpm_max);

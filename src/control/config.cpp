@@ -162,6 +162,9 @@ void load_failsafe_config(ConfigReader r, FailsafeConfig& c) {
 }
 
 void load_control_config(ConfigReader r, ControlConfig& c) {
+  r.optional("rate", c.rate, positive());
+  r.optional("state_max_age", c.state_max_age, in_range(0.01, 3600.0));
+  load_failsafe_config(r.optional_section("failsafe"), c.failsafe);
   load_guidance_params(r.optional_section("guidance"), c.guidance);
   load_autopilot_gains(r.optional_section("autopilot"), c.autopilot);
   load_reference_config(r.optional_section("reference"), c.reference);

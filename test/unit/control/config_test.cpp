@@ -49,6 +49,30 @@ TEST(ControlConfig, EmptyBlockKeepsTheTunedDefaults) {
   EXPECT_DOUBLE_EQ(c.guidance.integral_zone, 1.0);
   EXPECT_EQ(c.reference.source, ReferenceSource::scripted);
   EXPECT_EQ(c.reference.scripted.kind, ReferenceKind::line);
+  // The process keys: 20 Hz, the vehicle state's limit from floe-sim's 20 Hz, the failsafe's defaults.
+  EXPECT_DOUBLE_EQ(c.rate, 20.0);
+  EXPECT_DOUBLE_EQ(c.state_max_age, 0.55);
+  EXPECT_DOUBLE_EQ(c.failsafe.reference_max_age, 0.7);
+  EXPECT_DOUBLE_EQ(c.failsafe.ice_max_age, 3.0);
+  EXPECT_DOUBLE_EQ(c.failsafe.startup_grace, 30.0);
+  EXPECT_DOUBLE_EQ(c.failsafe.settings.loiter_radius, d.failsafe.settings.loiter_radius);
+}
+
+TEST(ControlConfig, ReadsTheProcessKeysAndTheFailsafeBlock) {
+  const ControlConfig c = load(
+      "control: {rate: 10, state_max_age: 1.5, failsafe: {reference_max_age: 2, startup_grace: 5, loiter_radius: 60}}");
+  EXPECT_DOUBLE_EQ(c.rate, 10.0);
+  EXPECT_DOUBLE_EQ(c.state_max_age, 1.5);
+  EXPECT_DOUBLE_EQ(c.failsafe.reference_max_age, 2.0);
+  EXPECT_DOUBLE_EQ(c.failsafe.startup_grace, 5.0);
+  EXPECT_DOUBLE_EQ(c.failsafe.settings.loiter_radius, 60.0);
+  EXPECT_EQ(error_of("control: {rate: 0}"), "run.yaml: control.rate: expected a number > 0, got '0'");
+  EXPECT_EQ(error_of("control: {state_max_age: 0}"),
+            "run.yaml: control.state_max_age: expected a number in [0.01, 3600], got '0'");
+  EXPECT_EQ(error_of("control: {failsafe: {handback_time: 0}}"),
+            "run.yaml: control.failsafe.handback_time: expected a number in [0.1, 600], got '0'");
+  EXPECT_EQ(error_of("control: {failsafe: {speeds: 1}}"),
+            "run.yaml: control.failsafe.speeds: expected a known key here, got an unknown key");
 }
 
 TEST(ControlConfig, ReadsTheBriefExample) {
