@@ -1,18 +1,16 @@
 // floe-sim: the REMUS-100 on CVODE in the simulated world, its sensors and
 // the safety monitor; the lockstep time master of a mission.
 //
-//   sim:
-//     rate: 20                 # Hz: integrate, publish the vehicle state, check safety
-//     safety_rate: 1           # Hz: publish the monitor's running statistics
-//     sensors: {...}           # world::load_sensor_config (chla, dvl, ridges, navigation)
-//     safety: {...}            # world::load_safety_config (min_clearance, ...)
-//     stop_on_collision: false # end the mission at the first collision
-//   world:   {...}             # shared with the planners and the report
-//   vehicle: {...}             # initial state, integrator, current
+//   sim:     {...}   # runtime::load_sim_config (runtime/sim_link.hpp): rate, safety_rate,
+//                    # stop_on_collision, sensors, safety, watchdog
+//   world:   {...}   # shared with the planners and the report
+//   vehicle: {...}   # initial state, integrator, current
 //
 // Each step integrates [t_prev, t] with the command in force over it (the
 // latest command stamped before t: zero-order hold from the tick it was
-// computed in). Sensors sample the true state at their own rates.
+// computed in). Sensors sample the true state at their own rates; the
+// injected sensor faults (faults.sensor) and the Chla samples sent again on
+// CHLA_REQUEST are runtime::SensorFaultInjector's and runtime::ChlaArchive's.
 #include <floe_msgs/actuator_command_t.hpp>
 #include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
@@ -22,15 +20,13 @@
 #include <floe_msgs/safety_status_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
 
-#include <limits>
 #include <memory>
-#include <set>
+#include <string>
 #include <utility>
-#include <vector>
-#include <optional>
 
 #include "floe/runtime/convert.hpp"
 #include "floe/runtime/process.hpp"
+#include "floe/runtime/sim_link.hpp"
 #include "floe/vehicle/config.hpp"
 #include "floe/vehicle/integrator.hpp"
 #include "floe/vehicle/watchdog.hpp"
@@ -62,13 +58,10 @@ class SimProcess : public Process {
     floe::world::WorldConfig world_cfg;
     floe::world::load_world_config(document().optional_section("world"), world_cfg);
     floe::vehicle::load_vehicle_config(document().optional_section("vehicle"), vehicle_cfg_);
-    auto r = section();
-    floe::world::load_sensor_config(r.optional_section("sensors"), sensors_);
-    floe::world::load_safety_config(r.optional_section("safety"), safety_cfg_);
-    r.optional("stop_on_collision", stop_on_collision_);
-    floe::vehicle::WatchdogConfig watchdog;
-    floe::vehicle::load_watchdog_config(r.optional_section("watchdog"), watchdog, vehicle_cfg_.params.rpm_max);
-    watchdog_ = std::make_unique<floe::vehicle::ActuatorWatchdog>(watchdog);
+    const auto r = section();
+    floe::runtime::load_sim_config(r, config_, vehicle_cfg_.params.rpm_max);  // every key of the block
+    const floe::world::SensorConfig& sensors = config_.sensors;
+    watchdog_ = std::make_unique<floe::vehicle::ActuatorWatchdog>(config_.watchdog);
 
     // The world is drawn from the RUN seed (not this process's), so every
     // process and the report rebuild the same canopy.
@@ -76,11 +69,12 @@ class SimProcess : public Process {
     model_ = std::make_unique<floe::vehicle::Remus100>(vehicle_cfg_.params, vehicle_cfg_.current);
     integrator_ = std::make_unique<floe::vehicle::VehicleIntegrator>(*model_, vehicle_cfg_.integrator,
                                                                      vehicle_cfg_.initial, 0.0);
-    monitor_ = std::make_unique<floe::world::SafetyMonitor>(world_, safety_cfg_);
-    chla_ = std::make_unique<floe::world::ChlaSensor>(sensors_.chla, seed("chla"));
-    dvl_ = std::make_unique<floe::world::Dvl>(sensors_.dvl, seed("dvl"));
-    ridges_ = std::make_unique<floe::world::RidgeDetector>(sensors_.ridges);
-    nav_ = std::make_unique<floe::world::NavigationSensor>(sensors_.navigation, seed("navigation"));
+    monitor_ = std::make_unique<floe::world::SafetyMonitor>(world_, config_.safety);
+    chla_ = std::make_unique<floe::world::ChlaSensor>(sensors.chla, seed("chla"));
+    dvl_ = std::make_unique<floe::world::Dvl>(sensors.dvl, seed("dvl"));
+    ridges_ = std::make_unique<floe::world::RidgeDetector>(sensors.ridges);
+    nav_ = std::make_unique<floe::world::NavigationSensor>(sensors.navigation, seed("navigation"));
+    faults_ = std::make_unique<floe::runtime::SensorFaultInjector>(run_config().faults.sensor);
 
     subscribe(channels::kActuatorCommand, [this](const floe_msgs::actuator_command_t& m) {
       floe::core::ActuatorCommand c;
@@ -91,7 +85,7 @@ class SimProcess : public Process {
         warn("actuator command refused (not finite, out of order or stamped ahead of now)");
     });
     subscribe(channels::kChlaRequest, [this](const floe_msgs::chla_request_t& m) {
-      chla_requests_.emplace_back(m.from_seq, m.to_seq);
+      chla_sent_.request(m.from_seq, m.to_seq);
     });
     vehicle_state_out_ = publishes(channels::kVehicleState);
     vehicle_truth_out_ = publishes(channels::kVehicleTruth);
@@ -100,24 +94,22 @@ class SimProcess : public Process {
     ridge_detections_out_ = publishes(channels::kRidgeDetections);
     safety_status_out_ = publishes(channels::kSafetyStatus);
 
+    // A task at `rate` Hz, its period checked against the clock (the key names it in an error).
+    const auto task = [&](const std::string& task_name, const std::string& key, double rate,
+                          std::function<void(std::int64_t)> fn) {
+      add_task(task_name, rate, floe::runtime::period_for_rate(r, key, rate, run_config().clock), std::move(fn));
+    };
     // The step task first: sensors due at the same tick then see the state at t.
-    add_task_from_config(r, "rate", 20.0, "step", [this](std::int64_t t) { step(t); });
-    auto sensors_reader = r.optional_section("sensors");
-    add_sensor_task(sensors_reader, "chla.rate", sensors_.chla.rate_hz, "chla", [this](std::int64_t t) { sample_chla(t); });
-    add_sensor_task(sensors_reader, "dvl.rate", sensors_.dvl.rate_hz, "dvl", [this](std::int64_t t) { sample_dvl(t); });
-    add_sensor_task(sensors_reader, "ridges.rate", sensors_.ridges.rate_hz, "ridges",
-                    [this](std::int64_t t) { detect_ridges(t); });
-    add_task_from_config(r, "safety_rate", 1.0, "safety_status", [this](std::int64_t t) { publish_safety(t); });
-    r.finish();
+    task("step", "rate", config_.rate, [this](std::int64_t t) { step(t); });
+    task("chla", "sensors.chla.rate", sensors.chla.rate_hz, [this](std::int64_t t) { sample_chla(t); });
+    task("dvl", "sensors.dvl.rate", sensors.dvl.rate_hz, [this](std::int64_t t) { sample_dvl(t); });
+    task("ridges", "sensors.ridges.rate", sensors.ridges.rate_hz, [this](std::int64_t t) { detect_ridges(t); });
+    task("safety_status", "safety_rate", config_.safety_rate, [this](std::int64_t t) { publish_safety(t); });
   }
 
   void on_finish(bool) override { publish_safety(now()); }
 
  private:
-  void add_sensor_task(const floe::core::ConfigReader& r, const std::string& key, double rate, const std::string& name,
-                       std::function<void(std::int64_t)> fn) {
-    add_task(name, rate, floe::runtime::period_for_rate(r, key, rate, run_config().clock), std::move(fn));
-  }
 
   // Integrates the truth to mission time t (idempotent within a tick).
   void advance(std::int64_t t) {
@@ -140,13 +132,7 @@ class SimProcess : public Process {
   void step(std::int64_t t) {
     advance(t);
     // Samples asked for again (a restarted or gapped floe-gp): as first sent.
-    for (const auto& [from, to] : chla_requests_) {
-      const std::int64_t end = to < 0 ? static_cast<std::int64_t>(chla_sent_.size())
-                                      : std::min<std::int64_t>(to, static_cast<std::int64_t>(chla_sent_.size()));
-      for (std::int64_t k = std::max<std::int64_t>(0, from); k < end; ++k)
-        chla_sample_out_.publish(chla_sent_[static_cast<std::size_t>(k)]);
-    }
-    chla_requests_.clear();
+    for (const auto& m : chla_sent_.take_requested()) chla_sample_out_.publish(m);
     const auto& x = integrator_->state();
     const floe::core::MotionState true_state = truth();
     floe_msgs::vehicle_state_t m{};
@@ -168,7 +154,7 @@ class SimProcess : public Process {
                                    : collision ? floe_msgs::mission_event_t::SEV_ERROR
                                                : floe_msgs::mission_event_t::SEV_WARNING;
       publish_event(event_kind(e.kind, e.cleared), severity, e.text, e.value, pos, e.ridge);
-      if (collision && !e.cleared && stop_on_collision_) request_stop(e.text);
+      if (collision && !e.cleared && config_.stop_on_collision) request_stop(e.text);
     }
   }
 
@@ -177,33 +163,17 @@ class SimProcess : public Process {
     const auto s = chla_->measure(world_.chla, truth(), utime_to_seconds(t));
     floe_msgs::chla_sample_t m{};
     m.utime = t;
-    m.seq = chla_seq_++;
     for (int i = 0; i < 3; ++i) m.position[i] = s.position[i];
     m.value = s.value;
-    if (const auto fault = sensor_fault("chla", t)) {  // faults.sensor: frozen at its last value, or NaN
-      m.value = *fault == floe::runtime::SensorFaultMode::Nan ? std::numeric_limits<double>::quiet_NaN() : last_chla_;
-    }
-    last_chla_ = m.value;
-    chla_sent_.push_back(m);
-    chla_sample_out_.publish(m);
+    m = faults_->chla(m, utime_to_seconds(t));
+    announce_faults();
+    chla_sample_out_.publish(chla_sent_.record(m));
   }
 
-  // The injected sensor fault in force at t, if any (faults.sensor).
-  std::optional<floe::runtime::SensorFaultMode> sensor_fault(const std::string& sensor, std::int64_t t) {
-    const double ts = utime_to_seconds(t);
-    for (const auto& f : run_config().faults.sensor)
-      if (f.sensor == sensor && ts >= f.at_s && ts < f.at_s + f.duration_s) {
-        if (!sensor_fault_announced_.count(&f)) {
-          sensor_fault_announced_.insert(&f);
-          publish_event(floe_msgs::mission_event_t::FAULT, floe_msgs::mission_event_t::SEV_WARNING,
-                        "sim: injected fault: " + sensor + (f.mode == floe::runtime::SensorFaultMode::Nan
-                                                                ? " returns NaN"
-                                                                : " frozen at its last value") +
-                            " for " + std::to_string(f.duration_s) + " s");
-        }
-        return f.mode;
-      }
-    return std::nullopt;
+  // A FAULT event for each injected sensor fault that came into force.
+  void announce_faults() {
+    for (const auto& text : faults_->take_announcements())
+      publish_event(floe_msgs::mission_event_t::FAULT, floe_msgs::mission_event_t::SEV_WARNING, "sim: " + text);
   }
 
   void sample_dvl(std::int64_t t) {
@@ -214,16 +184,9 @@ class SimProcess : public Process {
     m.valid = d.valid;
     m.altitude = d.altitude_m;
     m.vehicle_depth = d.vehicle_depth_m;
-    m.max_range = sensors_.dvl.max_range_m;
-    if (const auto fault = sensor_fault("dvl", t)) {
-      if (*fault == floe::runtime::SensorFaultMode::Nan)
-        m.altitude = std::numeric_limits<double>::quiet_NaN();
-      else if (last_dvl_) {
-        m = *last_dvl_;
-        m.utime = t;
-      }
-    }
-    last_dvl_ = m;
+    m.max_range = config_.sensors.dvl.max_range_m;
+    m = faults_->dvl(m, utime_to_seconds(t));
+    announce_faults();
     ice_altitude_out_.publish(m);
   }
 
@@ -264,14 +227,12 @@ class SimProcess : public Process {
     m.time_in_warning_s = s.time_in_warning_s;
     m.time_in_collision_s = s.time_in_collision_s;
     m.time_outside_box_s = s.time_outside_box_s;
-    m.min_clearance_required = safety_cfg_.min_clearance_m;
+    m.min_clearance_required = config_.safety.min_clearance_m;
     safety_status_out_.publish(m);
   }
 
   floe::vehicle::VehicleConfig vehicle_cfg_;
-  floe::world::SensorConfig sensors_;
-  floe::world::SafetyConfig safety_cfg_;
-  bool stop_on_collision_ = false;
+  floe::runtime::SimConfig config_;
   floe::world::World world_;
   std::unique_ptr<floe::vehicle::Remus100> model_;
   std::unique_ptr<floe::vehicle::VehicleIntegrator> integrator_;
@@ -281,12 +242,8 @@ class SimProcess : public Process {
   std::unique_ptr<floe::world::RidgeDetector> ridges_;
   std::unique_ptr<floe::world::NavigationSensor> nav_;
   std::unique_ptr<floe::vehicle::ActuatorWatchdog> watchdog_;
-  double last_chla_ = 0.0;                              // the last published sample value (faults.sensor freeze)
-  std::optional<floe_msgs::ice_altitude_t> last_dvl_;   // the last published DVL reading
-  std::vector<floe_msgs::chla_sample_t> chla_sent_;      // every sample, by seq (sent again on request)
-  std::vector<std::pair<std::int64_t, std::int64_t>> chla_requests_;  // [from, to) asked for
-  std::set<const floe::runtime::SensorFault*> sensor_fault_announced_;
-  std::int64_t chla_seq_ = 0;
+  std::unique_ptr<floe::runtime::SensorFaultInjector> faults_;  // faults.sensor on the chla and dvl messages
+  floe::runtime::ChlaArchive chla_sent_;                         // every sample, by seq (sent again on request)
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_state_out_;
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_truth_out_;
   floe::runtime::Publisher<floe_msgs::chla_sample_t> chla_sample_out_;

@@ -18,6 +18,12 @@ if(TARGET floe_gp)
   target_link_libraries(floe_gp_link PUBLIC floe_runtime floe_gp PRIVATE floe_warnings)
 endif()
 
+# floe-sim's runtime side (sim block, injected sensor faults, the Chla archive).
+if(TARGET floe_world AND TARGET floe_vehicle)
+  add_library(floe_sim_link sim_link.cpp)
+  target_link_libraries(floe_sim_link PUBLIC floe_runtime floe_world floe_vehicle PRIVATE floe_warnings)
+endif()
+
 # What floe-ltp and floe-stp share (planner block, message conversions).
 if(TARGET floe_planning)
   add_library(floe_planner_link planner_link.cpp)
