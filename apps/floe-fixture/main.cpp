@@ -43,7 +43,10 @@ class FixtureProcess : public Process {
       auto rng = std::make_shared<floe::core::Rng>(seed(task));
       auto count = std::make_shared<std::int64_t>(0);
       const auto out = publishes(floe::runtime::Channel<floe_msgs::demo_payload_t>{channel.c_str()});
-      add_task_from_config(t, "rate", 1.0, task, [this, out, task, rng, count](std::int64_t utime) {
+      double rate = 1.0;  // Hz
+      t.optional("rate", rate, floe::core::positive());
+      add_task(task, rate, floe::runtime::period_for_rate(t, "rate", rate, run_config().clock),
+               [this, out, task, rng, count](std::int64_t utime) {
         maybe_fail(utime);
         burn();
         floe_msgs::demo_payload_t m{};

@@ -27,7 +27,9 @@ class Producer : public Process {
   explicit Producer(const ProcessContext& ctx) : Process(ctx) {
     auto r = section();
     out_ = publishes(kDemo);
-    add_task_from_config(r, "rate", 1.0, "produce", [this](std::int64_t t) {
+    double rate = 1.0;
+    r.optional("rate", rate, floe::core::positive());
+    add_task("produce", rate, floe::runtime::period_for_rate(r, "rate", rate, run_config().clock), [this](std::int64_t t) {
       floe_msgs::demo_payload_t m{};
       m.utime = t;
       m.source = name();
@@ -49,7 +51,9 @@ class Consumer : public Process {
       ++received;
     });
     auto r = section();
-    add_task_from_config(r, "rate", 1.0, "consume", [this](std::int64_t t) {
+    double rate = 1.0;
+    r.optional("rate", rate, floe::core::positive());
+    add_task("consume", rate, floe::runtime::period_for_rate(r, "rate", rate, run_config().clock), [this](std::int64_t t) {
       seen.emplace_back(t, latest);
     });
     r.finish();

@@ -25,8 +25,12 @@ class CountingProcess : public floe::runtime::Process {
  public:
   explicit CountingProcess(const floe::runtime::ProcessContext& ctx) : Process(ctx) {
     auto r = section();
-    for (const std::string key : {"a", "b", "c", "d"})
-      add_task_from_config(r, key, 1.0, key, [this, key](std::int64_t) { ++runs[key]; });
+    for (const std::string key : {"a", "b", "c", "d"}) {
+      double rate = 1.0;
+      r.optional(key, rate, floe::core::positive());
+      add_task(key, rate, floe::runtime::period_for_rate(r, key, rate, run_config().clock),
+               [this, key](std::int64_t) { ++runs[key]; });
+    }
     r.finish();
   }
   std::map<std::string, int> runs;
