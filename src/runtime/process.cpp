@@ -52,13 +52,6 @@ void Process::add_task(const std::string& name, double rate_hz, std::int64_t per
   stats_.push_back(s);
 }
 
-void Process::add_task_from_config(floe::core::ConfigReader& r, const std::string& key, double default_rate_hz,
-                                   const std::string& name, std::function<void(std::int64_t)> fn) {
-  double rate = default_rate_hz;
-  const std::int64_t period = read_rate(r, key, rate, run_.clock);
-  add_task(name, rate, period, std::move(fn));
-}
-
 void Process::warn(const std::string& text) {
   ++warnings_;
   last_warning_ = text;

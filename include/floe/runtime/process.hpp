@@ -115,11 +115,8 @@ class Process : private ClockHost {
     publications_.push_back({channel.name, Msg::getTypeName()});
     return Publisher<Msg>(lcm_, channel.name);
   }
-  // rate_hz for the status message; period_us from read_rate()/period_for_rate().
+  // rate_hz for the status message; period_us from period_for_rate() (schedule.hpp).
   void add_task(const std::string& name, double rate_hz, std::int64_t period_us, std::function<void(std::int64_t)> fn);
-  // A task with a rate key in this process's section ("rate" etc.), checked against the tick.
-  void add_task_from_config(floe::core::ConfigReader& r, const std::string& key, double default_rate_hz,
-                            const std::string& name, std::function<void(std::int64_t)> fn);
 
   // ---- while running ----
   void warn(const std::string& text);
