@@ -1,7 +1,6 @@
 #include "floe/runtime/run_config.hpp"
 
 #include "floe/core/random.hpp"
-#include "floe/runtime/schedule.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -193,15 +192,6 @@ RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
   if (rc.clock.mode == ClockMode::Lockstep && !rc.processes.empty() && !rc.find(rc.clock.master))
     top.fail("clock", "master to name a process of this file", "'" + rc.clock.master + "'");
   return rc;
-}
-
-std::int64_t read_rate(ConfigReader& r, const std::string& key, double& rate_hz, const ClockConfig& clock,
-                       bool required) {
-  if (required)
-    r.required(key, rate_hz, floe::core::positive());
-  else
-    r.optional(key, rate_hz, floe::core::positive());
-  return period_for_rate(r, key, rate_hz, clock);
 }
 
 }  // namespace floe::runtime

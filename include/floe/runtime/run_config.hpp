@@ -129,11 +129,6 @@ RunConfig load_run_config(const floe::core::ConfigDocument& doc);
 // Top-level keys that belong to the run, not to a component.
 const std::vector<std::string>& run_level_keys();
 
-// Reads a task rate (Hz) and checks that its period is a whole number of
-// lockstep ticks (in lockstep mode). Returns the period in microseconds.
-std::int64_t read_rate(floe::core::ConfigReader& r, const std::string& key, double& rate_hz,
-                       const ClockConfig& clock, bool required = false);
-
 // Microseconds <-> seconds. Rounds to the nearest microsecond.
 std::int64_t seconds_to_utime(double seconds);
 inline double utime_to_seconds(std::int64_t utime) { return static_cast<double>(utime) * 1e-6; }

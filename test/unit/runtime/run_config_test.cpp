@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "floe/runtime/run_config.hpp"
+#include "floe/runtime/schedule.hpp"
 
 using floe::core::ConfigDocument;
 using floe::core::ConfigError;
@@ -81,8 +82,9 @@ TEST(RunConfig, RateMustBeWholeTicks) {
   const auto rc = load_run_config(doc);
   auto r = doc.section("sim");
   double rate = 0;
+  r.optional("rate", rate, floe::core::positive());
   try {
-    floe::runtime::read_rate(r, "rate", rate, rc.clock);
+    floe::runtime::period_for_rate(r, "rate", rate, rc.clock);
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(),
@@ -92,11 +94,18 @@ TEST(RunConfig, RateMustBeWholeTicks) {
   // 20 Hz = 1 tick, 0.5 Hz = 40 ticks: fine.
   auto ok = ConfigDocument::from_string("clock: {tick: 0.05}\nsim: {a: 20, b: 0.5}", "run.yaml");
   auto r2 = ok.section("sim");
-  EXPECT_EQ(floe::runtime::read_rate(r2, "a", rate, rc.clock), 50000);
-  EXPECT_EQ(floe::runtime::read_rate(r2, "b", rate, rc.clock), 2000000);
+  EXPECT_EQ(floe::runtime::period_for_rate(r2, "a", 20.0, rc.clock), 50000);
+  EXPECT_EQ(floe::runtime::period_for_rate(r2, "b", 0.5, rc.clock), 2000000);
   // Realtime mode does not need whole ticks.
   auto rt = load_run_config(ConfigDocument::from_string("clock: {mode: realtime, tick: 0.05}", "run.yaml"));
-  EXPECT_EQ(floe::runtime::read_rate(r, "rate", rate, rt.clock), 333333);
+  EXPECT_EQ(floe::runtime::period_for_rate(r, "rate", rate, rt.clock), 333333);
+  // A key below the block is named by its path; a rate that is not > 0 is refused.
+  try {
+    floe::runtime::period_for_rate(r, "sensors.chla.rate", 0.0, rc.clock);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "run.yaml: sim.sensors.chla.rate: expected a rate > 0 Hz, got 0.000000");
+  }
 }
 
 TEST(ClockArithmetic, SecondsAndMicroseconds) {
