@@ -55,8 +55,7 @@ class StpProcess : public Process {
     if (config.ltp_max_age <= 0.0) {
       // The LTP's own rate (its block, or its default) fixes how old its plan may get.
       floe::planning::LtpConfig ltp;
-      auto lr = document().optional_section("ltp");
-      lr.optional("rate", ltp.rate, floe::core::positive());
+      floe::planning::load_ltp_config(document().optional_section("ltp"), ltp);
       tracker.ltp_max_age = floe::core::default_max_age(ltp.rate);
     }
     tracker_ = std::make_unique<floe::planning::StpTracker>(options, tracker, config.planner);
