@@ -4,32 +4,23 @@
 
 #include "floe/control/config.hpp"
 #include "floe/core/angles.hpp"
+#include "../config_fixture.hpp"
 
 using floe::control::ControlConfig;
 using floe::control::LawnmowerAxis;
 using floe::control::ReferenceKind;
 using floe::control::ReferenceSource;
 using floe::control::TurnDirection;
-using floe::core::ConfigDocument;
-using floe::core::ConfigError;
 using floe::core::deg_to_rad;
 
 namespace {
 
 ControlConfig load(const std::string& yaml) {
-  const auto doc = ConfigDocument::from_string(yaml, "run.yaml");
-  ControlConfig c;
-  floe::control::load_control_config(doc.section("control"), c);
-  return c;
+  return floe::test::load_block<ControlConfig>(yaml, "control", floe::control::load_control_config);
 }
 
 std::string error_of(const std::string& yaml) {
-  try {
-    load(yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return floe::test::config_error([&] { load(yaml); });
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 
 #include "floe/core/config.hpp"
 #include "floe/gp/gaussian_process.hpp"
+#include "../config_fixture.hpp"
 
 namespace floe::gp::test {
 
@@ -65,14 +66,7 @@ inline std::vector<Eigen::Vector3d> lawnmower(std::size_t n, double spacing = 10
 }
 
 // The one-line ConfigError message `f` throws ("no error" when none).
-inline std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const floe::core::ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using floe::test::config_error;
 
 inline Hyperparameters hyperparameters(double signal_std, const Eigen::Vector3d& lengthscales, double noise_std) {
   Hyperparameters h;

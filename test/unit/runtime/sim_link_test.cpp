@@ -7,9 +7,9 @@
 
 #include "floe/core/config.hpp"
 #include "floe/runtime/sim_link.hpp"
+#include "../config_fixture.hpp"
 
 using floe::core::ConfigDocument;
-using floe::core::ConfigError;
 using floe::runtime::ChlaArchive;
 using floe::runtime::SensorFault;
 using floe::runtime::SensorFaultInjector;
@@ -19,19 +19,12 @@ using floe::runtime::SimConfig;
 namespace {
 
 SimConfig load(const std::string& yaml) {
-  const auto doc = ConfigDocument::from_string(yaml, "run.yaml");
-  SimConfig c;
-  floe::runtime::load_sim_config(doc.section("sim"), c);
-  return c;
+  return floe::test::load_block<SimConfig>(
+      yaml, "sim", [](floe::core::ConfigReader r, SimConfig& c) { floe::runtime::load_sim_config(r, c); });
 }
 
 std::string error_of(const std::string& yaml) {
-  try {
-    load(yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return floe::test::config_error([&] { load(yaml); });
 }
 
 floe_msgs::chla_sample_t chla(std::int64_t utime, double value) {
