@@ -110,7 +110,6 @@ class SimProcess : public Process {
   void on_finish(bool) override { publish_safety(now()); }
 
  private:
-
   // Integrates the truth to mission time t (idempotent within a tick).
   void advance(std::int64_t t) {
     const double ts = utime_to_seconds(t);
