@@ -7,6 +7,7 @@ add_library(floe_runtime
   process.cpp
   realtime_loop.cpp
   run_config.cpp
+  schedule.cpp
   supervision.cpp)
 target_link_libraries(floe_runtime PUBLIC floe_core floe_msgs ${FLOE_LCM_TARGET} PRIVATE floe_warnings)
 target_sources(floe_runtime PRIVATE launcher.cpp)
@@ -16,6 +17,12 @@ target_sources(floe_runtime PRIVATE log.cpp)
 if(TARGET floe_gp)
   add_library(floe_gp_link gp_link.cpp)
   target_link_libraries(floe_gp_link PUBLIC floe_runtime floe_gp PRIVATE floe_warnings)
+endif()
+
+# floe-sim's runtime side (sim block, injected sensor faults, the Chla archive).
+if(TARGET floe_world AND TARGET floe_vehicle)
+  add_library(floe_sim_link sim_link.cpp)
+  target_link_libraries(floe_sim_link PUBLIC floe_runtime floe_world floe_vehicle PRIVATE floe_warnings)
 endif()
 
 # What floe-ltp and floe-stp share (planner block, message conversions).
