@@ -165,8 +165,7 @@ int run_log_export_plans(const std::vector<std::string>& argv) {
   fp::StpConfig stp;
   fp::load_stp_config(doc.optional_section("stp"), stp);
   floe::gp::GpConfig gp_config;
-  floe::runtime::GpProcessSettings gp_process;
-  floe::runtime::load_gp_block(doc.optional_section("gp"), gp_config, gp_process);
+  floe::gp::load_gp_config(doc.optional_section("gp"), gp_config);
   RunLog L = read_run_log(log_path.string());
 
   fp::PlanSequence head;
