@@ -56,6 +56,7 @@ class LtpProcess : public Process {
  public:
   explicit LtpProcess(const ProcessContext& ctx) : Process(ctx) {
     floe::runtime::load_planner_settings(document().optional_section("planner"), settings_);
+    floe::runtime::apply_box_margin(document(), settings_);  // position bounds inside world.box
     floe::runtime::GpProcessSettings gp_process;
     floe::runtime::load_gp_block(document().optional_section("gp"), gp_config_, gp_process);
     auto r = section();

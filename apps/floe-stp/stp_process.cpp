@@ -46,6 +46,7 @@ class StpProcess : public Process {
  public:
   explicit StpProcess(const ProcessContext& ctx) : Process(ctx) {
     floe::runtime::load_planner_settings(document().optional_section("planner"), settings_);
+    floe::runtime::apply_box_margin(document(), settings_);  // position bounds inside world.box
     auto r = section();
     floe::planning::StpConfig config;
     floe::planning::load_stp_config(r, config);  // every key of the block

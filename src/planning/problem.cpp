@@ -9,8 +9,33 @@
 
 namespace floe::planning {
 
+namespace {
+// p - c in the ridge's own axes (turned back by its yaw).
+Eigen::Vector3d ridge_frame(const Ridge& r, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d d = p - r.center;
+  const double c = std::cos(r.yaw), s = std::sin(r.yaw);
+  return Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+}
+}  // namespace
+
 double Ridge::level(const Eigen::Vector3d& p) const {
-  return ((p - center).array() / semi_axes.array()).square().sum();
+  if (yaw == 0.0) return ((p - center).array() / semi_axes.array()).square().sum();
+  return (ridge_frame(*this, p).array() / semi_axes.array()).square().sum();
+}
+
+Eigen::Vector3d Ridge::gradient(const Eigen::Vector3d& p) const {
+  if (yaw == 0.0) return 2.0 * ((p - center).array() / semi_axes.array().square()).matrix();
+  const Eigen::Vector3d g = 2.0 * (ridge_frame(*this, p).array() / semi_axes.array().square()).matrix();
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return Eigen::Vector3d(c * g.x() - s * g.y(), s * g.x() + c * g.y(), g.z());
+}
+
+Eigen::Matrix3d Ridge::curvature() const {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  Eigen::Matrix3d rot;
+  rot << c, -s, 0, s, c, 0, 0, 0, 1;
+  const Eigen::Vector3d inv = (2.0 / semi_axes.array().square()).matrix();
+  return rot * inv.asDiagonal() * rot.transpose();
 }
 
 double Constraints::z_min() const { return std::max(bounds.z.lo, ice_draft + min_clearance); }

@@ -129,7 +129,10 @@ void ShootingNlp::build_structure() {
         jac_cols_.push_back(state_index(k) + c);
       }
 
-  position_hessian_full_ = static_cast<bool>(problem_.position_cost);
+  // A yawed ridge couples x and y in the curvature: the full 3x3 block then.
+  bool yawed = false;
+  for (const Ridge& r : problem_.constraints.ridges) yawed = yawed || r.yaw != 0.0;
+  position_hessian_full_ = static_cast<bool>(problem_.position_cost) || yawed;
   position_hessian_diag_ = !position_hessian_full_ && nr > 0;
   hess_rows_.clear();
   hess_cols_.clear();
@@ -317,8 +320,7 @@ bool ShootingNlp::eval_jac_g(Index, const Number* x, bool new_x, Index, Index ne
   for (int k = 1; k <= n; ++k) {
     const Eigen::Vector3d p = Eigen::Map<const Eigen::Vector3d>(x + state_index(k));
     for (const Ridge& ridge : ridges) {
-      const Eigen::Vector3d grad =
-          2.0 * ((p - ridge.center).array() / ridge.semi_axes.array().square()).matrix();
+      const Eigen::Vector3d grad = ridge.gradient(p);
       for (int c = 0; c < 3; ++c) values[e++] = grad[c];
     }
   }
@@ -352,7 +354,11 @@ bool ShootingNlp::eval_h(Index, const Number* x, bool new_x, Number obj_factor, 
     if (problem_.position_cost && obj_factor != 0.0) h = obj_factor * cost_hessians_[static_cast<std::size_t>(k - 1)];
     for (int r = 0; r < nr; ++r) {
       const double l = lambda[5 * n + (k - 1) * nr + r];
-      h.diagonal() += (2.0 * l / ridges[static_cast<std::size_t>(r)].semi_axes.array().square()).matrix();
+      const Ridge& ridge = ridges[static_cast<std::size_t>(r)];
+      if (ridge.yaw == 0.0)
+        h.diagonal() += (2.0 * l / ridge.semi_axes.array().square()).matrix();
+      else
+        h += l * ridge.curvature();
     }
     if (position_hessian_full_) {
       for (int a = 0; a < 3; ++a)

@@ -20,5 +20,5 @@ endif()
 # What floe-ltp and floe-stp share (planner block, message conversions).
 if(TARGET floe_planning)
   add_library(floe_planner_link planner_link.cpp)
-  target_link_libraries(floe_planner_link PUBLIC floe_runtime floe_planning PRIVATE floe_warnings)
+  target_link_libraries(floe_planner_link PUBLIC floe_runtime floe_planning floe_world PRIVATE floe_warnings)
 endif()

@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "floe/core/angles.hpp"
 #include "floe/planning/config.hpp"
 #include "floe/runtime/run_config.hpp"
+#include "floe/world/box.hpp"
 
 namespace floe::runtime {
 
@@ -40,7 +42,73 @@ void load_lawnmower(ConfigReader r, floe::planning::LawnmowerSpec& l) {
   r.finish();
 }
 
+// planner.box_margin: auto (absent) or metres in [0, 1000].
+void load_box_margin(ConfigReader& r, PlannerSettings& s) {
+  if (!r.has("box_margin")) {
+    r.raw("box_margin");
+    return;
+  }
+  const YAML::Node n = r.raw("box_margin");
+  if (n.IsScalar() && n.Scalar() == "auto") {
+    s.box_margin.reset();
+    return;
+  }
+  double m = 0.0;
+  r.optional("box_margin", m, floe::core::Check<double>{"auto or a margin in metres in [0, 1000]",
+                                                        [](double v) { return v >= 0.0 && v <= 1000.0; }});
+  s.box_margin = m;
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string interval_text(const floe::planning::Interval& i) {
+  return "[" + num(i.lo) + ", " + num(i.hi) + "]";
+}
+
 }  // namespace
+
+double box_margin(const floe::core::ConfigDocument& doc, const PlannerSettings& s) {
+  if (s.box_margin) return *s.box_margin;
+  floe::planning::StpConfig stp;
+  floe::planning::load_stp_config(doc.optional_section("stp"), stp);
+  return floe::world::automatic_box_margin(stp.max_lead, s.bounds.u.hi, 1.0 / stp.rate);
+}
+
+double apply_box_margin(const floe::core::ConfigDocument& doc, PlannerSettings& s) {
+  const double margin = box_margin(doc, s);
+  floe::world::MissionBox box;
+  floe::world::load_mission_box(doc.optional_section("world").optional_section("box"), box);
+  const floe::world::MissionBox inner = box.inset(margin);
+  floe::planning::Interval* axes[3] = {&s.bounds.x, &s.bounds.y, &s.bounds.z};
+  const char* names[3] = {"x", "y", "z"};
+  const std::string where = doc.file() + ": planner.box_margin";
+  const std::string rule = " (planner.bounds inside world.box by the box margin " + num(margin) + " m)";
+  for (int i = 0; i < 3; ++i) {
+    axes[i]->lo = std::max(axes[i]->lo, inner.min[i]);
+    axes[i]->hi = std::min(axes[i]->hi, inner.max[i]);
+    if (axes[i]->lo > axes[i]->hi)
+      throw floe::core::ConfigError(where + ": expected position bounds left on " + names[i] + rule + ", got none: " +
+                                    interval_text(*axes[i]));
+  }
+  if (s.kind == PlannerKind::Lawnmower) {
+    const auto& l = s.lawnmower;
+    for (int i = 0; i < 2; ++i)
+      if (l.box_min[i] < axes[i]->lo || l.box_max[i] > axes[i]->hi)
+        throw floe::core::ConfigError(doc.file() + ": planner.lawnmower: expected a survey inside the planners' " +
+                                      names[i] + " bounds " + interval_text(*axes[i]) + rule + ", got [" +
+                                      num(l.box_min[i]) + ", " +
+                                      num(l.box_max[i]) + "]");
+    for (const double z : l.depths)
+      if (z < s.bounds.z.lo || z > s.bounds.z.hi)
+        throw floe::core::ConfigError(doc.file() + ": planner.lawnmower.depths: expected depths inside the planners' z bounds " +
+                                      interval_text(s.bounds.z) + rule + ", got " + num(z));
+  }
+  return margin;
+}
 
 void load_planner_settings(ConfigReader r, PlannerSettings& s) {
   r.optional_enum("kind", s.kind, {{"adaptive", PlannerKind::Adaptive}, {"lawnmower", PlannerKind::Lawnmower}});
@@ -60,6 +128,7 @@ void load_planner_settings(ConfigReader r, PlannerSettings& s) {
   r.optional("clearance_margin", s.clearance_margin, floe::core::in_range(0.0, 50.0));
   r.optional("ridge_margin", s.ridge_margin, floe::core::in_range(0.0, 100.0));
   r.optional("default_draft", s.default_draft, floe::core::in_range(0.0, 100.0));
+  load_box_margin(r, s);
   load_lawnmower(r.optional_section("lawnmower"), s.lawnmower);
   r.finish();
 }
@@ -90,17 +159,10 @@ floe::planning::Constraints make_constraints(const PlannerSettings& s, const std
     for (int i = 0; i < ridges->num_ridges; ++i) {
       floe::planning::Ridge r;
       r.center = Eigen::Vector3d(ridges->center[i][0], ridges->center[i][1], ridges->center[i][2]);
-      // The planners' ridges are axis-aligned: a yawed ridge is replaced by an
-      // axis-aligned ellipsoid that contains it (sqrt(2) times the half-widths of
-      // the rotated ellipse's bounding box: that ellipse passes through the box's corners).
-      const double yaw = ridges->yaw[i];
-      Eigen::Vector3d ax(ridges->semi_axes[i][0], ridges->semi_axes[i][1], ridges->semi_axes[i][2]);
-      if (std::fabs(std::sin(yaw)) > 1e-9) {
-        const double c0 = std::cos(yaw), s0 = std::sin(yaw);
-        const double ex = std::sqrt(ax.x() * ax.x() * c0 * c0 + ax.y() * ax.y() * s0 * s0);
-        const double ey = std::sqrt(ax.x() * ax.x() * s0 * s0 + ax.y() * ax.y() * c0 * c0);
-        ax = Eigen::Vector3d(ex * std::sqrt(2.0), ey * std::sqrt(2.0), ax.z());
-      }
+      // The planners take the ridge as detected, yaw included (planning::Ridge::yaw),
+      // each semi-axis inflated by the margin.
+      const Eigen::Vector3d ax(ridges->semi_axes[i][0], ridges->semi_axes[i][1], ridges->semi_axes[i][2]);
+      r.yaw = ridges->yaw[i];
       r.semi_axes = ax + Eigen::Vector3d::Constant(s.ridge_margin);
       c.ridges.push_back(r);
     }

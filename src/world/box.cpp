@@ -12,4 +12,15 @@ double MissionBox::distance_outside(const Eigen::Vector3d& p) const {
   return (below + above).norm();
 }
 
+MissionBox MissionBox::inset(double margin) const {
+  MissionBox b;
+  b.min = min.array() + margin;
+  b.max = max.array() - margin;
+  return b;
+}
+
+double automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s) {
+  return max_lead_m + u_max_mps * stp_period_s;
+}
+
 }  // namespace floe::world

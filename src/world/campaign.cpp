@@ -331,6 +331,23 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
     b.planner_bounds.min[i] = r[0];
     b.planner_bounds.max[i] = r[1];
   }
+  // planner.box_margin (runtime/planner_link.hpp): the planners' position
+  // bounds end that far inside the mission box; auto is
+  // automatic_box_margin(stp.max_lead, planner.bounds.u's top, 1 / stp.rate).
+  const YAML::Node bm = root["planner"] ? root["planner"]["box_margin"] : YAML::Node();
+  if (bm && !(bm.IsScalar() && bm.Scalar() == "auto")) {
+    if (!core::convert_node(bm, b.box_margin_m) || !(b.box_margin_m >= 0.0))
+      fail_at(f, "planner.box_margin", "auto or a margin in metres >= 0", bm);
+  } else {
+    const YAML::Node u = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["u"] : YAML::Node();
+    std::array<double, 2> ur{2.0, 2.0};
+    if (u && !core::convert_node(u, ur)) fail_at(f, "planner.bounds.u", "[lo, hi]", u);
+    b.box_margin_m = automatic_box_margin(yaml_double(root, {"stp", "max_lead"}, 4.0, f), ur[1],
+                                          1.0 / yaml_double(root, {"stp", "rate"}, 5.0, f));
+  }
+  const MissionBox inner = b.world.box.inset(b.box_margin_m);
+  b.planner_bounds.min = b.planner_bounds.min.cwiseMax(inner.min);
+  b.planner_bounds.max = b.planner_bounds.max.cwiseMin(inner.max);
   return b;
 }
 

@@ -26,17 +26,6 @@ Check<Eigen::Vector3d> all_positive3() {
   return {"a sequence of 3 numbers > 0", [](const Eigen::Vector3d& v) { return (v.array() > 0).all(); }};
 }
 
-void load_box(ConfigReader r, MissionBox& box) {
-  const char* axes[3] = {"x", "y", "z"};
-  for (int i = 0; i < 3; ++i) {
-    std::array<double, 2> range{box.min[i], box.max[i]};
-    r.optional(axes[i], range, ordered_range());
-    box.min[i] = range[0];
-    box.max[i] = range[1];
-  }
-  r.finish();
-}
-
 void load_ice(ConfigReader r, WorldConfig& cfg) {
   r.optional_enum<IceSource>("source", cfg.ice_source,
                              {{"fractal", IceSource::Fractal}, {"csv", IceSource::Csv}, {"flat", IceSource::Flat}});
@@ -88,8 +77,19 @@ void load_blob(ConfigReader& r, ChlaBlob& blob) {
 
 }  // namespace
 
+void load_mission_box(ConfigReader r, MissionBox& box) {
+  const char* axes[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    std::array<double, 2> range{box.min[i], box.max[i]};
+    r.optional(axes[i], range, ordered_range());
+    box.min[i] = range[0];
+    box.max[i] = range[1];
+  }
+  r.finish();
+}
+
 void load_world_config(ConfigReader r, WorldConfig& cfg) {
-  load_box(r.optional_section("box"), cfg.box);
+  load_mission_box(r.optional_section("box"), cfg.box);
   load_ice(r.optional_section("ice"), cfg);
   r.optional("ridge_drift", cfg.ridge_drift);
 

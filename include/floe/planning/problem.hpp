@@ -6,9 +6,10 @@
 //   x_lo <= x_k <= x_hi, y, z, theta likewise; psi free       (state bounds)
 //   u_lo <= u_k <= u_hi, q, r likewise                        (input bounds, k = 0..N-1)
 //   z_k >= t_ice + a_ice,max  (ice draft + minimum clearance; paper 4.2 (1))
-//   (p_k - c_i)^T P_i (p_k - c_i) >= 1, P_i = diag(1/a^2, 1/b^2, 1/c^2)
+//   (p_k - c_i)^T P_i (p_k - c_i) >= 1, P_i = R_i diag(1/a^2, 1/b^2, 1/c^2) R_i^T
 //                                  for every ridge i        (paper 4.2 (2))
-// Ridges are axis-aligned in NED (the paper's and the spec's have no yaw).
+// R_i turns by the ridge's yaw about the vertical (the paper's ridges have
+// yaw 0: P_i diagonal; those are evaluated exactly as the axis-aligned form).
 //
 // LTP objective (paper (5), Q = diag(w_var, w_mean), R = diag(w_input)):
 //   sum_{k=1..N} -(w_var V(p_k)^2 + w_mean m(p_k)^2) + sum_{k=0..N-1} nu_k^T R nu_k
@@ -49,9 +50,13 @@ struct Bounds {
 
 struct Ridge {
   Eigen::Vector3d center{100.0, 100.0, 0.0};    // NED (m)
-  Eigen::Vector3d semi_axes{75.0, 7.5, 15.0};   // a, b, c along x, y, z (m)
+  Eigen::Vector3d semi_axes{75.0, 7.5, 15.0};   // a, b, c along x, y, z (m) turned by yaw
+  double yaw = 0.0;                              // rad about the vertical (NED: x toward y)
   // (p - c)^T P (p - c): >= 1 outside the ellipsoid.
   double level(const Eigen::Vector3d& p) const;
+  // d level / d p and d2 level / d p2 (= 2 P, constant).
+  Eigen::Vector3d gradient(const Eigen::Vector3d& p) const;
+  Eigen::Matrix3d curvature() const;
 };
 
 struct Constraints {

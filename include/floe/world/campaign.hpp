@@ -57,9 +57,12 @@
 //
 // Rejection rules (world::kRejectionRules), checked in this order on the
 // drawn world with the base config's planner settings (planner.ridge_margin,
-// planner.min_clearance + planner.clearance_margin, planner.bounds):
+// planner.min_clearance + planner.clearance_margin, planner.bounds inside
+// world.box by planner.box_margin):
 //   start_outside_box    the start is not inside the mission box and the
-//                        planner bounds (no first plan exists outside them)
+//                        planners' position bounds (no first plan exists
+//                        outside them; with the box margin, a start within
+//                        the margin of a face is rejected here)
 //   start_in_ridge_margin the start is inside a ridge inflated by ridge_margin
 //                        (the planners' constraint set, so no first plan exists)
 //   start_above_clearance the start is shallower than draft + min_clearance
@@ -155,7 +158,11 @@ struct CampaignBase {
   double start_heading_deg = 0.0;
   double ridge_margin_m = 12.0;      // planner.ridge_margin
   double min_clearance_m = 6.0;      // planner.min_clearance + planner.clearance_margin
-  MissionBox planner_bounds;          // planner.bounds.{x, y, z} (default [0, 300]² x [0, 30])
+  // The planners' position bounds: planner.bounds.{x, y, z} (default [0, 300]² x [0, 30])
+  // narrowed to world.box shrunk by box_margin_m on every face, as floe-ltp and
+  // floe-stp narrow them (runtime::apply_box_margin).
+  MissionBox planner_bounds;
+  double box_margin_m = 4.4;         // planner.box_margin, or auto: automatic_box_margin (box.hpp)
 };
 // ConfigError when the base's world block or the planner keys read are bad.
 CampaignBase load_campaign_base(const std::string& path, const std::vector<std::string>& sets);

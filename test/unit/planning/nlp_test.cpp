@@ -214,6 +214,16 @@ TEST(ShootingNlp, DerivativesWithoutPositionCost) {
   check_derivatives(*nlp, 1, 4);
 }
 
+TEST(ShootingNlp, DerivativesWithYawedRidges) {
+  // A yawed ridge couples x and y: the full 3x3 position block of the Hessian.
+  fp::ShootingProblem p = small_problem(nullptr, 5);
+  p.constraints.ridges[0].yaw = 0.6;
+  p.constraints.ridges[1].yaw = -1.2;
+  const auto nlp = make_nlp(p);
+  EXPECT_EQ(nlp->hessian_nonzeros(), 6 + 4 * 15 + 6 * 5);
+  check_derivatives(*nlp, 5, 4);
+}
+
 TEST(ShootingNlp, DerivativesWithAnalyticPositionCost) {
   const auto nlp = make_nlp(small_problem(std::make_shared<BumpCost>(), 5));
   check_derivatives(*nlp, 2, 4);
