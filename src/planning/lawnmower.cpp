@@ -1,9 +1,11 @@
 #include "floe/planning/lawnmower.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "floe/core/angles.hpp"
+#include "floe/planning/fallback.hpp"
 #include "floe/planning/model.hpp"
 
 namespace floe::planning {
@@ -43,6 +45,17 @@ bool reached(const State& eta, const Eigen::Vector3d& wp, double radius) {
   return std::hypot(eta[0] - wp.x(), eta[1] - wp.y()) < radius;
 }
 
+// The smallest clearance (fallback.hpp: to the x, y bounds and the ridges)
+// on a level run of `distance` from eta's position on heading psi.
+double run_clearance(const State& eta, double psi, double distance, const Constraints& c) {
+  double out = std::numeric_limits<double>::infinity();
+  for (int i = 1; i <= 4; ++i) {
+    const Eigen::Vector3d q(eta[0] + distance * i / 4 * std::cos(psi), eta[1] + distance * i / 4 * std::sin(psi), eta[2]);
+    out = std::min(out, clearance(q, c));
+  }
+  return out;
+}
+
 Input pursue(const State& eta, const Eigen::Vector3d& wp, const Constraints& c, const LawnmowerSpec& s) {
   const double dx = wp.x() - eta[0], dy = wp.y() - eta[1];
   const double heading_error = floe::core::wrap_pi(std::atan2(dy, dx) - eta[4]);
@@ -52,13 +65,34 @@ Input pursue(const State& eta, const Eigen::Vector3d& wp, const Constraints& c, 
   nu[0] = c.bounds.u.lo;
   nu[1] = c.bounds.q.clamp(s.pitch_gain * (theta_d - eta[3]));
   nu[2] = c.bounds.r.clamp(s.yaw_gain * heading_error);
+  // Avoidance: when the run ahead (twice the tightest turn's radius) on the
+  // heading this input turns to reaches a ridge margin or a position bound,
+  // turn at the full rate toward the side with more clearance 45 deg off.
+  const double r_max = std::min(-c.bounds.r.lo, c.bounds.r.hi);
+  if (r_max > 0) {
+    const double look = 2.0 * nu[0] / r_max;
+    const double psi_next = eta[4] + nu[2] * 2.0;  // the heading the pursuit turns to in 2 s
+    if (run_clearance(eta, psi_next, look, c) < 0.0) {
+      const double left = run_clearance(eta, eta[4] - M_PI / 4, look, c);
+      const double right = run_clearance(eta, eta[4] + M_PI / 4, look, c);
+      nu[2] = right >= left ? c.bounds.r.hi : c.bounds.r.lo;
+    }
+  }
   return nu;
 }
+
+// A waypoint the planners cannot reach: outside the x, y bounds or inside a ridge margin.
+bool blocked(const Eigen::Vector3d& wp, const Constraints& c) { return clearance(wp, c) < 0.0; }
 
 }  // namespace
 
 Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& constraints, const Horizon& horizon) {
-  while (reached(eta0, waypoints_[index_], spec_.capture_radius)) {
+  // Reached waypoints, and those inside a ridge margin or past the bounds
+  // (never reached), advance the survey; at most one lap per call.
+  for (std::size_t skipped = 0; skipped < waypoints_.size() &&
+                                (reached(eta0, waypoints_[index_], spec_.capture_radius) ||
+                                 blocked(waypoints_[index_], constraints));
+       ++skipped) {
     if (++index_ == waypoints_.size()) {
       index_ = 0;
       ++laps_;
@@ -73,7 +107,11 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
   State eta = eta0;
   std::size_t k_index = index_;
   for (int k = 0; k < horizon.steps; ++k) {
-    if (reached(eta, waypoints_[k_index], spec_.capture_radius)) k_index = (k_index + 1) % waypoints_.size();
+    for (std::size_t skipped = 0; skipped < waypoints_.size() &&
+                                  (reached(eta, waypoints_[k_index], spec_.capture_radius) ||
+                                   blocked(waypoints_[k_index], constraints));
+         ++skipped)
+      k_index = (k_index + 1) % waypoints_.size();
     const Input nu = pursue(eta, waypoints_[k_index], constraints, spec_);
     eta = rk4_step(eta, nu, horizon.dt);
     p.inputs.col(k) = nu;

@@ -230,7 +230,14 @@ LeadRuleResult apply_lead_rule(const State& planner_state, const Eigen::Vector3d
   const Eigen::Vector3d lead_vector = planner_state.head<3>() - p_vehicle;
   out.lead = lead_vector.norm();
   if (!(out.lead > max_lead)) return out;
-  const Eigen::Vector3d on_sphere = p_vehicle + lead_vector * (max_lead / out.lead);
+  // The point on the sphere, kept inside the position bounds: a vehicle that
+  // ran wide past a bound never drags the planner state out of it.
+  Eigen::Vector3d on_sphere = p_vehicle + lead_vector * (max_lead / out.lead);
+  const Eigen::Vector3d unclamped = on_sphere;
+  on_sphere.x() = constraints.bounds.x.clamp(on_sphere.x());
+  on_sphere.y() = constraints.bounds.y.clamp(on_sphere.y());
+  on_sphere.z() = constraints.bounds.z.clamp(on_sphere.z());
+  const double sphere_lead = on_sphere == unclamped ? max_lead : (on_sphere - p_vehicle).norm();
   // s = 0: the sphere point; s = 1: eta_check.
   const auto at = [&](double s) {
     State st = planner_state;
@@ -243,7 +250,7 @@ LeadRuleResult apply_lead_rule(const State& planner_state, const Eigen::Vector3d
   };
   out.pulled = true;
   out.state = at(0.0);
-  out.lead = max_lead;
+  out.lead = sphere_lead;
   if (admissible(out.state) || !admissible(planner_state)) return out;
   const double segment = (planner_state.head<3>() - on_sphere).norm();  // m
   double infeasible = 0.0, feasible = 1.0;  // invariant: at(feasible) is admissible

@@ -345,6 +345,15 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
     b.box_margin_m = automatic_box_margin(yaml_double(root, {"stp", "max_lead"}, 4.0, f), ur[1],
                                           1.0 / yaml_double(root, {"stp", "rate"}, 5.0, f));
   }
+  {
+    const YAML::Node u = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["u"] : YAML::Node();
+    const YAML::Node r = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["r_deg"] : YAML::Node();
+    std::array<double, 2> ur{2.0, 2.0}, rr{-8.6, 8.6};
+    if (u && !core::convert_node(u, ur)) fail_at(f, "planner.bounds.u", "[lo, hi]", u);
+    if (r && !core::convert_node(r, rr)) fail_at(f, "planner.bounds.r_deg", "[lo, hi]", r);
+    const double r_max = core::deg_to_rad(std::min(std::fabs(rr[0]), std::fabs(rr[1])));
+    b.turn_radius_m = r_max > 0 ? ur[1] / r_max : std::numeric_limits<double>::infinity();
+  }
   const MissionBox inner = b.world.box.inset(b.box_margin_m);
   b.planner_bounds.min = b.planner_bounds.min.cwiseMax(inner.min);
   b.planner_bounds.max = b.planner_bounds.max.cwiseMin(inner.max);
@@ -353,8 +362,50 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
 
 // ---- rules ------------------------------------------------------------------
 
+namespace {
+
+// The start_cannot_turn rule: a constant-rate turn of radius turn_radius_m to
+// one side from the start, sampled every metre of arc, until the heading
+// points at the box centre (or after 180 deg); true when one side stays
+// inside the planner bounds and outside the inflated ridges.
+bool turn_is_possible(const CampaignBase& base, const World& world, const std::vector<Ridge>& inflated,
+                      const Eigen::Vector3d& start, double heading) {
+  const Eigen::Vector3d centre = world.box.center();
+  const double radius = base.turn_radius_m;
+  auto free = [&](const Eigen::Vector3d& p) {
+    if (!base.planner_bounds.contains(p)) return false;
+    for (const auto& r : inflated)
+      if (r.value(p, 0.0) < 1.0) return false;
+    return true;
+  };
+  for (const double side : {1.0, -1.0}) {
+    double psi = heading;
+    Eigen::Vector3d p = start;
+    const double step = std::isfinite(radius) && radius > 0 ? 1.0 / radius : 0.0;  // rad per metre
+    bool ok = true;
+    for (double turned = 0.0; turned <= M_PI; turned += step) {
+      const double to_centre = std::atan2(centre.y() - p.y(), centre.x() - p.x());
+      if (std::fabs(std::remainder(to_centre - psi, 2.0 * M_PI)) <= step || step == 0.0) break;
+      if (!free(p)) {
+        ok = false;
+        break;
+      }
+      // One metre of arc.
+      const Eigen::Vector3d c = start + side * radius * Eigen::Vector3d(-std::sin(heading), std::cos(heading), 0.0);
+      psi += side * step;
+      p = c - side * radius * Eigen::Vector3d(-std::sin(psi), std::cos(psi), 0.0);
+      p.z() = start.z();
+    }
+    if (ok && free(p)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const World& world,
-                      const Eigen::Vector3d& start, double* reachable_fraction) {
+                      const Eigen::Vector3d& start, double start_heading_deg, double* reachable_fraction) {
+  const double heading_rad = core::deg_to_rad(start_heading_deg);
   Rejection out;
   if (!world.box.contains(start) || !base.planner_bounds.contains(start)) {
     out.rule = "start_outside_box";
@@ -376,6 +427,14 @@ Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const 
   if (clearance < base.min_clearance_m) {
     out.rule = "start_above_clearance";
     out.detail = "start " + fmt(clearance) + " m below the ice, needs " + fmt(base.min_clearance_m);
+    return out;
+  }
+
+  if (!turn_is_possible(base, world, inflated, start, heading_rad)) {
+    out.rule = "start_cannot_turn";
+    out.detail = "heading " + fmt(core::rad_to_deg(heading_rad)) + " deg at [" + fmt(start.x()) + ", " + fmt(start.y()) +
+                 "]: both turns of radius " + fmt(base.turn_radius_m) +
+                 " m toward the box centre leave the planner bounds or enter a ridge margin";
     return out;
   }
 
@@ -504,7 +563,7 @@ CampaignWorld sample_world(const CampaignSpec& spec, const CampaignBase& base, i
     const World world = build_world(w.world, world_seed(w.run_seed));
     w.ice_max_draft_m = world.ice.max_draft();
     w.ice_mean_draft_m = world.ice.mean_draft();
-    Rejection rej = check_world(spec, base, world, w.start_position, &w.reachable_fraction);
+    Rejection rej = check_world(spec, base, world, w.start_position, w.start_heading_deg, &w.reachable_fraction);
     if (rej.rule.empty()) {
       w.accepted = true;
       return w;

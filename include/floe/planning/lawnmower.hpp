@@ -11,6 +11,12 @@
 //   theta_d = sat(-atan2(z_wp - z, max(d_xy, 10 m))),  q = sat(k_q (theta_d - theta)),
 // within the input and pitch bounds; a waypoint is reached within
 // capture_radius (horizontal). Speed: the lowest allowed u.
+// Avoidance (the STP's 2 s horizon is too short to turn away from a ridge
+// margin or a bound met head-on): when the level run ahead, twice the
+// tightest turn's radius (u / r_max) on the heading the pursuit turns to,
+// loses clearance (fallback.hpp: a ridge margin or an x, y bound), the yaw
+// rate is the full r toward the side whose 45 deg run has more clearance.
+// Waypoints inside a ridge margin or past the bounds are skipped.
 #pragma once
 
 #include <Eigen/Core>

@@ -145,6 +145,8 @@ class StpPlanner {
 // eta_check itself qualifying). When eta_check does not qualify either (a
 // constraint moved onto it) the sphere point is used, as the plain rule.
 // An empty continuation checks the state itself (max_state_violation).
+// The sphere point is first clamped into the position bounds (x, y, z), so
+// a vehicle that ran wide past a bound does not drag the planner state out.
 struct LeadRuleResult {
   State state = State::Zero();  // the planner state to plan from
   double lead = 0.0;            // |p_check - p_vehicle| after the rule (m)

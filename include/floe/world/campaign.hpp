@@ -67,6 +67,13 @@
 //                        (the planners' constraint set, so no first plan exists)
 //   start_above_clearance the start is shallower than draft + min_clearance
 //                        + clearance_margin under the drawn canopy
+//   start_cannot_turn    neither of the planners' tightest turns from the
+//                        start pose (left or right, radius u_hi / r_max of
+//                        planner.bounds, until the heading points at the box
+//                        centre, at most 180 deg) stays inside the planners'
+//                        position bounds and outside every ridge inflated by
+//                        ridge_margin: e.g. a start near a face heading out of
+//                        the box, which no first plan turns back inside
 //   no_safe_path         on a grid (grid_spacing horizontally, 1 m vertically,
 //                        within the planner bounds and the box) of cells
 //                        that satisfy both constraints above, the cells
@@ -163,12 +170,13 @@ struct CampaignBase {
   // floe-stp narrow them (runtime::apply_box_margin).
   MissionBox planner_bounds;
   double box_margin_m = 4.4;         // planner.box_margin, or auto: automatic_box_margin (box.hpp)
+  double turn_radius_m = 13.33;      // the planners' tightest turn: planner.bounds u's top / r_deg's top
 };
 // ConfigError when the base's world block or the planner keys read are bad.
 CampaignBase load_campaign_base(const std::string& path, const std::vector<std::string>& sets);
 
 inline const std::vector<std::string> kRejectionRules{"start_outside_box", "start_in_ridge_margin",
-                                                      "start_above_clearance", "no_safe_path"};
+                                                      "start_above_clearance", "start_cannot_turn", "no_safe_path"};
 
 struct Rejection {
   int attempt = 0;
@@ -199,7 +207,7 @@ CampaignWorld sample_world(const CampaignSpec& spec, const CampaignBase& base, i
 // Checks one drawn world against the rules; empty rule when it passes.
 // `reachable_fraction` gets the no_safe_path rule's figure when computed.
 Rejection check_world(const CampaignSpec& spec, const CampaignBase& base, const World& world,
-                      const Eigen::Vector3d& start, double* reachable_fraction = nullptr);
+                      const Eigen::Vector3d& start, double start_heading_deg, double* reachable_fraction = nullptr);
 
 // The complete run config of a world flown by `planner`: the base document
 // with seed, clock.end_time, world.ice, world.ridges, world.chla.blobs,

@@ -49,3 +49,37 @@ TEST(Lawnmower, PlansFollowTheWaypointsWithinTheBounds) {
   EXPECT_NEAR(eta[2], 12.0, 0.5);             // at the survey depth
   EXPECT_THROW(LawnmowerPlanner(LawnmowerSpec{{0, 0}, {10, 10}, 0.0, {10}, true, 8, 0.5, 0.5}), std::invalid_argument);
 }
+
+TEST(Lawnmower, PlansTurnAwayFromARidgeMarginAcrossALegAndSkipItsWaypoints) {
+  // The first leg (y = 30, north) runs into a ridge margin from the surface
+  // to below the survey depth; its second waypoint lies inside another.
+  LawnmowerSpec s;
+  s.box_min = {30, 30};
+  s.box_max = {270, 270};
+  s.spacing = 60;
+  s.depths = {12};
+  LawnmowerPlanner planner(s);
+  Constraints c;
+  c.ice_draft = 2.0;
+  c.bounds.x = c.bounds.y = {4.4, 295.6};
+  c.ridges = {Ridge{{150, 30, 0}, {12, 24, 40}}, Ridge{{270, 30, 0}, {15, 15, 40}, 0.3}};
+  const Horizon h{20, 2.0};
+  State eta;
+  eta << 20, 30, 12, 0, 0.0;
+  double min_level = 1e9;
+  for (int call = 0; call < 200; ++call) {
+    const Plan p = planner.plan(eta, 2.0 * call, c, h);
+    for (int k = 0; k < p.steps(); ++k)
+      for (const Ridge& r : c.ridges) min_level = std::min(min_level, r.level(p.states.col(k).head<3>()));
+    for (int k = 0; k < p.steps(); ++k) {
+      ASSERT_GE(p.states(0, k), c.bounds.x.lo) << "call " << call;
+      ASSERT_LE(p.states(0, k), c.bounds.x.hi) << "call " << call;
+      ASSERT_GE(p.states(1, k), c.bounds.y.lo) << "call " << call;
+      ASSERT_LE(p.states(1, k), c.bounds.y.hi) << "call " << call;
+    }
+    eta = p.states.col(0);
+  }
+  EXPECT_GE(min_level, 1.0) << "a plan entered a ridge margin";
+  // 400 s: past the first ridge, the blocked corner skipped, onto the next legs.
+  EXPECT_GE(planner.current_waypoint(), 3u);
+}

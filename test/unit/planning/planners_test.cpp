@@ -244,6 +244,21 @@ TEST(LeadRule, InOpenWaterPullsOntoTheSphereKeepingPitchAndHeading) {
   EXPECT_EQ(r.state[4], s[4]);
 }
 
+TEST(LeadRule, AVehicleOutsideTheBoundsDoesNotDragTheStateOut) {
+  // The vehicle ran wide 6 m past the y bound; the planner state, on the
+  // bound and 10 m ahead, is pulled toward it but stays inside the bounds.
+  fp::Constraints c = ridge_margin_constraints();
+  c.bounds.y = {4.4, 295.6};
+  const fp::State s(60, 295.6, 12, 0.0, 0.0);
+  const Eigen::Vector3d vehicle(50, 301.6, 12);
+  const fp::LeadRuleResult r = fp::apply_lead_rule(s, vehicle, 4.0, c, straight(9), 0.2);
+  EXPECT_TRUE(r.pulled);
+  EXPECT_LE(r.state[1], 295.6);
+  EXPECT_NEAR(r.state[0], 50 + 4.0 * 10 / std::hypot(10.0, 6.0), 1e-9);
+  EXPECT_NEAR(r.lead, (r.state.head<3>() - vehicle).norm(), 1e-12);
+  EXPECT_GT(r.lead, 4.0);
+}
+
 TEST(LeadRule, StopsAtTheRidgeMarginTheLaggingVehicleIsIn) {
   const fp::Constraints c = ridge_margin_constraints();
   const fp::State s(150, 184, 8, 0.0, 0.0);  // heading north along the ridge, 1.47 m outside its margin
