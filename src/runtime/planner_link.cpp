@@ -71,22 +71,23 @@ std::string interval_text(const floe::planning::Interval& i) {
 
 }  // namespace
 
-double box_margin(const floe::core::ConfigDocument& doc, const PlannerSettings& s) {
-  if (s.box_margin) return *s.box_margin;
+floe::world::BoxMargin box_margin(const floe::core::ConfigDocument& doc, const PlannerSettings& s) {
+  if (s.box_margin) return floe::world::BoxMargin{*s.box_margin, *s.box_margin};
   floe::planning::StpConfig stp;
   floe::planning::load_stp_config(doc.optional_section("stp"), stp);
-  return floe::world::automatic_box_margin(stp.max_lead, s.bounds.u.hi, 1.0 / stp.rate);
+  return floe::world::automatic_box_margin(stp.max_lead, s.bounds.u.hi, 1.0 / stp.rate, s.ridge_margin);
 }
 
-double apply_box_margin(const floe::core::ConfigDocument& doc, PlannerSettings& s) {
-  const double margin = box_margin(doc, s);
+floe::world::BoxMargin apply_box_margin(const floe::core::ConfigDocument& doc, PlannerSettings& s) {
+  const floe::world::BoxMargin margin = box_margin(doc, s);
   floe::world::MissionBox box;
   floe::world::load_mission_box(doc.optional_section("world").optional_section("box"), box);
-  const floe::world::MissionBox inner = box.inset(margin);
+  const floe::world::MissionBox inner = box.inset(margin.horizontal, margin.vertical);
   floe::planning::Interval* axes[3] = {&s.bounds.x, &s.bounds.y, &s.bounds.z};
   const char* names[3] = {"x", "y", "z"};
   const std::string where = doc.file() + ": planner.box_margin";
-  const std::string rule = " (planner.bounds inside world.box by the box margin " + num(margin) + " m)";
+  const std::string rule = " (planner.bounds inside world.box by the box margin " + num(margin.horizontal) + " m, " +
+                           num(margin.vertical) + " m vertically)";
   for (int i = 0; i < 3; ++i) {
     axes[i]->lo = std::max(axes[i]->lo, inner.min[i]);
     axes[i]->hi = std::min(axes[i]->hi, inner.max[i]);

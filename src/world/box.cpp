@@ -1,5 +1,7 @@
 #include "floe/world/box.hpp"
 
+#include <algorithm>
+
 namespace floe::world {
 
 bool MissionBox::contains(const Eigen::Vector3d& p) const {
@@ -12,15 +14,17 @@ double MissionBox::distance_outside(const Eigen::Vector3d& p) const {
   return (below + above).norm();
 }
 
-MissionBox MissionBox::inset(double margin) const {
+MissionBox MissionBox::inset(double horizontal, double vertical) const {
   MissionBox b;
-  b.min = min.array() + margin;
-  b.max = max.array() - margin;
+  const Eigen::Vector3d m(horizontal, horizontal, vertical);
+  b.min = min + m;
+  b.max = max - m;
   return b;
 }
 
-double automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s) {
-  return max_lead_m + u_max_mps * stp_period_s;
+BoxMargin automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s, double ridge_margin_m) {
+  const double lead = max_lead_m + u_max_mps * stp_period_s;
+  return BoxMargin{std::max(lead, ridge_margin_m), lead};
 }
 
 }  // namespace floe::world

@@ -333,17 +333,18 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
   }
   // planner.box_margin (runtime/planner_link.hpp): the planners' position
   // bounds end that far inside the mission box; auto is
-  // automatic_box_margin(stp.max_lead, planner.bounds.u's top, 1 / stp.rate).
+  // automatic_box_margin(stp.max_lead, planner.bounds.u's top, 1 / stp.rate, planner.ridge_margin).
   const YAML::Node bm = root["planner"] ? root["planner"]["box_margin"] : YAML::Node();
   if (bm && !(bm.IsScalar() && bm.Scalar() == "auto")) {
-    if (!core::convert_node(bm, b.box_margin_m) || !(b.box_margin_m >= 0.0))
-      fail_at(f, "planner.box_margin", "auto or a margin in metres >= 0", bm);
+    double m = 0.0;
+    if (!core::convert_node(bm, m) || !(m >= 0.0)) fail_at(f, "planner.box_margin", "auto or a margin in metres >= 0", bm);
+    b.box_margin = BoxMargin{m, m};
   } else {
     const YAML::Node u = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["u"] : YAML::Node();
     std::array<double, 2> ur{2.0, 2.0};
     if (u && !core::convert_node(u, ur)) fail_at(f, "planner.bounds.u", "[lo, hi]", u);
-    b.box_margin_m = automatic_box_margin(yaml_double(root, {"stp", "max_lead"}, 4.0, f), ur[1],
-                                          1.0 / yaml_double(root, {"stp", "rate"}, 5.0, f));
+    b.box_margin = automatic_box_margin(yaml_double(root, {"stp", "max_lead"}, 4.0, f), ur[1],
+                                        1.0 / yaml_double(root, {"stp", "rate"}, 5.0, f), b.ridge_margin_m);
   }
   {
     const YAML::Node u = root["planner"] && root["planner"]["bounds"] ? root["planner"]["bounds"]["u"] : YAML::Node();
@@ -354,7 +355,7 @@ CampaignBase load_campaign_base(const std::string& path, const std::vector<std::
     const double r_max = core::deg_to_rad(std::min(std::fabs(rr[0]), std::fabs(rr[1])));
     b.turn_radius_m = r_max > 0 ? ur[1] / r_max : std::numeric_limits<double>::infinity();
   }
-  const MissionBox inner = b.world.box.inset(b.box_margin_m);
+  const MissionBox inner = b.world.box.inset(b.box_margin.horizontal, b.box_margin.vertical);
   b.planner_bounds.min = b.planner_bounds.min.cwiseMax(inner.min);
   b.planner_bounds.max = b.planner_bounds.max.cwiseMin(inner.max);
   return b;

@@ -19,9 +19,10 @@
 //                                 # margin, seeds 7 and 8: ridge collisions)
 //     box_margin: auto            # m >= 0 or auto: the planners' x, y, z bounds are planner.bounds
 //                                 # narrowed to world.box shrunk by this on every face, so the
-//                                 # vehicle, which runs up to this far from the planner state, stays
-//                                 # in the box. auto = stp.max_lead + u_max / stp.rate
-//                                 # (world::automatic_box_margin; the paper: 4.4 m)
+//                                 # vehicle, which runs wide of the planner state, stays in the box.
+//                                 # auto (world::automatic_box_margin): L = stp.max_lead + u_max / stp.rate
+//                                 # on the z faces, max(L, ridge_margin) on the x, y faces
+//                                 # (the paper: 4.4 m and 12 m)
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
 //     lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 40, depths: [10],
 //                 along: north, capture_radius: 8}   # kind: lawnmower (planning/lawnmower.hpp)
@@ -43,6 +44,7 @@
 #include "floe/planning/planners.hpp"
 #include "floe/planning/problem.hpp"
 #include "floe/planning/solver.hpp"
+#include "floe/world/box.hpp"
 
 namespace floe::runtime {
 
@@ -62,15 +64,15 @@ struct PlannerSettings {
 // Reads the top-level `planner` block (absent: defaults) and calls finish().
 void load_planner_settings(floe::core::ConfigReader r, PlannerSettings& s);
 
-// The box margin of a run document: planner.box_margin, or for auto
-// world::automatic_box_margin(stp.max_lead, planner.bounds.u's top, 1 / stp.rate)
-// with the stp block's values (or its defaults).
-double box_margin(const floe::core::ConfigDocument& doc, const PlannerSettings& s);
+// The box margin of a run document: planner.box_margin on every face, or
+// for auto world::automatic_box_margin(stp.max_lead, planner.bounds.u's top,
+// 1 / stp.rate, planner.ridge_margin) with the stp block's values (or its defaults).
+floe::world::BoxMargin box_margin(const floe::core::ConfigDocument& doc, const PlannerSettings& s);
 // Narrows s.bounds.{x, y, z} to world.box (the run's mission box) shrunk by
 // box_margin(doc, s), and returns that margin. ConfigError (naming
 // planner.box_margin) when nothing is left, or when the lawnmower's survey
 // (box_min, box_max, depths) is not inside the narrowed bounds.
-double apply_box_margin(const floe::core::ConfigDocument& doc, PlannerSettings& s);
+floe::world::BoxMargin apply_box_margin(const floe::core::ConfigDocument& doc, PlannerSettings& s);
 
 // A planner process's solver options from its `solver` block (planning/config.hpp):
 // the wall-time bound max_wall_time_s applies in realtime only - lockstep

@@ -19,9 +19,9 @@ struct MissionBox {
   double distance_outside(const Eigen::Vector3d& p) const;
   Eigen::Vector3d size() const { return max - min; }
   Eigen::Vector3d center() const { return 0.5 * (min + max); }
-  // The box shrunk by `margin` (m) on all six faces (an axis whose faces
-  // would cross collapses to its centre: empty() then says so).
-  MissionBox inset(double margin) const;
+  // The box shrunk by `horizontal` (m) on its x and y faces and `vertical`
+  // on its z faces (an axis whose faces cross: empty() says so).
+  MissionBox inset(double horizontal, double vertical) const;
   // Some axis has min > max (nothing is inside).
   bool empty() const { return (min.array() > max.array()).any(); }
 };
@@ -30,12 +30,21 @@ struct MissionBox {
 // calls r.finish(); absent axes keep `box`'s values.
 void load_mission_box(floe::core::ConfigReader r, MissionBox& box);
 
-// planner.box_margin: auto. The planners keep their position bounds this far
-// inside the mission box, so that the true vehicle stays inside it: the STP's
-// lead rule holds the vehicle within max_lead (stp.max_lead) of the planner
-// state it tracks, and between two STP cycles (stp_period = 1 / stp.rate)
-// the vehicle moves up to u_max (the top of planner.bounds.u) before the next
-// pull. Margin = max_lead + u_max * stp_period (the paper: 4 + 2 * 0.2 = 4.4 m).
-double automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s);
+// planner.box_margin: how far inside the mission box the planners keep their
+// position bounds, so that the true vehicle stays in it.
+struct BoxMargin {
+  double horizontal = 0.0;  // m, on the x and y faces
+  double vertical = 0.0;    // m, on the z faces
+};
+// auto: the STP's lead rule holds the vehicle within max_lead (stp.max_lead)
+// of the planner state, and between two STP cycles (stp_period = 1 /
+// stp.rate) the vehicle moves up to u_max (planner.bounds.u's top): the lead
+// bound L = max_lead + u_max * stp_period (the paper: 4.4 m), vertically.
+// Horizontally the vehicle also turns wider than the planners' tightest turn
+// (the REMUS-100: 19.4 m at full rudder against 13.3 m at the paper's
+// 8.6 deg/s), which the ridge margin already covers for a ridge surface
+// (planner.ridge_margin: up to 9.4 m measured); a face is the same wall, so
+// horizontally max(L, ridge_margin) (the paper: 12 m).
+BoxMargin automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s, double ridge_margin_m);
 
 }  // namespace floe::world

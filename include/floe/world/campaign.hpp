@@ -166,10 +166,10 @@ struct CampaignBase {
   double ridge_margin_m = 12.0;      // planner.ridge_margin
   double min_clearance_m = 6.0;      // planner.min_clearance + planner.clearance_margin
   // The planners' position bounds: planner.bounds.{x, y, z} (default [0, 300]² x [0, 30])
-  // narrowed to world.box shrunk by box_margin_m on every face, as floe-ltp and
+  // narrowed to world.box shrunk by box_margin, as floe-ltp and
   // floe-stp narrow them (runtime::apply_box_margin).
   MissionBox planner_bounds;
-  double box_margin_m = 4.4;         // planner.box_margin, or auto: automatic_box_margin (box.hpp)
+  BoxMargin box_margin{12.0, 4.4};   // planner.box_margin, or auto: automatic_box_margin (box.hpp)
   double turn_radius_m = 13.33;      // the planners' tightest turn: planner.bounds u's top / r_deg's top
 };
 // ConfigError when the base's world block or the planner keys read are bad.

@@ -99,34 +99,42 @@ std::string box_margin_error(const std::string& yaml) {
 }  // namespace
 
 TEST(PlannerLink, BoxMarginKeepsThePositionBoundsInsideTheMissionBox) {
-  // auto: stp.max_lead + u_max / stp.rate = 4 + 2 * 0.2 m on every face.
+  // auto: L = stp.max_lead + u_max / stp.rate = 4 + 2 * 0.2 m on the z faces,
+  // max(L, ridge_margin) = 12 m on the x, y faces.
   auto doc = floe::core::ConfigDocument::from_string(
       "world: {box: {x: [0, 300], y: [0, 300], z: [0, 30]}}\nstp: {max_lead: 4, rate: 5}\n"
-      "planner: {bounds: {x: [0, 300], y: [0, 300], z: [0, 30], u: [2, 2]}}",
+      "planner: {bounds: {x: [0, 300], y: [0, 300], z: [0, 30], u: [2, 2]}, ridge_margin: 12}",
       "b.yaml");
   PlannerSettings s = settings_of(doc);
   EXPECT_FALSE(s.box_margin.has_value());
-  EXPECT_DOUBLE_EQ(floe::runtime::apply_box_margin(doc, s), 4.4);
-  EXPECT_DOUBLE_EQ(s.bounds.x.lo, 4.4);
-  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 295.6);
-  EXPECT_DOUBLE_EQ(s.bounds.y.lo, 4.4);
-  EXPECT_DOUBLE_EQ(s.bounds.y.hi, 295.6);
+  auto m = floe::runtime::apply_box_margin(doc, s);
+  EXPECT_DOUBLE_EQ(m.horizontal, 12.0);
+  EXPECT_DOUBLE_EQ(m.vertical, 4.4);
+  EXPECT_DOUBLE_EQ(s.bounds.x.lo, 12.0);
+  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 288.0);
+  EXPECT_DOUBLE_EQ(s.bounds.y.lo, 12.0);
+  EXPECT_DOUBLE_EQ(s.bounds.y.hi, 288.0);
   EXPECT_DOUBLE_EQ(s.bounds.z.lo, 4.4);
   EXPECT_DOUBLE_EQ(s.bounds.z.hi, 25.6);
 
-  // The rule follows the STP's lead sphere, its period and the top speed.
+  // The rule follows the STP's lead sphere, its period, the top speed and
+  // (horizontally, when larger) the ridge margin.
   doc = floe::core::ConfigDocument::from_string(
-      "stp: {max_lead: 6, rate: 2}\nplanner: {bounds: {u: [1, 3]}, box_margin: auto}", "b.yaml");
+      "stp: {max_lead: 6, rate: 2}\nplanner: {bounds: {u: [1, 3]}, box_margin: auto, ridge_margin: 3}", "b.yaml");
   s = settings_of(doc);
-  EXPECT_DOUBLE_EQ(floe::runtime::apply_box_margin(doc, s), 7.5);
+  m = floe::runtime::apply_box_margin(doc, s);
+  EXPECT_DOUBLE_EQ(m.horizontal, 7.5);
+  EXPECT_DOUBLE_EQ(m.vertical, 7.5);
   EXPECT_DOUBLE_EQ(s.bounds.x.hi, 292.5);
 
-  // A fixed margin; planner.bounds tighter than the box stay as they are,
-  // and a box smaller than planner.bounds narrows them.
+  // A fixed margin on every face; planner.bounds tighter than the box stay
+  // as they are, and a box smaller than planner.bounds narrows them.
   doc = floe::core::ConfigDocument::from_string(
       "world: {box: {x: [50, 250]}}\nplanner: {bounds: {y: [20, 200]}, box_margin: 10}", "b.yaml");
   s = settings_of(doc);
-  EXPECT_DOUBLE_EQ(floe::runtime::apply_box_margin(doc, s), 10.0);
+  m = floe::runtime::apply_box_margin(doc, s);
+  EXPECT_DOUBLE_EQ(m.horizontal, 10.0);
+  EXPECT_DOUBLE_EQ(m.vertical, 10.0);
   EXPECT_DOUBLE_EQ(s.bounds.x.lo, 60.0);
   EXPECT_DOUBLE_EQ(s.bounds.x.hi, 240.0);
   EXPECT_DOUBLE_EQ(s.bounds.y.lo, 20.0);
@@ -138,14 +146,14 @@ TEST(PlannerLink, BoxMarginKeepsThePositionBoundsInsideTheMissionBox) {
 TEST(PlannerLink, BoxMarginErrors) {
   EXPECT_EQ(box_margin_error("planner: {box_margin: 20}"),
             "b.yaml: planner.box_margin: expected position bounds left on z (planner.bounds inside world.box by the "
-            "box margin 20 m), got none: [20, 10]");
+            "box margin 20 m, 20 m vertically), got none: [20, 10]");
   EXPECT_NE(box_margin_error("planner: {box_margin: -1}").find("planner.box_margin: expected auto or a margin in metres"),
             std::string::npos);
   EXPECT_NE(box_margin_error("planner: {box_margin: wide}").find("planner.box_margin"), std::string::npos);
-  // The lawnmower's survey must lie inside the narrowed bounds (its turns are the planners').
-  EXPECT_EQ(box_margin_error("planner: {kind: lawnmower, lawnmower: {box_min: [2, 30], box_max: [270, 270]}}"),
-            "b.yaml: planner.lawnmower: expected a survey inside the planners' x bounds [4.4, 295.6] (planner.bounds "
-            "inside world.box by the box margin 4.4 m), got [2, 270]");
+  // The lawnmower's survey must lie inside the narrowed bounds.
+  EXPECT_EQ(box_margin_error("planner: {kind: lawnmower, lawnmower: {box_min: [10, 30], box_max: [270, 270]}}"),
+            "b.yaml: planner.lawnmower: expected a survey inside the planners' x bounds [12, 288] (planner.bounds "
+            "inside world.box by the box margin 12 m, 4.4 m vertically), got [10, 270]");
   EXPECT_NE(box_margin_error("planner: {kind: lawnmower, lawnmower: {depths: [28]}}").find("planner.lawnmower.depths"),
             std::string::npos);
   EXPECT_EQ(box_margin_error("planner: {kind: lawnmower}"), "");
@@ -158,11 +166,12 @@ TEST(PlannerLink, CampaignRulesUseThePlannersPositionBounds) {
   const std::string paper = std::string(FLOE_SOURCE_DIR) + "/config/under_ice.yaml";
   for (const std::vector<std::string>& sets :
        {std::vector<std::string>{}, std::vector<std::string>{"stp.max_lead=2.5", "planner.bounds.u=[1.5, 2.5]"},
-        std::vector<std::string>{"planner.box_margin=7"}}) {
+        std::vector<std::string>{"planner.ridge_margin=2"}, std::vector<std::string>{"planner.box_margin=7"}}) {
     const auto base = floe::world::load_campaign_base(paper, sets);
     PlannerSettings s = settings_of(base.doc);
-    const double m = floe::runtime::apply_box_margin(base.doc, s);
-    EXPECT_DOUBLE_EQ(base.box_margin_m, m);
+    const auto m = floe::runtime::apply_box_margin(base.doc, s);
+    EXPECT_DOUBLE_EQ(base.box_margin.horizontal, m.horizontal);
+    EXPECT_DOUBLE_EQ(base.box_margin.vertical, m.vertical);
     EXPECT_DOUBLE_EQ(base.planner_bounds.min.x(), s.bounds.x.lo);
     EXPECT_DOUBLE_EQ(base.planner_bounds.max.x(), s.bounds.x.hi);
     EXPECT_DOUBLE_EQ(base.planner_bounds.min.y(), s.bounds.y.lo);
@@ -172,5 +181,7 @@ TEST(PlannerLink, CampaignRulesUseThePlannersPositionBounds) {
   }
   const auto bare = floe::core::ConfigDocument::from_string("seed: 1", "bare.yaml");
   PlannerSettings s = settings_of(bare);
-  EXPECT_DOUBLE_EQ(floe::runtime::apply_box_margin(bare, s), 4.4);  // StpConfig's and Bounds' defaults
+  const auto m = floe::runtime::apply_box_margin(bare, s);  // StpConfig's, Bounds' and PlannerSettings' defaults
+  EXPECT_DOUBLE_EQ(m.horizontal, 12.0);
+  EXPECT_DOUBLE_EQ(m.vertical, 4.4);
 }
