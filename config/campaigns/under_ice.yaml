@@ -29,7 +29,7 @@ chla:                            # the paper: 3 blobs, [75, 75, 4] m, amplitude 
   amplitude: {uniform: [0.6, 1.2]}
 
 start:                           # the paper: [20, 20, 12] m, heading 45 deg
-  position: [{uniform: [10, 40]}, {uniform: [10, 40]}, {uniform: [10, 14]}]
+  position: [{uniform: [20, 50]}, {uniform: [20, 50]}, {uniform: [10, 14]}]   # the planners' bounds start 16.4 m inside the box
   heading_deg: {uniform: [0, 90]}
 
 sensors:

@@ -1,7 +1,5 @@
 #include "floe/world/box.hpp"
 
-#include <algorithm>
-
 namespace floe::world {
 
 bool MissionBox::contains(const Eigen::Vector3d& p) const {
@@ -24,7 +22,7 @@ MissionBox MissionBox::inset(double horizontal, double vertical) const {
 
 BoxMargin automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s, double ridge_margin_m) {
   const double lead = max_lead_m + u_max_mps * stp_period_s;
-  return BoxMargin{std::max(lead, ridge_margin_m), lead};
+  return BoxMargin{ridge_margin_m + lead, lead};
 }
 
 }  // namespace floe::world

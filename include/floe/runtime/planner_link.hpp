@@ -21,8 +21,8 @@
 //                                 # narrowed to world.box shrunk by this on every face, so the
 //                                 # vehicle, which runs wide of the planner state, stays in the box.
 //                                 # auto (world::automatic_box_margin): L = stp.max_lead + u_max / stp.rate
-//                                 # on the z faces, max(L, ridge_margin) on the x, y faces
-//                                 # (the paper: 4.4 m and 12 m)
+//                                 # on the z faces, ridge_margin + L on the x, y faces
+//                                 # (the paper: 4.4 m and 16.4 m)
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
 //     lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 40, depths: [10],
 //                 along: north, capture_radius: 8}   # kind: lawnmower (planning/lawnmower.hpp)

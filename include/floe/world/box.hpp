@@ -42,9 +42,10 @@ struct BoxMargin {
 // bound L = max_lead + u_max * stp_period (the paper: 4.4 m), vertically.
 // Horizontally the vehicle also turns wider than the planners' tightest turn
 // (the REMUS-100: 19.4 m at full rudder against 13.3 m at the paper's
-// 8.6 deg/s), which the ridge margin already covers for a ridge surface
-// (planner.ridge_margin: up to 9.4 m measured); a face is the same wall, so
-// horizontally max(L, ridge_margin) (the paper: 12 m).
+// 8.6 deg/s), which planner.ridge_margin covers along a ridge; at a face the
+// planner state stops on its bound while the vehicle, up to L behind it,
+// is still turning: ridge_margin + L (the paper: 16.4 m; measured: a vehicle
+// heading into a face at 70 deg ran 11.9 m past the planners' bound).
 BoxMargin automatic_box_margin(double max_lead_m, double u_max_mps, double stp_period_s, double ridge_margin_m);
 
 }  // namespace floe::world

@@ -169,7 +169,7 @@ struct CampaignBase {
   // narrowed to world.box shrunk by box_margin, as floe-ltp and
   // floe-stp narrow them (runtime::apply_box_margin).
   MissionBox planner_bounds;
-  BoxMargin box_margin{12.0, 4.4};   // planner.box_margin, or auto: automatic_box_margin (box.hpp)
+  BoxMargin box_margin{16.4, 4.4};   // planner.box_margin, or auto: automatic_box_margin (box.hpp)
   double turn_radius_m = 13.33;      // the planners' tightest turn: planner.bounds u's top / r_deg's top
 };
 // ConfigError when the base's world block or the planner keys read are bad.

@@ -100,7 +100,7 @@ std::string box_margin_error(const std::string& yaml) {
 
 TEST(PlannerLink, BoxMarginKeepsThePositionBoundsInsideTheMissionBox) {
   // auto: L = stp.max_lead + u_max / stp.rate = 4 + 2 * 0.2 m on the z faces,
-  // max(L, ridge_margin) = 12 m on the x, y faces.
+  // ridge_margin + L = 16.4 m on the x, y faces.
   auto doc = floe::core::ConfigDocument::from_string(
       "world: {box: {x: [0, 300], y: [0, 300], z: [0, 30]}}\nstp: {max_lead: 4, rate: 5}\n"
       "planner: {bounds: {x: [0, 300], y: [0, 300], z: [0, 30], u: [2, 2]}, ridge_margin: 12}",
@@ -108,24 +108,24 @@ TEST(PlannerLink, BoxMarginKeepsThePositionBoundsInsideTheMissionBox) {
   PlannerSettings s = settings_of(doc);
   EXPECT_FALSE(s.box_margin.has_value());
   auto m = floe::runtime::apply_box_margin(doc, s);
-  EXPECT_DOUBLE_EQ(m.horizontal, 12.0);
+  EXPECT_DOUBLE_EQ(m.horizontal, 16.4);
   EXPECT_DOUBLE_EQ(m.vertical, 4.4);
-  EXPECT_DOUBLE_EQ(s.bounds.x.lo, 12.0);
-  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 288.0);
-  EXPECT_DOUBLE_EQ(s.bounds.y.lo, 12.0);
-  EXPECT_DOUBLE_EQ(s.bounds.y.hi, 288.0);
+  EXPECT_DOUBLE_EQ(s.bounds.x.lo, 16.4);
+  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 283.6);
+  EXPECT_DOUBLE_EQ(s.bounds.y.lo, 16.4);
+  EXPECT_DOUBLE_EQ(s.bounds.y.hi, 283.6);
   EXPECT_DOUBLE_EQ(s.bounds.z.lo, 4.4);
   EXPECT_DOUBLE_EQ(s.bounds.z.hi, 25.6);
 
   // The rule follows the STP's lead sphere, its period, the top speed and
-  // (horizontally, when larger) the ridge margin.
+  // (horizontally) the ridge margin.
   doc = floe::core::ConfigDocument::from_string(
       "stp: {max_lead: 6, rate: 2}\nplanner: {bounds: {u: [1, 3]}, box_margin: auto, ridge_margin: 3}", "b.yaml");
   s = settings_of(doc);
   m = floe::runtime::apply_box_margin(doc, s);
-  EXPECT_DOUBLE_EQ(m.horizontal, 7.5);
+  EXPECT_DOUBLE_EQ(m.horizontal, 10.5);
   EXPECT_DOUBLE_EQ(m.vertical, 7.5);
-  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 292.5);
+  EXPECT_DOUBLE_EQ(s.bounds.x.hi, 289.5);
 
   // A fixed margin on every face; planner.bounds tighter than the box stay
   // as they are, and a box smaller than planner.bounds narrows them.
@@ -152,8 +152,8 @@ TEST(PlannerLink, BoxMarginErrors) {
   EXPECT_NE(box_margin_error("planner: {box_margin: wide}").find("planner.box_margin"), std::string::npos);
   // The lawnmower's survey must lie inside the narrowed bounds.
   EXPECT_EQ(box_margin_error("planner: {kind: lawnmower, lawnmower: {box_min: [10, 30], box_max: [270, 270]}}"),
-            "b.yaml: planner.lawnmower: expected a survey inside the planners' x bounds [12, 288] (planner.bounds "
-            "inside world.box by the box margin 12 m, 4.4 m vertically), got [10, 270]");
+            "b.yaml: planner.lawnmower: expected a survey inside the planners' x bounds [16.4, 283.6] (planner.bounds "
+            "inside world.box by the box margin 16.4 m, 4.4 m vertically), got [10, 270]");
   EXPECT_NE(box_margin_error("planner: {kind: lawnmower, lawnmower: {depths: [28]}}").find("planner.lawnmower.depths"),
             std::string::npos);
   EXPECT_EQ(box_margin_error("planner: {kind: lawnmower}"), "");
@@ -182,6 +182,6 @@ TEST(PlannerLink, CampaignRulesUseThePlannersPositionBounds) {
   const auto bare = floe::core::ConfigDocument::from_string("seed: 1", "bare.yaml");
   PlannerSettings s = settings_of(bare);
   const auto m = floe::runtime::apply_box_margin(bare, s);  // StpConfig's, Bounds' and PlannerSettings' defaults
-  EXPECT_DOUBLE_EQ(m.horizontal, 12.0);
+  EXPECT_DOUBLE_EQ(m.horizontal, 16.4);
   EXPECT_DOUBLE_EQ(m.vertical, 4.4);
 }

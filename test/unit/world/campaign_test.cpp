@@ -141,11 +141,11 @@ TEST(Campaign, RejectionsAreCountedByRuleAndNeverAltered) {
   // Inside the box, outside the planner bounds (the base's, after --set).
   EXPECT_NE(rejected_by("", 1, "start_outside_box", {"planner.bounds.x=[50, 300]"}).find("outside the planner bounds"),
             std::string::npos);
-  // Within the box margin (12 m) of a face: outside the planners' bounds.
+  // Within the box margin (16.4 m) of a face: outside the planners' bounds.
   EXPECT_NE(rejected_by("start: {position: [8, 150, 12]}\n", 1, "start_outside_box").find("outside the planner bounds"),
             std::string::npos);
   // 20 m from the west face heading west: neither 13.3 m turn stays inside
-  // the bounds (12 m from the face); heading east along it is fine.
+  // the bounds (16.4 m from the face); heading east along it is fine.
   EXPECT_NE(rejected_by("start: {position: [20, 150, 12], heading_deg: 180}\n", 2, "start_cannot_turn")
                 .find("both turns of radius 13.3"),
             std::string::npos);
@@ -190,7 +190,7 @@ ridges: {count: 1, center: [{uniform: [0, 120]}, {uniform: [0, 120]}, 0], semi_a
     const CampaignBase base = load_campaign_base(spec.base_config, {});
     double fraction = 0;
     EXPECT_TRUE(check_world(spec, base, build_world(base.world, world_seed(6)), base.start_position, base.start_heading_deg, &fraction).rule.empty());
-    EXPECT_GT(fraction, 0.75);  // of the box area; the planners' bounds, 12 m inside its faces, are 85 % of it
+    EXPECT_GT(fraction, 0.7);  // of the box area; the planners' bounds, 16.4 m inside its faces, are 79 % of it
   }
 }
 
