@@ -72,7 +72,7 @@ assert a["missions"] == 4 and a["completed"] == 4, a
 c = a["rates"]["collision"]
 assert c["of"] == 4 and 0 <= c["wilson95"][0] <= c["rate"] <= c["wilson95"][1] <= 1, c
 assert c["upper95_clopper_pearson"] >= c["rate"], c
-assert d["worlds"]["drawn"] == 4 and set(d["worlds"]["rejected_by_rule"]) == {"start_outside_box", "start_in_ridge_margin", "start_above_clearance", "no_safe_path"}
+assert d["worlds"]["drawn"] == 4 and set(d["worlds"]["rejected_by_rule"]) == {"start_outside_box", "start_in_ridge_margin", "start_above_clearance", "start_cannot_turn", "no_safe_path"}
 assert "samples.mean_chla" in a["science"] and "safety.min_ridge_value" in a["worst"]
 PY
 if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then

@@ -1,6 +1,7 @@
 # The under-ice mission through `floe launch` (issues 4 and 6).
 floe_add_netns_test(mission.adaptive_300s COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission.sh adaptive TIMEOUT 900)
 floe_add_netns_test(mission.ridge_seeds_300s COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission.sh ridge_seeds TIMEOUT 900)
+floe_add_netns_test(mission.box_face COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission.sh box_face TIMEOUT 600)
 floe_add_netns_test(mission.lawnmower_300s COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission.sh lawnmower TIMEOUT 600)
 floe_add_netns_test(mission.gp_replica COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gp_replica.sh TIMEOUT 600)
 floe_add_netns_test(mission.gp_fit_online COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gp_fit_online.sh TIMEOUT 600)

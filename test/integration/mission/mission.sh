@@ -5,10 +5,11 @@
 #              a sample >= 1.0 mg/m^3 within the run, identical summaries (all but
 #              wall-clock fields) across two runs, and every figure from the recorded run;
 #   lawnmower  the baseline through the same STP completes with zero collisions;
-#   ridge_seeds  two canopies that route the mission along a ridge: zero collisions.
+#   ridge_seeds  two canopies that route the mission along a ridge: zero collisions;
+#   box_face   a start heading at a box face: the vehicle turns back inside the box.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/under_ice.yaml"
-case=${1:?adaptive|lawnmower|ridge_seeds}
+case=${1:?adaptive|lawnmower|ridge_seeds|box_face}
 launch() {
   local name=$1; shift
   "$FLOE" launch "$cfg" --out "$WORK/$name" --no-progress --set clock.end_time=300 "$@" 2>"$WORK/$name.err" \
@@ -27,6 +28,21 @@ if [ "$case" = ridge_seeds ]; then
     check seed$seed 'd["safety"]["collisions"] == 0 and d["safety"]["clearance_warnings"] == 0' "seed $seed: collisions or clearance warnings"
     note "seed $seed: $(json "$WORK/seed$seed/summary.json" '"min ridge value %.3f, min clearance %.2f m, STP failures %d" % (d["safety"]["min_ridge_value"], d["safety"]["min_ice_clearance_m"], d["planners"]["stp"]["failures"])')"
   done
+  exit 0
+fi
+if [ "$case" = box_face ]; then
+  # 45 m from the west face, heading at it at 2 m/s, no ridges: the planners
+  # turn back at their bound (planner.box_margin auto: 16.4 m inside the
+  # face) and the vehicle, turning wider, stays in the box.
+  launch face --set clock.end_time=90 --set 'world.ridges=[]' --set 'vehicle.initial.position=[45, 150, 12]' \
+    --set 'vehicle.initial.attitude_deg=[0, 0, 180]' --no-netcdf
+  check face 'd["safety"]["box_exits"] == 0' "face: the vehicle left the box (max $(json "$WORK/face/summary.json" 'd["safety"]["max_outside_box_m"]') m)"
+  python3 - "$WORK/face/trajectory.csv" <<'PY' || fail "face: the vehicle did not come near the face or left the box"
+import csv, sys
+xs = [float(r["x"]) for r in csv.DictReader(open(sys.argv[1]))]
+print("closest to the west face: x = %.2f m" % min(xs))
+sys.exit(0 if 0.0 < min(xs) < 25.0 else 1)  # it came within 25 m (the bound is 16.4 m), inside the box
+PY
   exit 0
 fi
 if [ "$case" = lawnmower ]; then
