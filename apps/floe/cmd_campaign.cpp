@@ -514,7 +514,12 @@ int run_campaign(const std::vector<std::string>& argv) {
   eo.wait = !args.flag("--no-wait");
   eo.quiet = args.flag("--quiet");
   const bool draw_only = args.flag("--draw-only");
-  const auto sets = args.options("--set");
+  // Every mission flies with the planners' box margin (planner.box_margin:
+  // auto, runtime/planner_link.hpp) unless a --set gives one: the base's own
+  // value (the paper's config flies without) is for its single mission.
+  auto sets = args.options("--set");
+  if (std::none_of(sets.begin(), sets.end(), [](const std::string& s) { return s.rfind("planner.box_margin=", 0) == 0; }))
+    sets.insert(sets.begin(), "planner.box_margin=auto");
   const std::string spec_file = args.positionals(1, 1)[0];
   if (!out) throw UsageError("--out: expected the campaign folder, got nothing");
   if (eo.engine != "parallel" && eo.engine != "slurm")

@@ -32,10 +32,10 @@ if [ "$case" = ridge_seeds ]; then
 fi
 if [ "$case" = box_face ]; then
   # 45 m from the west face, heading at it at 2 m/s, no ridges: the planners
-  # turn back at their bound (planner.box_margin auto: 16.4 m inside the
-  # face) and the vehicle, turning wider, stays in the box.
+  # turn back at their bound (planner.box_margin auto, as floe campaign
+  # flies: 16.4 m inside the face) and the vehicle, turning wider, stays in the box.
   launch face --set clock.end_time=90 --set 'world.ridges=[]' --set 'vehicle.initial.position=[45, 150, 12]' \
-    --set 'vehicle.initial.attitude_deg=[0, 0, 180]' --no-netcdf
+    --set 'vehicle.initial.attitude_deg=[0, 0, 180]' --set planner.box_margin=auto --no-netcdf
   check face 'd["safety"]["box_exits"] == 0' "face: the vehicle left the box (max $(json "$WORK/face/summary.json" 'd["safety"]["max_outside_box_m"]') m)"
   python3 - "$WORK/face/trajectory.csv" <<'PY' || fail "face: the vehicle did not come near the face or left the box"
 import csv, sys

@@ -142,21 +142,22 @@ TEST(Campaign, RejectionsAreCountedByRuleAndNeverAltered) {
   EXPECT_NE(rejected_by("", 1, "start_outside_box", {"planner.bounds.x=[50, 300]"}).find("outside the planner bounds"),
             std::string::npos);
   // Within the box margin (16.4 m) of a face: outside the planners' bounds.
-  EXPECT_NE(rejected_by("start: {position: [8, 150, 12]}\n", 1, "start_outside_box").find("outside the planner bounds"),
+  const std::vector<std::string> margin{"planner.box_margin=auto"};  // as floe campaign flies
+  EXPECT_NE(rejected_by("start: {position: [8, 150, 12]}\n", 1, "start_outside_box", margin).find("outside the planner bounds"),
             std::string::npos);
   // 20 m from the west face heading west: neither 13.3 m turn stays inside
   // the bounds (16.4 m from the face); heading east along it is fine.
-  EXPECT_NE(rejected_by("start: {position: [20, 150, 12], heading_deg: 180}\n", 2, "start_cannot_turn")
+  EXPECT_NE(rejected_by("start: {position: [20, 150, 12], heading_deg: 180}\n", 2, "start_cannot_turn", margin)
                 .find("both turns of radius 13.3"),
             std::string::npos);
   // Heading at a ridge margin 8 m ahead, with a face close on one side and a
   // second ridge on the other.
   rejected_by("start: {position: [150, 20, 12], heading_deg: 0}\n"
               "ridges: {count: 1, center: [172, 48, 0], semi_axes: [5, 40, 10], yaw_deg: 0}\n", 1,
-              "start_cannot_turn");
+              "start_cannot_turn", margin);
   {
     const CampaignSpec spec = spec_from("start: {position: [20, 150, 12], heading_deg: 90}\n");
-    const CampaignBase base = load_campaign_base(spec.base_config, {});
+    const CampaignBase base = load_campaign_base(spec.base_config, margin);
     const CampaignWorld w = sample_world(spec, base, 0, 1);
     EXPECT_TRUE(w.accepted);
     EXPECT_TRUE(w.rejections.empty());
@@ -190,7 +191,7 @@ ridges: {count: 1, center: [{uniform: [0, 120]}, {uniform: [0, 120]}, 0], semi_a
     const CampaignBase base = load_campaign_base(spec.base_config, {});
     double fraction = 0;
     EXPECT_TRUE(check_world(spec, base, build_world(base.world, world_seed(6)), base.start_position, base.start_heading_deg, &fraction).rule.empty());
-    EXPECT_GT(fraction, 0.7);  // of the box area; the planners' bounds, 16.4 m inside its faces, are 79 % of it
+    EXPECT_GT(fraction, 0.9);
   }
 }
 
