@@ -57,6 +57,7 @@ class LtpProcess : public Process {
  public:
   explicit LtpProcess(const ProcessContext& ctx) : Process(ctx) {
     floe::runtime::load_planner_settings(document().optional_section("planner"), settings_);
+    floe::runtime::apply_box_margin(document(), settings_);  // position bounds inside world.box
     floe::gp::load_gp_config(document().optional_section("gp"), gp_config_);
     auto r = section();
     floe::planning::LtpConfig config;
