@@ -7,6 +7,17 @@ namespace fp = floe::planning;
 using floe::core::ConfigDocument;
 using floe::core::ConfigError;
 
+// The one-line error load_ltp_config gives for this YAML ("no error" when none).
+static std::string ltp_error_of(const std::string& yaml) {
+  try {
+    fp::LtpConfig c;
+    fp::load_ltp_config(ConfigDocument::from_string(yaml, "c.yaml").section("ltp"), c);
+  } catch (const ConfigError& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(PlanningConfig, DefaultsAndValues) {
   fp::SolverOptions o;
   fp::load_solver_options(ConfigDocument::from_string("{}", "c.yaml").reader(), o);
@@ -96,18 +107,9 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_EQ(t.max_lead, 3.0);
   EXPECT_FALSE(stp.planner.certify_reference);
   EXPECT_EQ(stp.solver.tol, 1e-7);
-  const auto error_of = [](const std::string& yaml) {
-    try {
-      fp::LtpConfig c;
-      fp::load_ltp_config(ConfigDocument::from_string(yaml, "c.yaml").section("ltp"), c);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(error_of("ltp: {weights: {mean_gain: -1}}").find("ltp.weights.mean_gain"), std::string::npos);
-  EXPECT_NE(error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
-  EXPECT_NE(error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {weights: {mean_gain: -1}}").find("ltp.weights.mean_gain"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
 }
 
 TEST(PlanningConfig, LtpObjectiveIsPaperUnlessBloomIsChosen) {
@@ -123,19 +125,10 @@ TEST(PlanningConfig, LtpObjectiveIsPaperUnlessBloomIsChosen) {
   EXPECT_EQ(w.objective, fp::LtpObjective::Bloom);
   EXPECT_EQ(w.level_set, 30.0);
   EXPECT_EQ(w.level, 1.2);
-  const auto error_of = [](const std::string& yaml) {
-    try {
-      fp::LtpConfig c;
-      fp::load_ltp_config(ConfigDocument::from_string(yaml, "c.yaml").section("ltp"), c);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(error_of("ltp: {objective: straddle}").find("ltp.objective"), std::string::npos);
-  EXPECT_NE(error_of("ltp: {objective: bloom, weights: {level_set: -1}}").find("ltp.weights.level_set"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {objective: straddle}").find("ltp.objective"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {objective: bloom, weights: {level_set: -1}}").find("ltp.weights.level_set"), std::string::npos);
   // A level-set weight with the paper's objective would be silently ignored: refused.
-  EXPECT_NE(error_of("ltp: {weights: {level_set: 30}}").find("ltp.weights.level_set"), std::string::npos);
+  EXPECT_NE(ltp_error_of("ltp: {weights: {level_set: 30}}").find("ltp.weights.level_set"), std::string::npos);
 }
 
 TEST(PlanningConfig, InputRateWeights) {
