@@ -62,7 +62,7 @@ planner:
   min_clearance: 5.0
   clearance_margin: 1.0  # m: the vehicle stays within 0.60 m above the reference (summary tracking.max_shallower_m)
   ridge_margin: 12.0     # m on every semi-axis: >= 7.7 m from the paper's ridges; covers the vehicle running wide in turns
-  box_margin: 0          # m: this mission never comes within 5.3 m of a face; floe campaign flies auto (16.4 m, 4.4 m)
+  box_margin: 1          # m: the planners keep 1 m inside every face (with 0 the vehicle touches the box floor, 0.00 m out); floe campaign flies auto (16.4 m, 4.4 m)
   lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 50, depths: [10], along: north}
 
 gp:
