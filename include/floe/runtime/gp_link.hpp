@@ -102,14 +102,16 @@ floe::gp::PriorMean prior_of(const floe_msgs::gp_model_t& m);
 // Chla samples in sequence order (floe-gp): hands out the contiguous run from
 // the next expected sequence number, holds later samples while a gap is open,
 // and names the range to ask floe-sim for again (CHLA_REQUEST) - at once, then
-// every retry_s while it stays open. A gap still open after give_up_s is
+// every retry_s while it stays open (0.5 s: a request or its answer can be
+// lost too, and a few small messages a second recover a gap within seconds
+// even at 30 % loss). A gap still open after give_up_s is
 // skipped (its samples are counted lost), so one lost sample never blocks the
 // model. A restarted floe-gp starts at 0: its first sample opens the gap of
 // everything before it, which floe-sim sends again, so the model is rebuilt
 // from the same ordered samples. Duplicates (samples sent again) are dropped.
 class SampleSequencer {
  public:
-  SampleSequencer(double retry_s = 2.0, double give_up_s = 30.0) : retry_s_(retry_s), give_up_s_(give_up_s) {}
+  SampleSequencer(double retry_s = 0.5, double give_up_s = 30.0) : retry_s_(retry_s), give_up_s_(give_up_s) {}
   // A received sample (seq >= 0), at mission time t (s).
   void offer(const floe_msgs::chla_sample_t& sample, double t);
   // The samples that are next in sequence, in order.

@@ -24,7 +24,8 @@
 #                 and channel: no collision, no clearance warning, inside the
 #                 box; every LTP plan on a model floe-gp published (a replica
 #                 that missed a delta keeps its earlier model), and the samples
-#                 re-requested (none lost before the last 15 s).
+#                 re-requested (none lost before the last 30 s: a lost sample
+#                 shows as a gap only when a later one arrives, 5 s apart).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
@@ -128,15 +129,15 @@ case $case in
     # On the prior alone for at most one LTP period (a lost first snapshot is asked for again at once).
     waiting=$(sed -n 's/.*waiting for a snapshot \([0-9]*\) .*/\1/p' "$WORK/rt-sync.txt" | tail -1)
     [ "${waiting:-9}" -le 1 ] || fail "plans on the prior: $(tail -1 "$WORK/rt-sync.txt")"
-    # Every sample taken 15 s or more before the end is in floe-gp's model.
+    # Every sample taken 30 s or more before the end is in floe-gp's model.
     python3 - "$WORK/rtloss" <<'PY' || fail "samples lost: $(cat "$WORK/rt-samples.txt")"
 import csv, json, sys
 d = sys.argv[1]
 s = json.load(open(d + "/summary.json"))
 end = max(float(r["t"]) for r in csv.DictReader(open(d + "/samples.csv")))
-early = sum(1 for r in csv.DictReader(open(d + "/samples.csv")) if float(r["t"]) <= end - 15)
+early = sum(1 for r in csv.DictReader(open(d + "/samples.csv")) if float(r["t"]) <= end - 30)
 have = s["gp"]["samples_in_model"]
-open(d + "/../rt-samples.txt", "w").write(f"{have} in the model, {early} taken before t = {end - 15:.0f} s")
+open(d + "/../rt-samples.txt", "w").write(f"{have} in the model, {early} taken before t = {end - 30:.0f} s")
 sys.exit(0 if have >= early else 1)
 PY
     note "30 % loss, realtime: $(tail -1 "$WORK/rt-sync.txt" | cut -c1-80); $(cat "$WORK/rt-samples.txt")"
