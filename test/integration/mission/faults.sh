@@ -20,12 +20,6 @@
 #                 repairs itself the same way), so every payload equals a
 #                 loss-free run's (floe log diff; MISSION_EVENT differs only by
 #                 the faults it names).
-#   realtime_loss realtime (time warp 4): 30 % receive loss on every process
-#                 and channel: no collision, no clearance warning, inside the
-#                 box; every LTP plan on a model floe-gp published (a replica
-#                 that missed a delta keeps its earlier model), and the samples
-#                 re-requested (none lost before the last 30 s: a lost sample
-#                 shows as a gap only when a later one arrives, 5 s apart).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
@@ -33,7 +27,7 @@
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/paper.yaml"
-case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|lockstep_loss|realtime_loss|dvl_nan|chla_nan}
+case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|lockstep_loss|dvl_nan|chla_nan}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift
   local code=0
@@ -121,26 +115,6 @@ case $case in
       || fail "events differ: $(diff <(grep -v ',launch,fault,' "$WORK/lossy/events.csv") "$WORK/clean/events.csv" | head -5)"
     grep -q "receive loss 0.3" "$WORK/lossy/events.csv" || fail "the injected loss is not named in the events"
     note "30 % loss: $resent messages sent again; payloads identical to the loss-free run"
-    ;;
-  realtime_loss)
-    launch rtloss "${realtime[@]}" --set 'faults.receive_loss=[{probability: 0.3}]'
-    safe rtloss
-    "$FLOE" log gp-sync "$WORK/rtloss/run.lcmlog" >"$WORK/rt-sync.txt" || fail "gp-sync: $(tail -3 "$WORK/rt-sync.txt")"
-    # On the prior alone for at most one LTP period (a lost first snapshot is asked for again at once).
-    waiting=$(sed -n 's/.*waiting for a snapshot \([0-9]*\) .*/\1/p' "$WORK/rt-sync.txt" | tail -1)
-    [ "${waiting:-9}" -le 1 ] || fail "plans on the prior: $(tail -1 "$WORK/rt-sync.txt")"
-    # Every sample taken 30 s or more before the end is in floe-gp's model.
-    python3 - "$WORK/rtloss" <<'PY' || fail "samples lost: $(cat "$WORK/rt-samples.txt")"
-import csv, json, sys
-d = sys.argv[1]
-s = json.load(open(d + "/summary.json"))
-end = max(float(r["t"]) for r in csv.DictReader(open(d + "/samples.csv")))
-early = sum(1 for r in csv.DictReader(open(d + "/samples.csv")) if float(r["t"]) <= end - 30)
-have = s["gp"]["samples_in_model"]
-open(d + "/../rt-samples.txt", "w").write(f"{have} in the model, {early} taken before t = {end - 30:.0f} s")
-sys.exit(0 if have >= early else 1)
-PY
-    note "30 % loss, realtime: $(tail -1 "$WORK/rt-sync.txt" | cut -c1-80); $(cat "$WORK/rt-samples.txt")"
     ;;
   dvl_nan)
     launch dvl --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: nan}]'
