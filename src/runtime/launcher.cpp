@@ -233,7 +233,7 @@ struct Fault {
 class Recorder {
  public:
   Recorder(const std::string& url, const std::string& path, bool repair, double give_up_s, const RunConfig& rc)
-      : lcm_(url), log_(path, "w"), repair_(repair), give_up_s_(give_up_s), faults_(rc.faults), seed_(rc.seed) {
+      : lcm_(url), log_(path, "w"), repair_(repair), give_up_s_(give_up_s), loss_(rc.faults, rc.seed, kRecordingReceiver) {
     if (!lcm_.good()) throw std::runtime_error("recorder: cannot open LCM URL " + url);
     if (!log_.good()) throw std::runtime_error("recorder: cannot write " + path);
     lcm::Subscription* s = lcm_.subscribe(".*", &Recorder::on_message, this);
@@ -285,23 +285,12 @@ class Recorder {
     const auto* b = static_cast<const std::uint8_t*>(rbuf->data);
     std::int64_t utime = 0;  // every floe message starts with int64 utime, after the 8-byte type hash
     for (int i = 8; i < 16; ++i) utime = static_cast<std::int64_t>((static_cast<std::uint64_t>(utime) << 8) | b[i]);
-    if (channel == channels::kResend.name) {  // each attempt drawn on its own
+    if (channel == channels::kResend.name) {
       floe_msgs::resend_t m;
       if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) < 0) return false;
-      const double p = faults_.loss_probability(kRecordingReceiver, m.channel);
-      if (!(p > 0.0)) return false;
-      const std::string stream = channel + "/" + m.channel + "/" + m.publisher + "/" + std::to_string(m.seq) + "/" +
-                                 std::to_string(m.index);
-      const std::int64_t attempt = resend_attempts_[stream]++;
-      if (resend_attempts_.size() > 4096) resend_attempts_.clear();
-      return injected_loss(seed_, kRecordingReceiver, stream, utime, attempt, p);
+      return loss_.drop(channel + "/" + m.channel, m.channel, utime);
     }
-    const double p = faults_.loss_probability(kRecordingReceiver, channel);
-    if (!(p > 0.0)) return false;
-    auto& seen = loss_[channel];  // as in the processes: earlier messages with this stamp
-    const std::int64_t occurrence = seen[utime]++;
-    if (seen.size() > 4096) seen.erase(seen.begin());
-    return injected_loss(seed_, kRecordingReceiver, channel, utime, occurrence, p);
+    return loss_.drop(channel, channel, utime);
   }
 
   static bool protocol(const std::string& c) {
@@ -400,10 +389,7 @@ class Recorder {
   lcm::LogFile log_;
   const bool repair_;
   const double give_up_s_;
-  const FaultConfig faults_;
-  const std::uint64_t seed_;
-  std::map<std::string, std::map<std::int64_t, std::int64_t>> loss_;  // channel -> utime -> messages so far
-  std::map<std::string, std::int64_t> resend_attempts_;                 // resent message -> draws so far
+  LossDraws loss_;  // faults.receive_loss with process: recording
   std::thread thread_;
   std::atomic<bool> end_seen_{false};
   std::atomic<bool> abandon_{false};

@@ -30,7 +30,8 @@ Process::Process(const ProcessContext& context)
       document_(context.document()),
       run_(context.run()),
       lcm_(context.lcm_ptr()),
-      wall_start_(std::chrono::steady_clock::now()) {
+      wall_start_(std::chrono::steady_clock::now()),
+      loss_(run_.faults, run_.seed, name_) {
   if (lockstep()) {
     ledger_ = std::make_unique<PublicationLedger>();
     receipts_ = std::make_unique<ReceiptTracker>();
@@ -101,21 +102,8 @@ std::string Process::interface_text() const {
 }
 
 bool Process::drop_injected(const std::string& key, const std::string& channel, std::int64_t utime) {
-  auto it = loss_.find(key);
-  if (it == loss_.end()) {
-    LossState st;
-    st.probability = run_.faults.loss_probability(name_, channel);
-    it = loss_.emplace(key, st).first;
-  }
-  LossState& st = it->second;
-  if (!(st.probability > 0.0)) return false;
-  // The occurrence counts this receiver's earlier messages with this stamp on
-  // this stream, interleaved with others or not: a message sent again (a
-  // sample re-requested, stamped with its old time) is a new draw.
-  const std::int64_t occurrence = st.seen[utime]++;
-  if (st.seen.size() > 4096) st.seen.erase(st.seen.begin());
-  if (!injected_loss(run_.seed, name_, key, utime, occurrence, st.probability)) return false;
-  if (injected_losses_++ == 0)
+  if (!loss_.drop(key, channel, utime)) return false;
+  if (loss_.dropped() == 1)
     warn("fault injection: dropping received messages (faults.receive_loss; first on " + channel + ")");
   return true;
 }
@@ -181,19 +169,8 @@ void Process::on_resend_request(const lcm::ReceiveBuffer*, const std::string&, c
 
 void Process::on_resend(const lcm::ReceiveBuffer*, const std::string&, const floe_msgs::resend_t* m) {
   if (!receipts_ || m->publisher == name_ || !resent_delivery_.count(m->channel)) return;
-  // A message sent again can be lost too (faults.receive_loss of its channel),
-  // each attempt drawn on its own.
-  const double p = run_.faults.loss_probability(name_, m->channel);
-  if (p > 0.0) {
-    const std::string stream = std::string(channels::kResend.name) + "/" + m->channel + "/" + m->publisher + "/" +
-                               std::to_string(m->seq) + "/" + std::to_string(m->index);
-    const std::int64_t attempt = resend_attempts_[stream]++;
-    if (resend_attempts_.size() > 4096) resend_attempts_.clear();  // bounded: the draws stay independent
-    if (injected_loss(run_.seed, name_, stream, m->utime, attempt, p)) {
-      ++injected_losses_;
-      return;
-    }
-  }
+  // A message sent again can be lost too (faults.receive_loss of its channel).
+  if (drop_injected(std::string(channels::kResend.name) + "/" + m->channel, m->channel, m->utime)) return;
   if (receipts_->accept_resend(m->seq, m->publisher, m->channel, m->index, m->count, m->data)) apply_replacements();
 }
 

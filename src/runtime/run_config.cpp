@@ -156,6 +156,22 @@ bool injected_loss(std::uint64_t seed, const std::string& process, const std::st
   return static_cast<double>(h >> 11) * 0x1.0p-53 < probability;
 }
 
+bool LossDraws::drop(const std::string& stream, const std::string& channel, std::int64_t utime) {
+  auto it = streams_.find(stream);
+  if (it == streams_.end()) {
+    Stream st;
+    st.probability = faults_.loss_probability(receiver_, channel);
+    it = streams_.emplace(stream, st).first;
+  }
+  Stream& st = it->second;
+  if (!(st.probability > 0.0)) return false;
+  const std::int64_t occurrence = st.seen[utime]++;
+  if (st.seen.size() > 4096) st.seen.erase(st.seen.begin());
+  if (!injected_loss(seed_, receiver_, stream, utime, occurrence, st.probability)) return false;
+  ++dropped_;
+  return true;
+}
+
 RunConfig load_run_config(const floe::core::ConfigDocument& doc) {
   RunConfig rc;
   rc.file = doc.file();

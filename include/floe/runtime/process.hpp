@@ -241,18 +241,12 @@ class Process : private ClockHost {
   double last_status_wall_ = -1e9;
   bool stop_requested_ = false;
   std::string stop_reason_;
-  struct LossState {
-    double probability = 0.0;
-    std::map<std::int64_t, std::int64_t> seen;  // utime -> messages with it so far (the latest 4096 stamps)
-  };
-  std::map<std::string, LossState> loss_;  // per subscribed channel, when faults.receive_loss names it
-  std::int64_t injected_losses_ = 0;
+  LossDraws loss_;  // faults.receive_loss on what this process receives
   // Lockstep delivery (runtime/delivery.hpp); null in realtime.
   std::unique_ptr<PublicationLedger> ledger_;
   std::unique_ptr<ReceiptTracker> receipts_;
   std::map<std::string, std::function<void(const std::vector<std::uint8_t>&)>> resent_delivery_;  // per channel
   std::map<std::pair<std::int64_t, std::string>, double> last_resent_wall_;  // (seq, channel) -> wall s
-  std::map<std::string, std::int64_t> resend_attempts_;  // faults.receive_loss on resends: draws per message
 };
 
 template <class Msg>

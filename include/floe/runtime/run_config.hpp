@@ -100,6 +100,33 @@ struct FaultConfig {
 bool injected_loss(std::uint64_t seed, const std::string& process, const std::string& channel, std::int64_t utime,
                    std::int64_t occurrence, double probability);
 
+// faults.receive_loss at one receiver (a process, or the recording): decides
+// each message of a stream with injected_loss, `occurrence` counting the
+// receiver's earlier messages with the same stamp on that stream, interleaved
+// with others or not, so a message sent again (a re-requested sample with its
+// old stamp, a lockstep resend) is a new draw. The latest 4096 stamps per
+// stream are counted.
+class LossDraws {
+ public:
+  LossDraws(const FaultConfig& faults, std::uint64_t seed, std::string receiver)
+      : faults_(faults), seed_(seed), receiver_(std::move(receiver)) {}
+  // Whether the message stamped `utime` on `stream` is dropped; `channel`
+  // picks the faults.receive_loss entries that apply.
+  bool drop(const std::string& stream, const std::string& channel, std::int64_t utime);
+  std::int64_t dropped() const { return dropped_; }
+
+ private:
+  struct Stream {
+    double probability = 0.0;
+    std::map<std::int64_t, std::int64_t> seen;  // utime -> messages with it so far
+  };
+  FaultConfig faults_;
+  std::uint64_t seed_;
+  std::string receiver_;
+  std::map<std::string, Stream> streams_;
+  std::int64_t dropped_ = 0;
+};
+
 // The `report:` block, read by floe launch / floe report after the run
 // (report/run_products.hpp); checked here so that a bad value is refused
 // before anything starts.
