@@ -11,7 +11,8 @@
 //
 // With the planner as source, control::FailsafeSupervisor (failsafe.hpp) owns
 // the reference: past its age limit (control.failsafe.reference_max_age, from
-// the STP's rate) the planner reference is stale and the under-ice failsafe
+// the STP's rate, or the span of the STP plan the reference carries, which it
+// follows through lost references) the planner reference is stale and the under-ice failsafe
 // flies instead - level off below the ice margin (the deepest safe depth when
 // the DVL's draft is stale or unknown), loiter clear of the ridges and inside
 // the box - until fresh references return and it hands back over
@@ -77,6 +78,8 @@ class ControlProcess : public Process {
         }
         ref.pitch_rate = m.input[1];  // the STP input in force: the reference is advanced along its arc
         ref.yaw_rate = m.input[2];
+        ref.horizon_dt = m.horizon_dt;  // and then along the STP's plan if the next references are late
+        for (const auto& input : m.horizon_input) ref.horizon.emplace_back(input[0], input[1], input[2]);
         if (!supervisor_->planner_reference(utime_to_seconds(m.utime), ref, utime_to_seconds(now())))
           warn("planner reference refused (not finite, out of order or stamped ahead of now)");
       });

@@ -14,7 +14,8 @@
 // last solution or the safe fallback on failure) on the latest vehicle state,
 // DVL reading and ridge detections, with the LTP plans as they come into
 // force (valid_from), and publishes PLANNER_REFERENCE (p_check, v_check, the
-// input in force) for floe-control, and STP_PLAN.
+// input in force and the inputs of the whole plan in force, its horizon) for
+// floe-control, and STP_PLAN.
 #include <floe_msgs/ice_altitude_t.hpp>
 #include <floe_msgs/mission_event_t.hpp>
 #include <floe_msgs/plan_t.hpp>
@@ -122,6 +123,14 @@ class StpProcess : public Process {
                  : result.source == floe::planning::PlanSource::Previous ? R::STP_PREVIOUS
                                                                          : R::SAFE_FALLBACK;
     ref.lead_distance = cycle.lead.lead;
+    // The plan in force from t, so that floe-control follows it through lost
+    // or late references (its inputs start with cycle.input).
+    const floe::planning::Plan& in_force = result.plan;
+    ref.horizon_dt = in_force.dt;
+    ref.horizon_steps = static_cast<std::int16_t>(in_force.steps());
+    ref.horizon_input.assign(in_force.steps(), std::vector<double>(3));
+    for (int k = 0; k < in_force.steps(); ++k)
+      for (int i = 0; i < 3; ++i) ref.horizon_input[k][i] = in_force.inputs(i, k);
     planner_reference_out_.publish(ref);
 
     floe_msgs::plan_t plan = floe::runtime::to_message(result.plan, "stp");

@@ -144,6 +144,7 @@ void load_failsafe_config(ConfigReader r, FailsafeConfig& c) {
   r.optional("ice_max_age", c.ice_max_age, in_range(0.01, 3600.0));
   r.optional("startup_grace", c.startup_grace, in_range(0.0, 1e7));
   r.optional("handback_time", c.handback_time, in_range(0.1, 600.0));
+  r.optional("follow_horizon", c.follow_horizon);
   FailsafeSettings& s = c.settings;
   r.optional("speed", s.speed, in_range(0.1, 3.0));
   r.optional("loiter_radius", s.loiter_radius, in_range(1.0, 1e4));

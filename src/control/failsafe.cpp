@@ -327,8 +327,11 @@ FailsafeSupervisor::FailsafeSupervisor(const FailsafeConfig& config, const floe:
 
 bool FailsafeSupervisor::planner_reference(double stamp_s, const Reference& reference, std::optional<double> now_s) {
   if (!reference.position.allFinite() || !reference.velocity.allFinite() || !std::isfinite(reference.pitch_rate) ||
-      !std::isfinite(reference.yaw_rate))
+      !std::isfinite(reference.yaw_rate) || !(reference.horizon_dt >= 0.0) || !std::isfinite(reference.horizon_dt) ||
+      (!reference.horizon.empty() && !(reference.horizon_dt > 0.0)))
     return false;
+  for (const Eigen::Vector3d& input : reference.horizon)
+    if (!input.allFinite()) return false;
   if (!reference_age_.stamp(stamp_s, now_s)) return false;
   planner_ = reference;
   planner_stamp_ = stamp_s;
@@ -350,13 +353,19 @@ FailsafeSupervisor::Output FailsafeSupervisor::update(double t_s, const floe::co
   const std::optional<double> ice = ice_age_.fresh(t_s) ? draft_ : std::nullopt;
 
   // The planner's reference at t: advanced by its age (advance(): along the
-  // planner's arc, or p̌ + v̌·age without rates), age bounded by the age limit.
+  // planner's arc and its horizon, or p̌ + v̌·age without rates), age bounded
+  // by the age limit. A reference that carries the STP's plan stays usable
+  // for as long as that plan reaches (follow_horizon): the plan keeps the
+  // planners' constraints over its whole horizon, so following it through a
+  // few lost references is safe, where extrapolating is not.
+  double limit = config_.reference_max_age;
+  if (planner_ && config_.follow_horizon) limit = std::max(limit, planner_->horizon_span());
   std::optional<Reference> planner;
-  if (ref_status.fresh()) {
-    const double limit = config_.reference_max_age;
+  if (ref_status.fresh() || (planner_stamp_ && t_s - *planner_stamp_ <= limit)) {
     const double age = std::clamp(t_s - *planner_stamp_, -limit, limit);  // t − stamp in normal operation
     planner = advance(*planner_, age);
   }
+  const double stale_since = planner_stamp_ ? *planner_stamp_ + limit : ref_status.stale_since_s;
 
   const Mode before = mode_;
   const auto change = [&](Mode to, std::string text) {
@@ -371,7 +380,7 @@ FailsafeSupervisor::Output FailsafeSupervisor::update(double t_s, const floe::co
       break;
     case Mode::planner:
       if (!planner)
-        change(Mode::failsafe, "failsafe engaged: planner reference stale since " + seconds(ref_status.stale_since_s));
+        change(Mode::failsafe, "failsafe engaged: planner reference stale since " + seconds(stale_since));
       break;
     case Mode::failsafe:
       if (planner) {
@@ -382,7 +391,7 @@ FailsafeSupervisor::Output FailsafeSupervisor::update(double t_s, const floe::co
     case Mode::handback:
       if (!planner)
         change(Mode::failsafe, "failsafe engaged again: planner reference stale since " +
-                                   seconds(ref_status.stale_since_s) + " during the hand-back");
+                                   seconds(stale_since) + " during the hand-back");
       else if (handback_.done(t_s))
         change(Mode::planner, "hand-back complete");
       break;

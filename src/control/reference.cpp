@@ -117,29 +117,59 @@ void ScriptedReference::horizontal_at(double s, Eigen::Vector2d& xy, Eigen::Vect
   }
 }
 
+namespace {
+
+// The planners' model state [x, y, z, θ, ψ] (m, rad).
+using ArcState = Eigen::Matrix<double, 5, 1>;
+
+// One classical RK4 step of length h with u, q, r held (cos θ > 0 for |θ| < π/2).
+ArcState arc_step(const ArcState& s0, double u, double q, double r, double h) {
+  const auto F = [&](const ArcState& s) {
+    ArcState d;
+    d << u * std::cos(s[4]) * std::cos(s[3]), u * std::sin(s[4]) * std::cos(s[3]), -u * std::sin(s[3]), q,
+        r / std::cos(s[3]);
+    return d;
+  };
+  const ArcState k1 = F(s0), k2 = F(s0 + 0.5 * h * k1), k3 = F(s0 + 0.5 * h * k2), k4 = F(s0 + h * k3);
+  return s0 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+}  // namespace
+
 Reference advance(const Reference& reference, double age_s) {
   Reference out = reference;
-  if (reference.pitch_rate == 0.0 && reference.yaw_rate == 0.0) {
+  out.horizon.clear();  // the horizon is timed from the reference's own stamp
+  out.horizon_dt = 0.0;
+  const double dt = reference.horizon_dt;
+  // The first step runs to dt; a microsecond of slack keeps a reference that
+  // is one step old (t − stamp computed from integer µs stamps) on it.
+  const bool past_first_step = reference.horizon.size() > 1 && dt > 0.0 && age_s > dt + 1e-6;
+  if (reference.pitch_rate == 0.0 && reference.yaw_rate == 0.0 && !past_first_step) {
     out.position = reference.position + reference.velocity * age_s;
     return out;
   }
   const Eigen::Vector3d& v = reference.velocity;
-  const double u = v.norm();
-  const double theta0 = std::atan2(-v.z(), v.head<2>().norm());
-  const double psi0 = std::atan2(v.y(), v.x());
-  // State [x, y, z, θ, ψ]; F as in the header (cos θ > 0 for |θ| < π/2).
-  using State = Eigen::Matrix<double, 5, 1>;
-  const auto F = [&](const State& s) {
-    State d;
-    d << u * std::cos(s[4]) * std::cos(s[3]), u * std::sin(s[4]) * std::cos(s[3]), -u * std::sin(s[3]),
-        reference.pitch_rate, reference.yaw_rate / std::cos(s[3]);
-    return d;
-  };
-  State s;
-  s << reference.position, theta0, psi0;
-  const double h = age_s;
-  const State k1 = F(s), k2 = F(s + 0.5 * h * k1), k3 = F(s + 0.5 * h * k2), k4 = F(s + h * k3);
-  s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  double u = v.norm();
+  ArcState s;
+  s << reference.position, std::atan2(-v.z(), v.head<2>().norm()), std::atan2(v.y(), v.x());
+  if (!past_first_step) {
+    s = arc_step(s, u, reference.pitch_rate, reference.yaw_rate, age_s);
+  } else {
+    s = arc_step(s, u, reference.pitch_rate, reference.yaw_rate, dt);
+    double done = dt;
+    std::size_t k = 1;
+    while (done < age_s) {
+      const Eigen::Vector3d& input = reference.horizon[std::min(k, reference.horizon.size() - 1)];
+      const bool last = k + 1 >= reference.horizon.size();
+      const double h = last ? age_s - done : std::min(dt, age_s - done);
+      u = input[0];
+      s = arc_step(s, u, input[1], input[2], h);
+      out.pitch_rate = input[1];
+      out.yaw_rate = input[2];
+      done += h;
+      ++k;
+    }
+  }
   out.position = s.head<3>();
   out.velocity << u * std::cos(s[4]) * std::cos(s[3]), u * std::sin(s[4]) * std::cos(s[3]), -u * std::sin(s[3]);
   return out;

@@ -90,8 +90,10 @@
 //   waiting   no planner reference yet and t ≤ startup_grace: no reference
 //             (floe-control then commands nothing, as before the first one);
 //   planner   the planner reference is fresh: advance(reference, age), age = t − stamp
-//             (p̌ + v̌·age, or along the planner's arc when it carries rates;
-//             within ±reference_max_age: a bounded extrapolation);
+//             (p̌ + v̌·age, or along the planner's arc when it carries rates,
+//             and along the STP's plan when it carries one; within
+//             ±reference_max_age, or the plan's span when follow_horizon:
+//             a bounded extrapolation, or the plan the STP would keep flying);
 //   failsafe  the planner reference is stale (or never came after the grace);
 //   handback  fresh planner output again: blending for handback_time, then
 //             planner. A stale reference during the blend goes straight back
@@ -228,6 +230,10 @@ struct FailsafeConfig {
   double ice_max_age = floe::core::default_max_age(1.0);          // s: the DVL at 1 Hz -> 3 s
   double startup_grace = 30.0;                                    // s: no reference yet is not a fault until then
   double handback_time = 10.0;                                    // s
+  // A planner reference that carries the STP's plan (Reference::horizon) stays
+  // usable up to max(reference_max_age, its horizon span) old (10 steps at 5 Hz:
+  // 2 s), followed along the plan; false: reference_max_age for every reference.
+  bool follow_horizon = true;
 };
 
 class FailsafeSupervisor {

@@ -46,17 +46,31 @@ struct Reference {
   // reference's time on (the STP's input; 0: a straight reference).
   double pitch_rate = 0.0;
   double yaw_rate = 0.0;
+  // The planner's plan in force from the reference's time (may be empty):
+  // horizon[k] = [u (m/s), q (rad/s), r (rad/s)] over [k, k+1)·horizon_dt
+  // (horizon[0] is the input above). It lets the reference be followed past
+  // its first step when the next references are lost or late.
+  std::vector<Eigen::Vector3d> horizon;
+  double horizon_dt = 0.0;  // s
+  // How far the horizon reaches: steps · dt (s), 0 without one.
+  double horizon_span() const { return static_cast<double>(horizon.size()) * horizon_dt; }
 };
 
-// The reference age_s seconds on (age_s may be negative). With both rates 0:
-// p̌ + v̌ age_s, v̌ unchanged. Otherwise along the planners' model
-// (planning/model.hpp) with the rates held: speed u = |v̌|, pitch
-// θ = atan2(−v̌_z, |v̌_xy|), heading ψ = atan2(v̌_y, v̌_x), and
+// The reference age_s seconds on (age_s may be negative). With both rates 0
+// and no horizon: p̌ + v̌ age_s, v̌ unchanged. Otherwise along the planners'
+// model (planning/model.hpp): speed u = |v̌|, pitch θ = atan2(−v̌_z, |v̌_xy|),
+// heading ψ = atan2(v̌_y, v̌_x), and
 //   ẋ = u cosψ cosθ, ẏ = u sinψ cosθ, ż = −u sinθ, θ̇ = q, ψ̇ = r / cosθ
-// advanced by one classical RK4 step, the step floe-stp advances its planner
-// state with between cycles. So a 20 Hz controller tracks the planner's arc
-// between 5 Hz references, not its tangent: the tangent's velocity steps at
-// every new reference, and the pitch loop answers each step with a fin step.
+// advanced by classical RK4 steps, the step floe-stp advances its planner
+// state with between cycles: for age_s within the first step (to dt + 1 µs; or
+// without a horizon), one step of length age_s with the reference's rates held; past
+// it, one full step with them and then one step per horizon input k ≥ 1
+// (its u, q, r; the last one shortened to end at age_s; past the end of the
+// horizon the last input is held). So a 20 Hz controller tracks the
+// planner's arc between 5 Hz references, not its tangent (the tangent's
+// velocity steps at every new reference, and the pitch loop answers each
+// step with a fin step), and keeps following the STP's plan when references
+// are lost. The result carries the rates in force at age_s and no horizon.
 Reference advance(const Reference& reference, double age_s);
 
 enum class ReferenceKind { line, turn, dive, lawnmower };

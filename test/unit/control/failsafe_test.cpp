@@ -301,9 +301,11 @@ TEST(FailsafeConfigBlock, DefaultsAndKeys) {
   EXPECT_DOUBLE_EQ(d.reference_max_age, 0.7);
   EXPECT_DOUBLE_EQ(d.ice_max_age, 3.0);
   EXPECT_DOUBLE_EQ(d.settings.speed, 1.5);
+  EXPECT_TRUE(d.follow_horizon);
   EXPECT_NEAR(d.settings.max_heading_error, deg_to_rad(6.0), 1e-15);
   const FailsafeConfig c = load(
       "control: {failsafe: {reference_max_age: 1.5, ice_max_age: 5, startup_grace: 10, handback_time: 4,"
+      " follow_horizon: false,"
       " speed: 1.2, loiter_radius: 40, ice_clearance: 4, ice_margin: 2, surface_margin: 0.5, floor_margin: 3,"
       " box_margin: 12, ridge_margin: 15, vertical_speed: 0.2, max_heading_error_deg: 5, turn_radius: 25,"
       " convergence_gain: 0.1, centre_spacing: 5}}");
@@ -311,6 +313,7 @@ TEST(FailsafeConfigBlock, DefaultsAndKeys) {
   EXPECT_DOUBLE_EQ(c.ice_max_age, 5.0);
   EXPECT_DOUBLE_EQ(c.startup_grace, 10.0);
   EXPECT_DOUBLE_EQ(c.handback_time, 4.0);
+  EXPECT_FALSE(c.follow_horizon);
   EXPECT_DOUBLE_EQ(c.settings.speed, 1.2);
   EXPECT_DOUBLE_EQ(c.settings.loiter_radius, 40.0);
   EXPECT_DOUBLE_EQ(c.settings.ice_clearance, 4.0);
@@ -334,6 +337,59 @@ TEST(FailsafeConfigBlock, OneLineErrors) {
   EXPECT_EQ(error_of("control: {failsafe: {reference_max_age: -1}}"),
             "run.yaml: control.failsafe.reference_max_age: expected a number in [0.01, 3600], got '-1'");
   EXPECT_NE(error_of("control: {failsafe: {spead: 1}}").find("control.failsafe.spead"), std::string::npos);
+}
+
+// A reference that carries the STP's plan is followed along it for as long as
+// the plan reaches (2 s at 10 steps of 0.2 s), so lost references do not
+// engage the failsafe; then the failsafe engages, naming the plan's end.
+TEST(Supervisor, FollowsTheStpPlanThroughLostReferencesThenEngages) {
+  const MotionState s = at(150, 150, 12, 0);
+  Reference r;
+  r.position << 150, 150, 12;
+  r.velocity << 2, 0, 0;
+  r.horizon_dt = 0.2;
+  r.horizon.assign(10, Eigen::Vector3d(2.0, 0.0, 0.0));
+  FailsafeSupervisor sup(FailsafeConfig{}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  ASSERT_TRUE(sup.planner_reference(0.0, r));
+  for (int k = 1; k <= 40; ++k) {
+    const auto out = sup.update(0.05 * k, s);
+    ASSERT_EQ(out.mode, FailsafeSupervisor::Mode::planner) << 0.05 * k;
+    EXPECT_NEAR(out.reference->position.x(), 150.0 + 2.0 * 0.05 * k, 1e-9);
+  }
+  const auto out = sup.update(2.05, s);
+  EXPECT_EQ(out.mode, FailsafeSupervisor::Mode::failsafe);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].text, "failsafe engaged: planner reference stale since 2.00 s");
+  // follow_horizon: false gives every reference reference_max_age.
+  FailsafeConfig strict;
+  strict.follow_horizon = false;
+  FailsafeSupervisor old(strict, floe::world::MissionBox{}, floe::world::paper_ridges());
+  ASSERT_TRUE(old.planner_reference(0.0, r));
+  EXPECT_EQ(old.update(0.7, s).mode, FailsafeSupervisor::Mode::planner);
+  EXPECT_EQ(old.update(0.75, s).mode, FailsafeSupervisor::Mode::failsafe);
+  // A plan shorter than reference_max_age does not shorten it.
+  r.horizon.resize(2);
+  FailsafeSupervisor short_plan(FailsafeConfig{}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  ASSERT_TRUE(short_plan.planner_reference(0.0, r));
+  EXPECT_EQ(short_plan.update(0.7, s).mode, FailsafeSupervisor::Mode::planner);
+  EXPECT_EQ(short_plan.update(0.75, s).mode, FailsafeSupervisor::Mode::failsafe);
+}
+
+TEST(Supervisor, RefusesAPlanThatIsNotFiniteOrHasNoStepLength) {
+  FailsafeSupervisor sup(FailsafeConfig{}, floe::world::MissionBox{}, floe::world::paper_ridges());
+  Reference r;
+  r.position << 150, 150, 12;
+  r.velocity << 2, 0, 0;
+  r.horizon.assign(3, Eigen::Vector3d(2.0, 0.0, 0.0));
+  EXPECT_FALSE(sup.planner_reference(1.0, r));  // steps without a step length
+  r.horizon_dt = 0.2;
+  r.horizon[2].y() = std::nan("");
+  EXPECT_FALSE(sup.planner_reference(1.0, r));
+  r.horizon[2].y() = 0.0;
+  r.horizon_dt = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(sup.planner_reference(1.0, r));
+  r.horizon_dt = 0.2;
+  EXPECT_TRUE(sup.planner_reference(1.0, r));
 }
 
 TEST(Supervisor, NeverExtrapolatesBeyondTheAgeLimit) {

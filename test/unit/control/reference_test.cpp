@@ -252,3 +252,39 @@ TEST(AdvanceReference, PitchRateTurnsTheVelocityDown) {
   EXPECT_NEAR(a.position.x(), 2.0 / q * std::sin(q * age), 1e-9);
   EXPECT_NEAR(a.velocity.z(), -2.0 * std::sin(q * age), 1e-9);
 }
+
+// With the STP's plan (horizon) the reference follows it past the first step:
+// within the first step exactly as without it; past it, step by step with
+// each planned input; past the plan's end with its last input held.
+TEST(AdvanceReference, FollowsTheStpPlanPastTheFirstStep) {
+  const double u = 2.0, r = deg_to_rad(4.0), dt = 0.2, psi0 = 0.5;
+  Reference ref;
+  ref.position = Eigen::Vector3d(50, 60, 10);
+  ref.velocity = Eigen::Vector3d(u * std::cos(psi0), u * std::sin(psi0), 0.0);
+  Reference bare = ref;                          // the same reference without its plan
+  ref.horizon_dt = dt;
+  ref.horizon.assign(5, Eigen::Vector3d(u, 0.0, r));
+  ref.horizon[0] = Eigen::Vector3d(u, 0.0, 0.0);  // straight for one step, then a level starboard turn
+  EXPECT_DOUBLE_EQ(ref.horizon_span(), 1.0);
+  for (const double age : {0.0, 0.1, 0.2}) {
+    const Reference a = floe::control::advance(ref, age), b = floe::control::advance(bare, age);
+    EXPECT_EQ(a.position, b.position) << age;
+    EXPECT_EQ(a.velocity, b.velocity) << age;
+    EXPECT_TRUE(a.horizon.empty());
+  }
+  // Past the first step: on the circle of radius u / r that starts where the
+  // straight step ends, heading psi0 + r (age - dt).
+  const Eigen::Vector3d turn_start = ref.position + ref.velocity * dt;
+  const double R = u / r;
+  const Eigen::Vector3d centre = turn_start + R * Eigen::Vector3d(-std::sin(psi0), std::cos(psi0), 0.0);
+  for (const double age : {0.35, 0.6, 1.0, 1.7}) {  // 1.7: past the plan's end, its last input held
+    const Reference a = floe::control::advance(ref, age);
+    EXPECT_NEAR((a.position - centre).head<2>().norm(), R, 1e-6 * R) << age;
+    EXPECT_NEAR(std::atan2(a.velocity.y(), a.velocity.x()), psi0 + r * (age - dt), 1e-9) << age;
+    EXPECT_NEAR(a.velocity.norm(), u, 1e-12);
+    EXPECT_DOUBLE_EQ(a.yaw_rate, r);
+  }
+  // The planned speed is used step by step.
+  ref.horizon[1] = Eigen::Vector3d(1.0, 0.0, 0.0);
+  EXPECT_NEAR(floe::control::advance(ref, 0.3).velocity.norm(), 1.0, 1e-12);
+}

@@ -73,6 +73,7 @@ void fill(floe_msgs::planner_reference_t& m) {
   for (int i = 0; i < 3; ++i) { m.position[i] = v(i); m.velocity[i] = v(i + 3); m.input[i] = v(i + 6); }
   for (int i = 0; i < 5; ++i) m.state[i] = v(i + 9);
   m.source = floe_msgs::planner_reference_t::SAFE_FALLBACK; m.lead_distance = 3.5;
+  m.horizon_dt = 0.2; m.horizon_steps = 2; m.horizon_input = {{2, 0.01, -0.02}, {1.9, 0, 0.03}};
 }
 void fill(floe_msgs::plan_t& m) {
   m.valid_from_utime = 2200000; m.seq = 3; m.planner = "ltp"; m.status = floe_msgs::plan_t::SOLVED;
