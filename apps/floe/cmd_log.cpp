@@ -25,7 +25,7 @@ int run_log(const std::vector<std::string>& argv) {
     std::cout << "usage: " << args.usage() << "\n\n"
               << "info: messages per channel.\n"
               << "diff: are two runs' payloads identical? Per channel, the sorted payloads are compared;\n"
-              << "      FLOE_STATUS is ignored and plan_t.solve_time_s masked (wall-clock measurements),\n"
+              << "      FLOE_STATUS and LCM_SELF_TEST are ignored and plan_t.solve_time_s masked (wall-clock measurements),\n"
               << "      and so are FLOE_RESEND and FLOE_RESEND_REQUEST (lockstep repairs of lost messages),\n"
               << "      clock messages are compared as sets (re-requests repeat them). Exit 0 when identical,\n"
               << "      1 when not (the differences are listed).\n"

@@ -56,9 +56,10 @@ Payloads collect(const std::string& path, const std::set<std::string>& ignore) {
 LogDifference compare_logs(const std::string& a, const std::string& b, const std::vector<std::string>& ignore) {
   // Not compared: wall-clock heartbeats, the recorder's markers, and the
   // lockstep delivery's requests and resends (present only when a message
-  // was lost; what they repair is compared on its own channel).
-  std::set<std::string> skip{channels::kStatus.name, kLoggerProbeChannel, kLoggerEndChannel,
-                             channels::kResendRequest.name, channels::kResend.name};
+  // was lost; what they repair is compared on its own channel), and LCM's
+  // own start-up self-test, which liblcm sends a varying number of times.
+  std::set<std::string> skip{channels::kStatus.name,        kLoggerProbeChannel,      kLoggerEndChannel,
+                             channels::kResendRequest.name, channels::kResend.name, "LCM_SELF_TEST"};
   skip.insert(ignore.begin(), ignore.end());
   const Payloads pa = collect(a, skip);
   const Payloads pb = collect(b, skip);

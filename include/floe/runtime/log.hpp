@@ -32,6 +32,8 @@ bool decode_record(const LogRecord& r, Msg& out) {
 //   FLOE_STATUS         ignored (wall time, task durations)
 //   FLOE_LOGGER_PROBE   ignored (the launcher's probe)
 //   FLOE_LOGGER_END     ignored (the launcher's end-of-recording marker)
+//   FLOE_RESEND_REQUEST, FLOE_RESEND  ignored (lockstep repairs of lost messages)
+//   LCM_SELF_TEST       ignored (liblcm's start-up self-test, sent a varying number of times)
 //   FLOE_TICK, FLOE_TICK_DONE  compared as sets (re-requests duplicate them)
 //   LTP_PLAN, STP_PLAN  plan_t.solve_time_s zeroed
 struct LogDifference {

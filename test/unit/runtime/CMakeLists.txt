@@ -1,5 +1,5 @@
 floe_add_unit_test(runtime_unit_tests
-  SOURCES run_config_test.cpp schedule_test.cpp messages_test.cpp in_process_test.cpp clock_driver_test.cpp delivery_test.cpp supervision_test.cpp
+  SOURCES run_config_test.cpp schedule_test.cpp messages_test.cpp in_process_test.cpp clock_driver_test.cpp delivery_test.cpp supervision_test.cpp log_test.cpp
   LIBS floe_runtime)
 if(TARGET floe_gp_link)
   floe_add_unit_test(gp_link_unit_tests SOURCES gp_link_test.cpp LIBS floe_gp_link)
