@@ -5,8 +5,9 @@
 //               # process keys rate, snapshot_period, map_period, map_grid, fit_apply_delay
 //
 // At its rate it adds the samples that arrived (in sequence order, runtime::
-// SampleSequencer: a gap - a lost sample, or everything before the first
-// sample a restarted floe-gp sees - is asked for again on CHLA_REQUEST and
+// SampleSequencer: a gap - a lost sample (floe-sim's CHLA_INDEX reveals a
+// lost last one), or everything before the first sample a restarted floe-gp
+// sees - is asked for again on CHLA_REQUEST and
 // filled by floe-sim, so a restart rebuilds the same model; data hygiene and
 // the duplicate/budget policies are the library's) and publishes
 // a DELTA on GP_MODEL; every snapshot_period (and after new hyperparameters)
@@ -16,6 +17,7 @@
 // a copy of the model, never blocking the updates; the result is applied at
 // start + fit_apply_delay (lockstep waits for it there, so runs stay
 // deterministic; realtime applies it as soon as it is ready after that).
+#include <floe_msgs/chla_index_t.hpp>
 #include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/gp_map_t.hpp>
@@ -49,6 +51,9 @@ class GpProcess : public Process {
     publisher_ = std::make_unique<floe::runtime::GpPublisher>(floe::gp::make_gp(config_));
     subscribe(channels::kChlaSample, [this](const floe_msgs::chla_sample_t& m) {
       sequencer_.offer(m, utime_to_seconds(now()));
+    });
+    subscribe(channels::kChlaIndex, [this](const floe_msgs::chla_index_t& m) {
+      sequencer_.announce(m.count, utime_to_seconds(now()));
     });
     chla_request_out_ = publishes(channels::kChlaRequest);
     subscribe(channels::kGpRequest, [this](const floe_msgs::gp_request_t&) { snapshot_requested_ = true; });

@@ -11,7 +11,10 @@
 // computed in). Sensors sample the true state at their own rates; the
 // injected sensor faults (faults.sensor) and the Chla samples sent again on
 // CHLA_REQUEST are runtime::SensorFaultInjector's and runtime::ChlaArchive's.
+// With SAFETY_STATUS (safety_rate, and at the end) it publishes CHLA_INDEX,
+// the number of samples taken so far, so that a lost last sample is noticed.
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_index_t.hpp>
 #include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/ice_altitude_t.hpp>
@@ -93,6 +96,7 @@ class SimProcess : public Process {
     ice_altitude_out_ = publishes(channels::kIceAltitude);
     ridge_detections_out_ = publishes(channels::kRidgeDetections);
     safety_status_out_ = publishes(channels::kSafetyStatus);
+    chla_index_out_ = publishes(channels::kChlaIndex);
 
     // A task at `rate` Hz, its period checked against the clock (the key names it in an error).
     const auto task = [&](const std::string& task_name, const std::string& key, double rate,
@@ -228,6 +232,10 @@ class SimProcess : public Process {
     m.time_outside_box_s = s.time_outside_box_s;
     m.min_clearance_required = config_.safety.min_clearance_m;
     safety_status_out_.publish(m);
+    floe_msgs::chla_index_t index{};  // so that floe-gp sees a lost last sample
+    index.utime = t;
+    index.count = static_cast<std::int64_t>(chla_sent_.size());
+    chla_index_out_.publish(index);
   }
 
   floe::vehicle::VehicleConfig vehicle_cfg_;
@@ -246,6 +254,7 @@ class SimProcess : public Process {
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_state_out_;
   floe::runtime::Publisher<floe_msgs::vehicle_state_t> vehicle_truth_out_;
   floe::runtime::Publisher<floe_msgs::chla_sample_t> chla_sample_out_;
+  floe::runtime::Publisher<floe_msgs::chla_index_t> chla_index_out_;
   floe::runtime::Publisher<floe_msgs::ice_altitude_t> ice_altitude_out_;
   floe::runtime::Publisher<floe_msgs::ridge_detections_t> ridge_detections_out_;
   floe::runtime::Publisher<floe_msgs::safety_status_t> safety_status_out_;

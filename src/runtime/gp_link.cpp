@@ -173,8 +173,16 @@ void SampleSequencer::offer(const floe_msgs::chla_sample_t& sample, double t) {
     return;
   }
   held_.emplace(sample.seq, sample);
-  if (gap_since_ < 0 && held_.begin()->first > next_) gap_since_ = t;
+  known_ = std::max(known_, sample.seq + 1);
+  if (gap_since_ < 0 && gap_end() > next_) gap_since_ = t;
 }
+
+void SampleSequencer::announce(std::int64_t count, double t) {
+  known_ = std::max(known_, count);
+  if (gap_since_ < 0 && gap_end() > next_) gap_since_ = t;
+}
+
+std::int64_t SampleSequencer::gap_end() const { return held_.empty() ? known_ : held_.begin()->first; }
 
 std::vector<floe_msgs::chla_sample_t> SampleSequencer::take(double t) {
   std::vector<floe_msgs::chla_sample_t> out;
@@ -184,25 +192,27 @@ std::vector<floe_msgs::chla_sample_t> SampleSequencer::take(double t) {
       held_.erase(held_.begin());
       ++next_;
     }
-    if (held_.empty()) {
+    const std::int64_t end = gap_end();
+    if (end <= next_) {
       gap_since_ = -1.0;
       break;
     }
     if (gap_since_ < 0) gap_since_ = t;
     if (t - gap_since_ < give_up_s_) break;
-    lost_ += held_.begin()->first - next_;  // the gap stays open too long: skip it
-    next_ = held_.begin()->first;
+    lost_ += end - next_;  // the gap stays open too long: skip it
+    next_ = end;
     gap_since_ = -1.0;
   }
   return out;
 }
 
 std::optional<std::pair<std::int64_t, std::int64_t>> SampleSequencer::request(double t) {
-  if (held_.empty() || held_.begin()->first == next_) return std::nullopt;
+  const std::int64_t end = gap_end();
+  if (end <= next_) return std::nullopt;
   if (t - last_request_ < retry_s_) return std::nullopt;
   last_request_ = t;
   ++requests_;
-  return std::make_pair(next_, held_.begin()->first);
+  return std::make_pair(next_, end);
 }
 
 }  // namespace floe::runtime

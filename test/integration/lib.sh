@@ -6,7 +6,14 @@ SRC="${FLOE_SOURCE_DIR:?}"
 WORK="$(mktemp -d /tmp/floe-it.XXXXXX)"
 trap 'rm -rf "$WORK"' EXIT
 
-fail() { echo "FAIL: $*" >&2; exit 1; }
+# FLOE_TEST_KEEP=DIR keeps a failed test's work folder (runs, logs) in DIR/<name>.
+fail() {
+  echo "FAIL: $*" >&2
+  if [ -n "${FLOE_TEST_KEEP:-}" ]; then
+    mkdir -p "$FLOE_TEST_KEEP" && cp -r "$WORK" "$FLOE_TEST_KEEP/" && echo "kept: $FLOE_TEST_KEEP/$(basename "$WORK")" >&2
+  fi
+  exit 1
+}
 note() { echo "-- $*"; }
 
 # json FILE EXPR: evaluate a Python expression on the parsed JSON document `d`.

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_index_t.hpp>
 #include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/gp_map_t.hpp>
@@ -47,6 +48,7 @@ inline constexpr Channel<floe_msgs::vehicle_state_t> kVehicleState{"VEHICLE_STAT
 inline constexpr Channel<floe_msgs::vehicle_state_t> kVehicleTruth{"VEHICLE_TRUTH"};  // true state, 20 Hz
 inline constexpr Channel<floe_msgs::chla_sample_t> kChlaSample{"CHLA_SAMPLE"};        // 0.2 Hz
 inline constexpr Channel<floe_msgs::chla_request_t> kChlaRequest{"CHLA_REQUEST"};     // floe-gp: samples again
+inline constexpr Channel<floe_msgs::chla_index_t> kChlaIndex{"CHLA_INDEX"};           // samples taken so far, 1 Hz
 inline constexpr Channel<floe_msgs::ice_altitude_t> kIceAltitude{"ICE_ALTITUDE"};     // DVL, 1 Hz
 inline constexpr Channel<floe_msgs::ridge_detections_t> kRidgeDetections{"RIDGE_DETECTIONS"};  // 1 Hz
 inline constexpr Channel<floe_msgs::safety_status_t> kSafetyStatus{"SAFETY_STATUS"};  // 1 Hz

@@ -109,11 +109,16 @@ floe::gp::PriorMean prior_of(const floe_msgs::gp_model_t& m);
 // model. A restarted floe-gp starts at 0: its first sample opens the gap of
 // everything before it, which floe-sim sends again, so the model is rebuilt
 // from the same ordered samples. Duplicates (samples sent again) are dropped.
+// floe-sim's CHLA_INDEX (announce: how many samples it has taken) opens the
+// gap of samples nobody has seen yet - a lost last sample, or a restart
+// before the next sample - without waiting for a later sample.
 class SampleSequencer {
  public:
   SampleSequencer(double retry_s = 0.5, double give_up_s = 30.0) : retry_s_(retry_s), give_up_s_(give_up_s) {}
   // A received sample (seq >= 0), at mission time t (s).
   void offer(const floe_msgs::chla_sample_t& sample, double t);
+  // The producer has taken `count` samples (seq 0 .. count-1), at mission time t (s).
+  void announce(std::int64_t count, double t);
   // The samples that are next in sequence, in order.
   std::vector<floe_msgs::chla_sample_t> take(double t);
   // The range [from, to) to request now, if any.
@@ -125,8 +130,12 @@ class SampleSequencer {
 
  private:
   double retry_s_, give_up_s_;
+  // The end of the gap after next_: the first held sample, or the announced count.
+  std::int64_t gap_end() const;
+
   std::map<std::int64_t, floe_msgs::chla_sample_t> held_;  // seq >= next_
   std::int64_t next_ = 0;
+  std::int64_t known_ = 0;      // samples known to exist: max(announced count, newest seq + 1)
   double gap_since_ = -1.0;     // mission s when the current gap was first seen
   double last_request_ = -1e18;
   std::int64_t duplicates_ = 0, lost_ = 0, requests_ = 0;

@@ -10,6 +10,16 @@
 #                 the safe fallback once the plan in force is past its age.
 #   control_stopped realtime (time warp 4): floe-control stopped 15 s; floe-sim's
 #                 actuator watchdog centres the fins and stops the propeller.
+#   gp_stopped    realtime (time warp 4): floe-gp stopped 15 s; the planners keep
+#                 planning on the model they have, and after it continues
+#                 floe-gp catches up on the samples it did not take in.
+#   realtime_loss realtime (time warp 4): 30 % receive loss on every process
+#                 and channel: safe and inside the box without the failsafe
+#                 (floe-control follows the STP's plan through lost
+#                 references); every LTP plan on a model floe-gp published,
+#                 on the prior for at most one plan; every sample taken
+#                 before the last 10 s in floe-gp's model (CHLA_INDEX reveals a
+#                 lost last sample).
 #   control_killed  lockstep: floe-control killed at 60 s, on_exit restart.
 #   gp_killed     lockstep: floe-gp killed at 100 s, on_exit restart: the
 #                 restarted floe-gp asks floe-sim for every sample again and
@@ -21,13 +31,15 @@
 #                 loss-free run's (floe log diff; MISSION_EVENT differs only by
 #                 the faults it names).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
+#   dvl_frozen    lockstep: the DVL repeats its last reading for 30 s.
+#   chla_frozen   lockstep: the Chla sensor repeats its last value for 30 s.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
 #   chla_nan      lockstep: the Chla sensor returns NaN for 30 s; the samples
 #                 are refused by the GP and counted.
 source "$FLOE_SOURCE_DIR/test/integration/lib.sh"
 cfg="$SRC/config/paper.yaml"
-case=${1:?stp_stopped|ltp_stopped|control_stopped|control_killed|gp_killed|loss_named|lockstep_loss|dvl_nan|chla_nan}
+case=${1:?stp_stopped|ltp_stopped|control_stopped|gp_stopped|control_killed|gp_killed|loss_named|lockstep_loss|realtime_loss|dvl_nan|dvl_frozen|chla_nan|chla_frozen}
 launch() {  # launch NAME ARGS...: expects exit 3 (completed with faults)
   local name=$1; shift
   local code=0
@@ -46,6 +58,25 @@ safe() {  # the monitor's safety figures
 }
 has_event() {  # has_event RUN TEXT
   check "$1" "any('$2' in e['text'] for e in d['events'])" "no event with '$2'"
+}
+samples_kept() {  # samples_kept RUN SECONDS: every sample taken SECONDS or more before the end is in floe-gp's model
+  python3 - "$WORK/$1" "$2" >"$WORK/$1.samples" <<'PY' || fail "$1: samples lost: $(cat "$WORK/$1.samples")"
+import csv, json, sys
+d, tail = sys.argv[1], float(sys.argv[2])
+s = json.load(open(d + "/summary.json"))
+rows = list(csv.DictReader(open(d + "/samples.csv")))
+end = max(float(r["t"]) for r in rows)
+early = sum(1 for r in rows if float(r["t"]) <= end - tail)
+have = s["gp"]["samples_in_model"]
+print(f"{have} in the model, {early} taken before t = {end - tail:.0f} s")
+sys.exit(0 if have >= early else 1)
+PY
+}
+plans_on_published_models() {  # plans_on_published_models RUN: floe log gp-sync, on the prior for at most one plan
+  "$FLOE" log gp-sync "$WORK/$1/run.lcmlog" >"$WORK/$1.sync" || fail "$1: gp-sync: $(tail -3 "$WORK/$1.sync")"
+  local waiting
+  waiting=$(sed -n 's/.*waiting for a snapshot \([0-9]*\) .*/\1/p' "$WORK/$1.sync" | tail -1)
+  [ "${waiting:-0}" -le 1 ] || fail "$1: plans on the prior: $(tail -1 "$WORK/$1.sync")"
 }
 realtime=(--set clock.mode=realtime --set clock.time_warp=4 --set clock.end_time=200)
 case $case in
@@ -73,6 +104,23 @@ case $case in
     safe control
     has_event control "actuator watchdog engaged"
     has_event control "actuator watchdog released"
+    ;;
+  gp_stopped)
+    launch gp "${realtime[@]}" --set processes.gp.heartbeat_timeout=60 \
+      --set 'faults.stop=[{process: gp, at: 40, duration: 15}]'
+    safe gp
+    has_event gp "injected: stopped"
+    plans_on_published_models gp
+    samples_kept gp 10
+    note "gp stopped: $(cat "$WORK/gp.samples"); $(tail -1 "$WORK/gp.sync" | cut -c1-100)"
+    ;;
+  realtime_loss)
+    launch rtloss "${realtime[@]}" --set 'faults.receive_loss=[{probability: 0.3}]'
+    safe rtloss
+    check rtloss 'd["faults"]["failsafe_engagements"] == 0' "the failsafe engaged: $(json "$WORK/rtloss/summary.json" 'd["faults"]["time_in_failsafe_s"]') s"
+    plans_on_published_models rtloss
+    samples_kept rtloss 10
+    note "30 % loss, realtime: $(cat "$WORK/rtloss.samples"); $(tail -1 "$WORK/rtloss.sync" | cut -c1-100)"
     ;;
   control_killed)
     launch control --set clock.end_time=150 --set processes.control.on_exit=restart \
@@ -120,6 +168,16 @@ case $case in
     launch dvl --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: nan}]'
     safe dvl
     has_event dvl "dvl returns NaN"
+    ;;
+  dvl_frozen)
+    launch dvlf --set clock.end_time=150 --set 'faults.sensor=[{sensor: dvl, at: 60, duration: 30, mode: freeze}]'
+    safe dvlf
+    has_event dvlf "dvl frozen at its last value"
+    ;;
+  chla_frozen)
+    launch chlaf --set clock.end_time=150 --set 'faults.sensor=[{sensor: chla, at: 60, duration: 30, mode: freeze}]'
+    safe chlaf
+    has_event chlaf "chla frozen at its last value"
     ;;
   chla_nan)
     launch chla --set clock.end_time=150 --set 'faults.sensor=[{sensor: chla, at: 60, duration: 30, mode: nan}]'

@@ -173,3 +173,42 @@ TEST(SampleSequencer, SkipsAGapThatStaysOpenTooLong) {
   EXPECT_EQ(q.lost(), 1);
   EXPECT_EQ(q.next_seq(), 3);
 }
+
+// floe-sim's CHLA_INDEX: a lost last sample (no later one to reveal the gap)
+// is asked for as soon as the count is announced; a count already seen, or
+// one behind the samples, asks for nothing; a tail that never comes is
+// skipped after give_up_s like any gap.
+TEST(SampleSequencer, TheAnnouncedCountRevealsALostLastSample) {
+  floe::runtime::SampleSequencer q(2.0, 30.0);
+  q.offer(sample(0), 0.0);
+  q.offer(sample(1), 5.0);
+  EXPECT_EQ(seqs(q.take(5.0)), (std::vector<std::int64_t>{0, 1}));
+  q.announce(2, 6.0);
+  EXPECT_FALSE(q.request(6.0));
+  q.announce(1, 6.5);  // an old announcement
+  EXPECT_FALSE(q.request(6.5));
+  q.announce(3, 11.0);  // sample 2 was taken and lost
+  EXPECT_TRUE(q.take(11.0).empty());
+  const auto r = q.request(11.0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(*r, (std::pair<std::int64_t, std::int64_t>{2, 3}));
+  q.offer(sample(2), 11.5);
+  EXPECT_EQ(seqs(q.take(11.5)), (std::vector<std::int64_t>{2}));
+  EXPECT_FALSE(q.request(14.0));
+  q.announce(5, 30.0);  // 3 and 4 never come
+  EXPECT_TRUE(q.take(59.0).empty());
+  EXPECT_TRUE(q.take(60.5).empty());
+  EXPECT_EQ(q.lost(), 2);
+  EXPECT_EQ(q.next_seq(), 5);
+  EXPECT_FALSE(q.request(61.0));
+}
+
+// A restarted floe-gp asks for every sample at floe-sim's first announcement,
+// before its next sample arrives.
+TEST(SampleSequencer, ARestartAsksForEverythingAtTheFirstAnnouncement) {
+  floe::runtime::SampleSequencer q;
+  q.announce(20, 100.0);
+  const auto r = q.request(100.0);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(*r, (std::pair<std::int64_t, std::int64_t>{0, 20}));
+}

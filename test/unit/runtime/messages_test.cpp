@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <floe_msgs/actuator_command_t.hpp>
+#include <floe_msgs/chla_index_t.hpp>
 #include <floe_msgs/chla_request_t.hpp>
 #include <floe_msgs/chla_sample_t.hpp>
 #include <floe_msgs/gp_request_t.hpp>
@@ -61,6 +62,7 @@ void fill(floe_msgs::actuator_command_t& m) {
   m.desired_heading = 0.7; m.active = true;
   for (int i = 0; i < 3; ++i) { m.position_error[i] = v(i); m.reference_position[i] = v(i + 3); m.reference_velocity[i] = v(i + 6); }
 }
+void fill(floe_msgs::chla_index_t& m) { m.count = 42; }
 void fill(floe_msgs::chla_request_t& m) { m.requester = "gp"; m.from_seq = 3; m.to_seq = 9; }
 void fill(floe_msgs::gp_request_t& m) { m.requester = "ltp"; m.have_version = 41; }
 void fill(floe_msgs::chla_sample_t& m) { m.seq = 5; for (int i = 0; i < 3; ++i) m.position[i] = v(i); m.value = 0.87; }
@@ -157,6 +159,7 @@ TEST(Messages, EveryTypeRoundTripsOverMemq) {
   round_trip<floe_msgs::actuator_command_t>();
   round_trip<floe_msgs::chla_sample_t>();
   round_trip<floe_msgs::chla_request_t>();
+  round_trip<floe_msgs::chla_index_t>();
   round_trip<floe_msgs::gp_request_t>();
   round_trip<floe_msgs::ice_altitude_t>();
   round_trip<floe_msgs::ridge_detections_t>();
