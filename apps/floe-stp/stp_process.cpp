@@ -54,13 +54,9 @@ class StpProcess : public Process {
     floe::planning::load_stp_config(r, config);  // every key of the block
     const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
     const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
-    floe::planning::StpTrackerSettings tracker = config.tracker();
-    if (config.ltp_max_age <= 0.0) {
-      // The LTP's own rate (its block, or its default) fixes how old its plan may get.
-      floe::planning::LtpConfig ltp;
-      floe::planning::load_ltp_config(document().optional_section("ltp"), ltp);
-      tracker.ltp_max_age = floe::core::default_max_age(ltp.rate);
-    }
+    floe::planning::LtpConfig ltp;  // its rate and steps give how old its plan may get (StpConfig::tracker)
+    floe::planning::load_ltp_config(document().optional_section("ltp"), ltp);
+    const floe::planning::StpTrackerSettings tracker = config.tracker(ltp);
     tracker_ = std::make_unique<floe::planning::StpTracker>(options, tracker, config.planner);
 
     subscribe(channels::kVehicleState, [this](const floe_msgs::vehicle_state_t& m) { vehicle_ = m; });

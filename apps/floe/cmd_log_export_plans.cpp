@@ -186,8 +186,7 @@ int run_log_export_plans(const std::vector<std::string>& argv) {
   const auto wanted = [&](std::int64_t utime) { return utime >= from_us && (count < 0 || written < count); };
 
   if (head.kind == fp::ProblemKind::Stp) {
-    fp::StpTrackerSettings tracker = stp.tracker();
-    if (stp.ltp_max_age <= 0.0) tracker.ltp_max_age = floe::core::default_max_age(ltp.rate);
+    const fp::StpTrackerSettings tracker = stp.tracker(ltp);
     std::map<std::int64_t, fp::State> planned_from;  // PLANNER_REFERENCE.state by utime
     for (const auto& r : L.references.messages) planned_from[r.utime] = state_of(r.state);
     std::size_t next_ltp = 0;

@@ -1,5 +1,6 @@
 #include "floe/planning/config.hpp"
 
+#include "floe/core/input_age.hpp"
 #include "floe/core/limits.hpp"
 
 #include <array>
@@ -125,14 +126,16 @@ void load_ltp_config(ConfigReader r, LtpConfig& c) {
   load_ltp_planner_settings(r, c.planner);  // finishes the block
 }
 
-StpTrackerSettings StpConfig::tracker() const {
+StpTrackerSettings StpConfig::tracker(const LtpConfig& ltp) const {
   StpTrackerSettings t;
   t.steps = steps;
   t.dt = 1.0 / rate;
   t.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
   t.max_lead = max_lead;
   t.input_rate = Eigen::Vector3d(input_rate[0], input_rate[1], input_rate[2]);
-  if (ltp_max_age > 0.0) t.ltp_max_age = ltp_max_age;
+  t.ltp_max_age = ltp_max_age > 0.0 ? ltp_max_age
+                                     : std::max(floe::core::default_max_age(ltp.rate),
+                                                static_cast<double>(ltp.steps) / ltp.rate - static_cast<double>(steps) / rate);
   return t;
 }
 

@@ -63,7 +63,7 @@ struct StpConfig {
   std::array<double, 3> tracking{1.0, 1.0, 1.0};  // diag Gamma
   std::array<double, 3> input_rate{0.0, 0.0, 0.0};  // diag S of the input-rate penalty (>= 0; 0: off, the paper)
   double max_lead = 4.0;               // m, 0.5..1000: the lead rule's sphere
-  double ltp_max_age = 0.0;            // s, >= 0: an LTP plan older than this is stale; 0: derived from the LTP's rate
+  double ltp_max_age = 0.0;            // s, >= 0: an LTP plan older than this is stale; 0: derived (tracker())
   // feasibility_tol, certify_reference, ice_recovery (on in the process; off in the library), fallback
   StpPlannerSettings planner = [] {
     StpPlannerSettings s;
@@ -71,7 +71,14 @@ struct StpConfig {
     return s;
   }();
   SolverOptions solver;                // solver: {...}
-  StpTrackerSettings tracker() const;
+  // The tracker's settings. ltp_max_age 0 is derived from the LTP's block: a
+  // plan is usable while it still reaches over the STP's own horizon, but for
+  // at least the default input age of the LTP's rate,
+  //   max(default_max_age(ltp.rate), ltp.steps / ltp.rate − steps / rate)
+  // (38 s with the defaults). The plan is the STP's reference, not its safety
+  // (the STP's constraints are), so a plan a few lost messages old is still
+  // the one to track; a hung LTP is the launcher's heartbeat to catch.
+  StpTrackerSettings tracker(const LtpConfig& ltp) const;
 };
 
 void load_solver_options(floe::core::ConfigReader reader, SolverOptions& options);

@@ -100,7 +100,7 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   fp::StpConfig stp;
   EXPECT_TRUE(stp.planner.ice_recovery) << "the process default";
   fp::load_stp_config(doc.section("stp"), stp);
-  const fp::StpTrackerSettings t = stp.tracker();
+  const fp::StpTrackerSettings t = stp.tracker(fp::LtpConfig{});
   EXPECT_EQ(t.dt, 0.1);
   EXPECT_EQ(t.steps, 8);
   EXPECT_EQ(t.tracking, Eigen::Vector3d(1, 2, 3));
@@ -110,6 +110,22 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_NE(ltp_error_of("ltp: {weights: {mean_gain: -1}}").find("ltp.weights.mean_gain"), std::string::npos);
   EXPECT_NE(ltp_error_of("ltp: {rate: 0}").find("ltp.rate"), std::string::npos);
   EXPECT_NE(ltp_error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
+}
+
+// stp.ltp_max_age 0: an LTP plan is usable while it reaches over the STP's
+// horizon (40 s of plan - 2 s = 38 s by default), never less than the
+// default input age of the LTP's rate; a configured value is taken as it is.
+TEST(PlanningConfig, LtpPlanAgeLimitIsDerivedFromBothHorizons) {
+  fp::StpConfig stp;
+  fp::LtpConfig ltp;
+  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 38.0);
+  ltp.steps = 2;  // a 4 s plan: the 3-period default (6 s at 0.5 Hz) is the floor
+  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 6.0);
+  ltp.steps = 20;
+  ltp.rate = 1.0;  // 20 s of plan
+  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 18.0);
+  stp.ltp_max_age = 7.0;
+  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 7.0);
 }
 
 TEST(PlanningConfig, LtpObjectiveIsPaperUnlessBloomIsChosen) {
@@ -137,11 +153,11 @@ TEST(PlanningConfig, InputRateWeights) {
   fp::load_ltp_config(ConfigDocument::from_string("{}", "c.yaml").reader(), ltp);
   fp::load_stp_config(ConfigDocument::from_string("{}", "c.yaml").reader(), stp);
   EXPECT_EQ(ltp.weights.at(10).input_rate, Eigen::Vector3d::Zero());  // off: the paper's objectives
-  EXPECT_EQ(stp.tracker().input_rate, Eigen::Vector3d::Zero());
+  EXPECT_EQ(stp.tracker(fp::LtpConfig{}).input_rate, Eigen::Vector3d::Zero());
   fp::load_ltp_config(ConfigDocument::from_string("weights: {input_rate: [0, 100, 50]}", "c.yaml").reader(), ltp);
   fp::load_stp_config(ConfigDocument::from_string("input_rate: [1, 5, 5]", "c.yaml").reader(), stp);
   EXPECT_EQ(ltp.weights.at(10).input_rate, Eigen::Vector3d(0, 100, 50));
-  EXPECT_EQ(stp.tracker().input_rate, Eigen::Vector3d(1, 5, 5));
+  EXPECT_EQ(stp.tracker(fp::LtpConfig{}).input_rate, Eigen::Vector3d(1, 5, 5));
   const auto expect_error = [](const std::string& yaml, bool is_ltp, const std::string& text) {
     try {
       const auto doc = ConfigDocument::from_string(yaml, "c.yaml");
