@@ -9,7 +9,8 @@
 // lost last one), or everything before the first sample a restarted floe-gp
 // sees - is asked for again on CHLA_REQUEST and
 // filled by floe-sim, so a restart rebuilds the same model; data hygiene and
-// the duplicate/budget policies are the library's) and publishes
+// the duplicate/budget policies are the library's; a stuck sensor's
+// repeated values are refused first, runtime::FrozenSampleCheck) and publishes
 // a DELTA on GP_MODEL; every snapshot_period (and after new hyperparameters)
 // a SNAPSHOT (runtime/gp_link.hpp). Every map_period it publishes the
 // posterior mean and variance on a grid (GP_MAP). With gp.fit.enabled it
@@ -83,6 +84,12 @@ class GpProcess : public Process {
     maybe_apply_fit(t);
     const double ts = utime_to_seconds(t);
     for (const auto& s : sequencer_.take(ts)) {
+      if (frozen_.frozen(s)) {  // a stuck sensor: the same value again from elsewhere
+        warn("sample " + std::to_string(s.seq) + ": rejected_frozen (value " + std::to_string(s.value) +
+             " repeated " + std::to_string(floe::runtime::FrozenSampleCheck::kRepeats) + " or more times in a row; " +
+             std::to_string(frozen_.refused()) + " refused so far)");
+        continue;
+      }
       const auto result = publisher_->add(static_cast<std::uint64_t>(s.seq),
                                           Eigen::Vector3d(s.position[0], s.position[1], s.position[2]), s.value);
       if (result != floe::gp::AddResult::Added && result != floe::gp::AddResult::Merged)
@@ -161,6 +168,7 @@ class GpProcess : public Process {
   floe::gp::GpConfig config_;
   std::unique_ptr<floe::runtime::GpPublisher> publisher_;
   floe::runtime::SampleSequencer sequencer_;  // samples added in sequence order, gaps asked for again
+  floe::runtime::FrozenSampleCheck frozen_;   // a stuck Chla sensor's repeated values are refused
   std::future<floe::gp::FitResult> fit_;
   std::int64_t fit_apply_at_ = 0;
   floe::runtime::Publisher<floe_msgs::gp_model_t> gp_model_out_;

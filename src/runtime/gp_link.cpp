@@ -1,6 +1,7 @@
 #include "floe/runtime/gp_link.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 namespace floe::runtime {
@@ -213,6 +214,23 @@ std::optional<std::pair<std::int64_t, std::int64_t>> SampleSequencer::request(do
   last_request_ = t;
   ++requests_;
   return std::make_pair(next_, end);
+}
+
+bool FrozenSampleCheck::frozen(const floe_msgs::chla_sample_t& sample) {
+  if (!std::isfinite(sample.value)) return false;
+  if (!have_ || sample.value != value_) {
+    have_ = true;
+    value_ = sample.value;
+    for (int i = 0; i < 3; ++i) first_[i] = sample.position[i];
+    run_ = 1;
+    return false;
+  }
+  ++run_;
+  const double moved = std::hypot(std::hypot(sample.position[0] - first_[0], sample.position[1] - first_[1]),
+                                  sample.position[2] - first_[2]);
+  if (run_ < kRepeats || moved < kMinMove) return false;
+  ++refused_;
+  return true;
 }
 
 }  // namespace floe::runtime

@@ -141,4 +141,28 @@ class SampleSequencer {
   std::int64_t duplicates_ = 0, lost_ = 0, requests_ = 0;
 };
 
+// A stuck Chla sensor (floe-gp, before a sample reaches the model): a sensor
+// with any noise never reports the same value exactly from different places,
+// a frozen one does. A sample is refused as frozen when its value is
+// bit-identical to the values of the kRepeats - 1 samples before it in
+// sequence order while the vehicle has moved at least kMinMove metres from
+// the first of them; the first kRepeats - 1 samples of such a run are kept
+// (they are indistinguishable from good ones), the rest refused until the
+// value changes. Non-finite values never count (the GP refuses them itself).
+class FrozenSampleCheck {
+ public:
+  static constexpr int kRepeats = 3;
+  static constexpr double kMinMove = 1.0;  // m
+  // True: refuse the sample (its value repeats a frozen run).
+  bool frozen(const floe_msgs::chla_sample_t& sample);
+  std::int64_t refused() const { return refused_; }
+
+ private:
+  bool have_ = false;
+  double value_ = 0.0;
+  double first_[3] = {0.0, 0.0, 0.0};  // where the run of this value began (NED m)
+  int run_ = 0;                        // samples with this value in a row
+  std::int64_t refused_ = 0;
+};
+
 }  // namespace floe::runtime

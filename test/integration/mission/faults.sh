@@ -32,7 +32,8 @@
 #                 the faults it names).
 #   dvl_nan       lockstep: the DVL returns NaN for 30 s.
 #   dvl_frozen    lockstep: the DVL repeats its last reading for 30 s.
-#   chla_frozen   lockstep: the Chla sensor repeats its last value for 30 s.
+#   chla_frozen   lockstep: the Chla sensor repeats its last value for 30 s;
+#                 floe-gp refuses the repeats (runtime::FrozenSampleCheck) and counts them.
 #   loss_named    lockstep: 2 % receive loss on every process: the run completes
 #                 and names the injected fault (exit 3).
 #   chla_nan      lockstep: the Chla sensor returns NaN for 30 s; the samples
@@ -178,6 +179,8 @@ case $case in
     launch chlaf --set clock.end_time=150 --set 'faults.sensor=[{sensor: chla, at: 60, duration: 30, mode: freeze}]'
     safe chlaf
     has_event chlaf "chla frozen at its last value"
+    n=$(grep -c "sample [0-9]*: rejected_frozen" "$WORK/chlaf/gp.log" || true)
+    [ "$n" -ge 3 ] || fail "chla frozen: $n repeated samples refused by floe-gp and counted, expected >= 3"
     ;;
   chla_nan)
     launch chla --set clock.end_time=150 --set 'faults.sensor=[{sensor: chla, at: 60, duration: 30, mode: nan}]'

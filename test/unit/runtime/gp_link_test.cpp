@@ -212,3 +212,29 @@ TEST(SampleSequencer, ARestartAsksForEverythingAtTheFirstAnnouncement) {
   ASSERT_TRUE(r);
   EXPECT_EQ(*r, (std::pair<std::int64_t, std::int64_t>{0, 20}));
 }
+
+// A frozen Chla sensor repeats its value exactly from new places: from the
+// third such sample on they are refused, until the value changes; a value
+// repeated without moving (the vehicle at rest) is not a sign of a stuck sensor.
+TEST(FrozenSampleCheck, RefusesTheThirdIdenticalValueFromAnotherPlace) {
+  floe::runtime::FrozenSampleCheck check;
+  const auto at = [](std::int64_t seq, double x, double value) {
+    floe_msgs::chla_sample_t s = sample(seq);
+    s.position[0] = x;
+    s.value = value;
+    return s;
+  };
+  EXPECT_FALSE(check.frozen(at(0, 0.0, 0.51)));
+  EXPECT_FALSE(check.frozen(at(1, 10.0, 0.52)));
+  EXPECT_FALSE(check.frozen(at(2, 20.0, 0.52)));  // twice: could be chance
+  EXPECT_TRUE(check.frozen(at(3, 30.0, 0.52)));
+  EXPECT_TRUE(check.frozen(at(4, 40.0, 0.52)));
+  EXPECT_FALSE(check.frozen(at(5, 50.0, 0.61)));  // the sensor is back
+  EXPECT_EQ(check.refused(), 2);
+  // At rest: the same value from the same place is kept.
+  floe::runtime::FrozenSampleCheck still;
+  for (std::int64_t k = 0; k < 5; ++k) EXPECT_FALSE(still.frozen(at(k, 5.0 + 0.1 * static_cast<double>(k), 0.7)));
+  // NaN is the GP's to refuse, and does not start a run.
+  floe::runtime::FrozenSampleCheck nan;
+  for (std::int64_t k = 0; k < 4; ++k) EXPECT_FALSE(nan.frozen(at(k, 10.0 * static_cast<double>(k), std::nan(""))));
+}
