@@ -83,14 +83,11 @@ gp:
   fit: {enabled: true, period_s: 60, starts: 4, bounds: {signal_std: [0.1, 10]}}
 
 ltp:
-  objective: bloom       # w_var (V/sigma^2)^2 + w_level L + w_mean(n) m^2 (planning/ltp_objective.hpp)
+  objective: bloom       # w_var V^2 + w_level L + w_mean(n) m^2 (planning/ltp_objective.hpp)
   level: 1.0             # the hotspot level L maps (report.hotspot_level)
   rate: 0.5              # T_ltp = 2 s
   steps: 20              # N_ltp
-  # variance: in units of the prior variance, (V/sigma^2)^2 with sigma the
-  # learned signal std: 0.938 = the paper's 1000 V^2 at its sigma 0.175, so a
-  # fit of a larger amplitude does not multiply the exploration reward by sigma^4.
-  weights: {variance: 0.938, level_set: 100, mean_gain: 0.5, mean_exponent: 0.7, input: [1, 1, 1],
+  weights: {variance: 1000, level_set: 100, mean_gain: 0.5, mean_exponent: 0.7, input: [1, 1, 1],
             input_rate: [0, 100, 100]}   # S: without it the plan switches q between +-8.6 deg/s every step (stern chatter)
   guesses: 8                 # alternative initial guesses (turn left/right, dive, climb, ...) besides the warm start
   alternatives_per_call: 1   # one of them per alternatives round, round-robin

@@ -14,9 +14,6 @@ GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, double w_varianc
 GpRewardCost::GpRewardCost(const floe::gp::GaussianProcess& gp, const LtpWeights& weights, int threads)
     : GpRewardCost(gp, weights.variance, weights.mean, threads) {
   if (weights.objective == LtpObjective::Bloom) {
-    // The exploration term in units of the prior variance: w_var (V / sigma^2)^2.
-    const double s2 = gp.hyperparameters().signal_std * gp.hyperparameters().signal_std;
-    w_variance_ = weights.variance / (s2 * s2);
     w_level_ = weights.level_set;
     level_ = weights.level;
     const double sn = gp.hyperparameters().noise_std;

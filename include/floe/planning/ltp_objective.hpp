@@ -21,16 +21,6 @@
 // and uncertain, and vanishing as it is mapped. Unlike the straddle it is
 // smooth (C-infinity in m and V, positive everywhere), so Ipopt gets exact
 // Hessians. Units: mg/m^3.
-//
-// The Bloom objective's exploration term is w_var (V / sigma^2)^2, sigma the
-// model's signal std: the share of the prior variance still unexplained, in
-// [0, 1]. The paper's w_var V^2 is worth w_var sigma^4 in unvisited water,
-// so with sigma learned online its weight against exploitation (m^2) and the
-// level-set term would follow the fourth power of whatever amplitude the
-// latest fit found: a fit of 0.31 instead of 0.175 makes the planner 10x
-// more exploratory, enough to turn it away from a bloom it is entering.
-// Normalised, the trade-off is the same for any learned amplitude, and
-// w_var = 1000 * 0.175^4 = 0.938 is the paper's at the paper's sigma.
 #pragma once
 
 #include <Eigen/Core>
@@ -55,8 +45,7 @@ LevelSetReward level_set_reward(const floe::gp::PointPrediction& p, double level
 // The LTP's reward as a cost: c(p) = -(w_var V(p)^2 + w_mean m(p)^2);
 //   dc  = -(2 w_var V dV + 2 w_mean m dm)
 //   d2c = -(2 w_var (dV dV^T + V d2V) + 2 w_mean (dm dm^T + m d2m)),
-// and for the Bloom objective w_var / sigma^4 in place of w_var, and also
-// -w_level L(p) (level_set_reward).
+// and for the Bloom objective also -w_level L(p) (level_set_reward).
 // With threads > 1 the predictions of one call are cut into parts (see
 // part_points) claimed by the threads of the calling thread's TaskTeam
 // (bit-identical to threads = 1); below kParallelMinSamples samples a call
@@ -80,7 +69,7 @@ class GpRewardCost : public PositionCost {
   floe::gp::GaussianProcess gp_;  // shared, copy-on-write
   double w_variance_;
   double w_mean_;
-  double w_level_ = 0.0;   // 0 (and w_var / sigma^4 for Bloom): the paper's reward
+  double w_level_ = 0.0;   // 0: the paper's reward, bit for bit
   double level_ = 1.0;
   double noise_var_ = 0.0;
   int threads_;

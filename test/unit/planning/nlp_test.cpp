@@ -454,7 +454,6 @@ fp::LtpProblem bloom_problem(int samples, std::uint64_t seed, double level_set =
   p.weights.objective = fp::LtpObjective::Bloom;
   p.weights.level_set = level_set;
   p.weights.level = p.gp.predict(p.state.head<3>(), floe::gp::Derivatives::None).mean + 0.02;
-  p.weights.variance *= std::pow(p.gp.hyperparameters().signal_std, 4);  // Bloom's w_var is in prior-variance units
   return p;
 }
 
@@ -517,7 +516,7 @@ TEST(LevelSetReward, IsTheBandWidthOnTheContourAndVanishesFarFromIt) {
   EXPECT_DOUBLE_EQ(fp::level_set_reward(p, 1.0, 0.0, 0).value, above);
 }
 
-TEST(GpRewardCost, PaperObjectiveAndAZeroLevelSetWeightAreThePapers) {
+TEST(GpRewardCost, PaperObjectiveAndAZeroLevelSetWeightAreThePapersBitForBit) {
   const fp::GeneratedLtp g = fp::generate_ltp(60, 41);
   fp::ShootingProblem p = fp::make_shooting_problem(g.problem);
   const fp::InputMatrix in = fp::default_initial_inputs(p.constraints, p.steps);
@@ -537,59 +536,12 @@ TEST(GpRewardCost, PaperObjectiveAndAZeroLevelSetWeightAreThePapers) {
   };
   const Eigen::VectorXd paper = evaluate(fp::GpRewardCost(g.problem.gp, g.problem.weights.variance, g.problem.weights.mean));
   EXPECT_EQ(evaluate(*p.position_cost), paper);
-  // Bloom with w_level = 0 is the paper's reward once its w_var (prior-variance
-  // units) is the paper's times sigma^4; with the paper's w_var it is not.
   fp::LtpWeights bloom = g.problem.weights;
   bloom.objective = fp::LtpObjective::Bloom;
   bloom.level_set = 0.0;
-  EXPECT_NE(evaluate(fp::GpRewardCost(g.problem.gp, bloom)), paper);
-  const double sigma = g.problem.gp.hyperparameters().signal_std;
-  bloom.variance = g.problem.weights.variance * std::pow(sigma, 4);
-  const Eigen::VectorXd same = evaluate(fp::GpRewardCost(g.problem.gp, bloom));
-  EXPECT_LE((same - paper).cwiseAbs().maxCoeff(), 1e-12 * paper.cwiseAbs().maxCoeff());
+  EXPECT_EQ(evaluate(fp::GpRewardCost(g.problem.gp, bloom)), paper);
   bloom.level_set = 10.0;
-  EXPECT_GT((evaluate(fp::GpRewardCost(g.problem.gp, bloom)) - paper).cwiseAbs().maxCoeff(), 1e-6 * paper.cwiseAbs().maxCoeff());
-}
-
-// The Bloom exploration term does not depend on the learned amplitude: the
-// same samples (all 0, prior mean 0, so m = 0 everywhere; no sensor noise, so
-// V scales exactly with sigma^2) under sigma and 2 sigma give the same Bloom
-// cost, while the paper's grows 16-fold.
-TEST(GpRewardCost, BloomExplorationIsInUnitsOfThePriorVariance) {
-  const fp::GeneratedLtp g = fp::generate_ltp(40, 43);
-  floe::gp::Hyperparameters h = g.problem.gp.hyperparameters();
-  h.noise_std = 0.0;
-  floe::gp::PriorMean zero;
-  zero.kind = floe::gp::PriorMean::Kind::Constant;
-  zero.value = 0.0;
-  auto model = [&](double sigma) {
-    floe::gp::Hyperparameters hs = h;
-    hs.signal_std = sigma;
-    floe::gp::GaussianProcess gp(hs, zero);
-    const Eigen::Matrix3Xd X = g.problem.gp.positions();
-    for (Eigen::Index i = 0; i < X.cols(); ++i) gp.add_sample(X.col(i), 0.0);
-    return gp;
-  };
-  const floe::gp::GaussianProcess small = model(h.signal_std), large = model(2.0 * h.signal_std);
-  const fp::InputMatrix in = fp::default_initial_inputs(g.problem.constraints, g.problem.horizon.steps);
-  const Eigen::Matrix3Xd pos = fp::rollout(g.problem.state, in, g.problem.horizon.dt).topRows<3>();
-  auto values = [&](const fp::PositionCost& c) {
-    Eigen::VectorXd v;
-    Eigen::Matrix3Xd gr;
-    std::vector<Eigen::Matrix3d> hs;
-    c.evaluate(pos, 0, v, gr, hs);
-    return v;
-  };
-  fp::LtpWeights bloom;
-  bloom.objective = fp::LtpObjective::Bloom;
-  bloom.variance = 0.9;
-  bloom.mean = 3.0;
-  bloom.level_set = 0.0;
-  const Eigen::VectorXd a = values(fp::GpRewardCost(small, bloom)), b = values(fp::GpRewardCost(large, bloom));
-  ASSERT_GT(a.cwiseAbs().maxCoeff(), 1e-3);  // the horizon reaches water the samples leave uncertain
-  EXPECT_LE((a - b).cwiseAbs().maxCoeff(), 1e-9 * a.cwiseAbs().maxCoeff());
-  const Eigen::VectorXd pa = values(fp::GpRewardCost(small, 0.9, 3.0)), pb = values(fp::GpRewardCost(large, 0.9, 3.0));
-  EXPECT_NEAR(pb.sum() / pa.sum(), 16.0, 1e-9);
+  EXPECT_NE(evaluate(fp::GpRewardCost(g.problem.gp, bloom)), paper);
 }
 
 TEST(ShootingNlp, DerivativesOfTheBloomLtp) {
