@@ -38,8 +38,14 @@ def export(run_dir, out, gen_dir, compression="zstd"):
     try:
         mapping = Mapping(ctx, registry, world)
         mapping.publish_world(0)
-        for ev in lcm.EventLog(log_path, "r"):
-            mapping.publish(ev.channel, ev.data)
+        # lcm's C reader straight: (event number, timestamp, channel, data)
+        # tuples, without an lcm.Event object per message.
+        read = lcm.EventLog(log_path, "r").c_eventlog.read_next_event
+        publish = mapping.publish
+        ev = read()
+        while ev:
+            publish(ev[2], ev[3])
+            ev = read()
         for name in ("config.yaml", "run.json"):
             p = os.path.join(run_dir, name)
             if os.path.exists(p):

@@ -45,6 +45,7 @@ import struct
 import sys
 
 import foxglove
+import orjson
 from foxglove import channels as fch
 from foxglove import messages as fm
 
@@ -83,6 +84,15 @@ def quat_zyx(phi, theta, psi):
     return fm.Quaternion(x=sr * cp * cy - cr * sp * sy, y=cr * sp * cy + sr * cp * sy,
                          z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
 
+def quat_yz(theta, psi):
+    """quat_zyx(0, theta, psi): pitch and yaw alone (the planners' states),
+    with quat_zyx's arithmetic at sin 0 = 0, cos 0 = 1, so the same bits
+    (signed zeros included)."""
+    cp, sp = math.cos(theta / 2), math.sin(theta / 2)
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return fm.Quaternion(x=0.0 * cp * cy - sp * sy, y=sp * cy + 0.0 * cp * sy,
+                         z=cp * sy - 0.0 * sp * cy, w=cp * cy + 0.0 * sp * sy)
+
 def _pose(x, y, z, q=None):
     return fm.Pose(position=fm.Vector3(x=x, y=y, z=z), orientation=q or fm.Quaternion(w=1.0))
 
@@ -93,15 +103,14 @@ def _stamp(utime):
 # LCM types (generated at build time)
 
 class LcmType:
-    __slots__ = ("name", "cls", "schema", "schema_bytes", "encode_json", "decode_json", "utime_first")
+    __slots__ = ("name", "cls", "schema", "schema_bytes", "decode_plain", "utime_first")
 
     def __init__(self, name, cls, schema, members=None):
         self.name, self.cls, self.schema = name, cls, schema
         self.schema_bytes = json.dumps(schema).encode("utf-8")
-        self.encode_json = _compile_json_encoder(schema)
-        # bytes -> (JSON text, utime) without a message object (lcmjson.py), when
+        # bytes -> (plain dict, utime) without an lcm-gen object (lcmjson.py), when
         # types.json has the members' layout and the layout is a flat one.
-        self.decode_json = compile_decoder(name, members) if members is not None else None
+        self.decode_plain = compile_decoder(name, members) if members is not None else None
         # utime is the first member (int64): readable without decoding the message.
         self.utime_first = bool(members) and members[0] == ["utime", "int64_t", []]
 
@@ -151,70 +160,31 @@ def to_plain(v):
 
 _I64 = struct.Struct(">q")
 
+# The JSON writer of every JSON channel: orjson, compact, non-finite floats as
+# null (the schemas' ["number", "null"]), strings as UTF-8.
+_dumps = orjson.dumps
+
+
+def plain_of(lt, data):
+    """(plain dict, utime) of an LCM message of type `lt` through its compiled
+    decoder (lcmjson.py), or None where lcm-gen's path must take it: no
+    compiled decoder, malformed data, no utime >= 0."""
+    if lt.decode_plain is None:
+        return None
+    try:
+        out = lt.decode_plain(data)
+    except (struct.error, ValueError, IndexError):
+        return None
+    if out[1] is None or out[1] < 0:
+        return None
+    return out
+
 
 def json_of(lt, data):
     """(JSON bytes, utime) of an LCM message of type `lt` through its compiled
-    decoder (lcmjson.py), or None where lcm-gen's path must take it: no
-    compiled decoder, non-finite floats, malformed data, no utime >= 0."""
-    if lt.decode_json is None:
-        return None
-    try:
-        out = lt.decode_json(data)
-    except (struct.error, ValueError, IndexError):
-        return None
-    if out is None or out[1] is None or out[1] < 0:
-        return None
-    return out[0].encode("utf-8"), out[1]
-_dumps = json.JSONEncoder(allow_nan=False, separators=(",", ":")).encode
-
-
-def _compile_json_encoder(schema):
-    """A function writing the JSON form of a message of `schema` (what
-    json.dumps(to_plain(msg)) writes, faster: one expression per member,
-    generated from the schema), or None when the schema has nested structs.
-    The function returns None when a float is not finite (or a sum of them
-    overflows): the caller then takes the general path."""
-    parts, floats = [], []
-    for k, (name, fs) in enumerate(schema["properties"].items()):
-        if "$ref" in json.dumps(fs):
-            return None
-        depth, item = 0, fs
-        while item.get("type") == "array":
-            depth, item = depth + 1, item["items"]
-        t = item["type"]
-        v = f"m.{name}"
-        if t == ["number", "null"]:
-            leaf = "_r"
-            floats.append(v if depth == 0 else f"_sum({v})" if depth == 1 else f"_sum(map(_sum, {v}))"
-                          if depth == 2 else None)
-            if floats[-1] is None:
-                return None
-        elif t == "integer":
-            leaf = "str"
-        elif t == "boolean":
-            leaf = "_b"
-        elif t == "string":
-            leaf = "_q"
-        else:
-            return None
-        if depth == 0:
-            expr = f"{leaf}({v})"
-        elif depth == 1:
-            expr = f"'[' + ','.join(map({leaf}, {v})) + ']'"
-        elif depth == 2:
-            expr = f"'[' + ','.join(['[' + ','.join(map({leaf}, row)) + ']' for row in {v}]) + ']'"
-        else:
-            return None
-        parts.append(("{" if k == 0 else ",") + json.dumps(name) + ":")
-        parts.append(expr)
-    body = " + ".join(repr(p) if i % 2 == 0 else p for i, p in enumerate(parts)) + " + '}'" if parts else "'{}'"
-    check = ""
-    if floats:
-        check = f"    t = {' + '.join(floats)}\n    if t - t != 0.0:\n        return None\n"
-    src = f"def encode(m):\n{check}    return {body}\n"
-    env = {"_r": float.__repr__, "_b": lambda x: "true" if x else "false", "_q": json.dumps, "_sum": math.fsum}
-    exec(compile(src, f"<json encoder {schema.get('title')}>", "exec"), env)
-    return env["encode"]
+    decoder, or None where lcm-gen's path must take it (see plain_of)."""
+    out = plain_of(lt, data)
+    return None if out is None else (_dumps(out[0]), out[1])
 
 # ---------------------------------------------------------------------------
 # The world of a run (static scene)
@@ -394,45 +364,43 @@ class Mapping:
             return utime
         if self.lazy and not sink.has_sinks():  # nobody sees the JSON: the scene alone, and the time
             return self._publish_unseen(channel, data, lt, scene, utime_fallback)
-        # The JSON straight from the bytes (lcmjson.py); lcm-gen's decoder for the
-        # scene builders, and for what the fast path leaves (non-finite floats,
-        # nested types, malformed data, a utime that is not a mission time).
-        fast_out = json_of(lt, data)
-        if fast_out is not None:
-            text, utime = fast_out
-            msg = lt.cls.decode(data) if scene is not None else None
-        else:
-            msg = lt.cls.decode(data)
-            utime = getattr(msg, "utime", None)
-            if not isinstance(utime, int) or utime < 0:
-                utime = self.last_utime if utime_fallback is None else utime_fallback
-            text = lt.encode_json(msg) if lt.encode_json is not None else None
-            text = (text if text is not None else _dumps(to_plain(msg))).encode("utf-8")
+        m, utime = self._plain(lt, data, utime_fallback)
         if utime > self.last_utime:
             self.last_utime = utime
-        sink.log(text, utime * 1000)
+        sink.log(_dumps(m), utime * 1000)
         if scene is not None:
-            scene(self, channel, msg, utime)
+            scene(self, channel, m, utime)
         return utime
 
-    def _publish_unseen(self, channel, data, lt, scene, utime_fallback):
-        utime = None
-        msg = lt.cls.decode(data) if scene is not None or not lt.utime_first else None
-        if msg is not None:
-            utime = getattr(msg, "utime", None)
-        elif len(data) >= 16:
-            utime = _I64.unpack_from(data, 8)[0]
+    def _plain(self, lt, data, utime_fallback):
+        """(plain dict, mission time) of a message: straight from the bytes
+        (lcmjson.py), or through lcm-gen's decoder for what that path leaves
+        (nested types, malformed data, a utime that is not a mission time)."""
+        out = plain_of(lt, data)
+        if out is not None:
+            return out
+        m = to_plain(lt.cls.decode(data))
+        utime = m.get("utime")
         if not isinstance(utime, int) or utime < 0:
             utime = self.last_utime if utime_fallback is None else utime_fallback
+        return m, utime
+
+    def _publish_unseen(self, channel, data, lt, scene, utime_fallback):
+        if scene is not None or not lt.utime_first or len(data) < 16:
+            m, utime = self._plain(lt, data, utime_fallback)
+        else:
+            m, utime = None, _I64.unpack_from(data, 8)[0]
+            if utime < 0:
+                utime = self.last_utime if utime_fallback is None else utime_fallback
         if utime > self.last_utime:
             self.last_utime = utime
         if scene is not None:
-            scene(self, channel, msg, utime)
+            scene(self, channel, m, utime)
         return utime
 
     def _vehicle(self, channel, m, utime):
         truth = channel == "VEHICLE_TRUTH"
-        eta = m.eta
+        eta = m["eta"]
         if not truth or self.vehicle_depth is None:
             self.vehicle_depth = eta[2]
         tf = self._want("/tf", fch.FrameTransformChannel)
@@ -455,21 +423,21 @@ class Mapping:
         ch = self._want("/reference/pose", fch.PoseInFrameChannel)
         if ch is None:
             return
-        s = m.state
+        s = m["state"]
         ch.log(fm.PoseInFrame(timestamp=_stamp(utime), frame_id="ned",
-                              pose=_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4]))), log_time=utime * 1000)
+                              pose=_pose(s[0], s[1], s[2], quat_yz(s[3], s[4]))), log_time=utime * 1000)
 
     def _plan(self, channel, m, utime):
-        planner = m.planner if m.planner in ("ltp", "stp") else channel.lower()
+        planner = m["planner"] if m["planner"] in ("ltp", "stp") else channel.lower()
         ch = self._want(f"/plan/{planner}", fch.PosesInFrameChannel)
         if ch is None:
             return
-        states = [m.initial_state] + list(m.states)
-        poses = [_pose(s[0], s[1], s[2], quat_zyx(0.0, s[3], s[4])) for s in states]
+        states = [m["initial_state"]] + list(m["states"])
+        poses = [_pose(s[0], s[1], s[2], quat_yz(s[3], s[4])) for s in states]
         ch.log(fm.PosesInFrame(timestamp=_stamp(utime), frame_id="ned", poses=poses), log_time=utime * 1000)
 
     def _sample(self, channel, m, utime):
-        x, y, z, v = m.position[0], m.position[1], m.position[2], m.value
+        x, y, z, v = m["position"][0], m["position"][1], m["position"][2], m["value"]
         self.samples.append((x, y, z, v))
         self._sample_spheres.append(fm.SpherePrimitive(pose=_pose(x, y, z), size=fm.Vector3(x=2.0, y=2.0, z=2.0),
                                                        color=chla_color(v, self.world.hotspot_level)))
@@ -483,25 +451,25 @@ class Mapping:
         ch = self._want("/scene/ridges", fch.SceneUpdateChannel)
         if ch is None:
             return
-        ridges = [(m.center[k], m.semi_axes[k], m.yaw[k]) for k in range(m.num_ridges)]
+        ridges = [(m["center"][k], m["semi_axes"][k], m["yaw"][k]) for k in range(m["num_ridges"])]
         ch.log(fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="ridges_detected",
                                                        spheres=self._ridges(ridges, (0.95, 0.6, 0.2, 0.25)))]),
                log_time=utime * 1000)
 
     def _gp_map(self, channel, m, utime):
-        nx, ny, nz = m.nx, m.ny, m.nz
-        if nx < 1 or ny < 1 or nz < 1 or len(m.mean) != nx * ny * nz:
+        nx, ny, nz = m["nx"], m["ny"], m["nz"]
+        if nx < 1 or ny < 1 or nz < 1 or len(m["mean"]) != nx * ny * nz:
             return
         out = self._want("/scene/gp_map", fch.SceneUpdateChannel)
         if out is None:
             return
-        ox, oy, oz = m.origin
-        dx, dy, dz = m.spacing
+        ox, oy, oz = m["origin"]
+        dx, dy, dz = m["spacing"]
         level = self.world.hotspot_level
         depth = self.vehicle_depth if self.vehicle_depth is not None else oz
         k = min(nz - 1, max(0, round((depth - oz) / dz))) if dz > 0 else 0
         z = oz + k * dz
-        mean = m.mean
+        mean = m["mean"]
         layer = k * nx * ny
         entities = []
         if nx > 1 and ny > 1:
@@ -517,7 +485,7 @@ class Mapping:
                 triangles=[fm.TriangleListPrimitive(pose=_pose(0, 0, 0), points=pts, colors=cols, indices=idx)],
                 texts=[fm.TextPrimitive(pose=_pose(ox, oy, z), billboard=True, font_size=14, scale_invariant=True,
                                         color=fm.Color(r=1, g=1, b=1, a=1),
-                                        text=f"GP mean at {z:.1f} m (model v{m.version})")]))
+                                        text=f"GP mean at {z:.1f} m (model v{m['version']})")]))
         # Cells at or above the hotspot level with a neighbour below it: the
         # boundary of the hotspot region on the grid.
         cubes = []
@@ -543,18 +511,18 @@ class Mapping:
         t = utime * 1000
         log = self._want("/events", fch.LogChannel)
         if log is not None:
-            log.log(fm.Log(timestamp=_stamp(utime), level=_SEVERITY.get(m.severity, fm.LogLevel.Unknown),
-                           message=m.text, name=m.source, file=channel, line=int(m.kind)), log_time=t)
+            log.log(fm.Log(timestamp=_stamp(utime), level=_SEVERITY.get(m["severity"], fm.LogLevel.Unknown),
+                           message=m["text"], name=m["source"], file=channel, line=int(m["kind"])), log_time=t)
         markers = self._want("/scene/events", fch.SceneUpdateChannel)
-        if m.severity == 0 or markers is None:
+        if m["severity"] == 0 or markers is None:
             return
-        rgba = fm.Color(r=1.0, g=0.8, b=0.0, a=0.9) if m.severity == 1 else fm.Color(r=1.0, g=0.1, b=0.1, a=0.9)
-        p = m.position
+        rgba = fm.Color(r=1.0, g=0.8, b=0.0, a=0.9) if m["severity"] == 1 else fm.Color(r=1.0, g=0.1, b=0.1, a=0.9)
+        p = m["position"]
         markers.log(fm.SceneUpdate(entities=[fm.SceneEntity(
-            timestamp=_stamp(utime), frame_id="ned", id=f"event_{m.source}_{m.seq}",
+            timestamp=_stamp(utime), frame_id="ned", id=f"event_{m['source']}_{m['seq']}",
             spheres=[fm.SpherePrimitive(pose=_pose(p[0], p[1], p[2]), size=fm.Vector3(x=3, y=3, z=3), color=rgba)],
             texts=[fm.TextPrimitive(pose=_pose(p[0], p[1], p[2] - 3), billboard=True, font_size=12,
-                                    scale_invariant=True, color=rgba, text=m.text)])]), log_time=t)
+                                    scale_invariant=True, color=rgba, text=m["text"])])]), log_time=t)
 
 # Scene builders by LCM type (the JSON channel is written for every type).
 _SCENE = {

@@ -3,9 +3,9 @@
 messages of floe_test_msgs.layout_probe_t (every primitive, fixed and
 variable 1-D and 2-D arrays, booleans, bytes, strings and arrays of strings
 with quotes, escapes and non-ASCII text) and on one message of every floe
-type: the same text byte for byte, the same utime; None (the general path,
-which writes null) when a float is not finite, and for truncated data; a
-compiled decoder for every floe type."""
+type: the same text byte for byte, the same utime, also with a non-finite
+float somewhere (null in both); None (the general path) for truncated data;
+a compiled decoder for every floe type."""
 import argparse
 import math
 import os
@@ -56,17 +56,17 @@ def main():
     ap.add_argument("--gen-dir", required=True, help="floe types + this folder's lcmtypes")
     reg = Registry(ap.parse_args().gen_dir)
     lt = reg.by_name["floe_test_msgs.layout_probe_t"]
-    expect(lt.decode_json is not None, "layout_probe_t: no compiled decoder")
+    expect(lt.decode_plain is not None, "layout_probe_t: no compiled decoder")
     rng = random.Random(18)
     for k in range(400):
         m = random_probe(lt.cls, rng)
         data = m.encode()
         out = json_of(lt, data)
         expect(out is not None, f"message {k}: the compiled path gave up on finite data")
-        expect(out[0].decode() == general(lt, data), f"message {k}: {out[0][:200]!r} vs {general(lt, data)[:200]!r}")
+        expect(out[0] == general(lt, data), f"message {k}: {out[0][:200]!r} vs {general(lt, data)[:200]!r}")
         expect(out[1] == m.utime, f"message {k}: utime {out[1]} vs {m.utime}")
         expect(json_of(lt, data[:-1]) is None, f"message {k}: truncated data not refused")
-        # A non-finite float anywhere: the general path (null in the JSON).
+        # A non-finite float anywhere: null, as the general path writes it.
         where = rng.choice(["f", "d", "fixed_d", "fixed_f", "var_d", "var_rows", "var_both"])
         bad = rng.choice([math.nan, math.inf, -math.inf])
         v = getattr(m, where)
@@ -78,12 +78,15 @@ def main():
             v[rng.randrange(len(v))][0] = bad
         else:
             continue
-        expect(json_of(lt, m.encode()) is None, f"message {k}: {where} = {bad} not left to the general path")
+        data = m.encode()
+        out = json_of(lt, data)
+        expect(out is not None and out[0] == general(lt, data) and b"null" in out[0],
+               f"message {k}: {where} = {bad}: {out and out[0][:200]!r} vs {general(lt, data)[:200]!r}")
     # One message of every floe type (defaults, plus every float 0.5).
     for name, t in sorted(reg.by_name.items()):
         if not name.startswith("floe_msgs."):
             continue
-        expect(t.decode_json is not None, f"{name}: no compiled decoder")
+        expect(t.decode_plain is not None, f"{name}: no compiled decoder")
         m = t.cls()
         for field, spec in t.schema.get("properties", {}).items():
             # lcm-gen 1.3.1's Python default for a byte array is "" (a str), which it cannot encode.
@@ -91,7 +94,7 @@ def main():
                 setattr(m, field, b"")
         data = m.encode()
         out = json_of(t, data)
-        expect(out is not None and out[0].decode() == general(t, data), f"{name}: the compiled JSON differs")
+        expect(out is not None and out[0] == general(t, data), f"{name}: the compiled JSON differs")
     print("-- 400 random layout_probe_t messages and every floe type: the compiled JSON is the general one")
 
 
