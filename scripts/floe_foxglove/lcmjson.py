@@ -123,8 +123,9 @@ def compile_decoder(name, members):
     except KeyError:  # a dimension that is neither a number nor an earlier scalar member
         return None
     flush()
-    body.append("    if o > len(data):")
-    body.append("        raise ValueError('truncated message')")
+    if members and members[-1][1] == "string":  # a cut-off last string would go unnoticed
+        body.append("    if o > len(data):")
+        body.append("        raise ValueError('truncated message')")
     plain = "{" + ", ".join(f"{json.dumps(m)}: {e}" for m, e in fields) + "}"
     has_utime = any(m[0] == "utime" and m[1] == "int64_t" and not m[2] for m in members)
     body.append(f"    return {plain}, {value_of['utime'] if has_utime else 'None'}")

@@ -248,7 +248,6 @@ class Mapping:
         self._sample_spheres = []       # their spheres, one built per sample
         self.vehicle_depth = None
         self.last_utime = 0
-        self.counts = {}                # LCM channel -> messages published
 
     # channels ------------------------------------------------------------
     def _typed_channel(self, topic, cls):
@@ -346,17 +345,24 @@ class Mapping:
     # messages ------------------------------------------------------------
     def publish(self, channel, data, utime_fallback=None):
         """Maps one LCM message; returns the message's mission time (us)."""
-        self.counts[channel] = self.counts.get(channel, 0) + 1
-        key = (channel, data[:8])  # one lookup per message: channel and fingerprint
-        route = self._routes.get(key)
+        route = self._routes.get((channel, data[:8]))  # one lookup per message: channel and fingerprint
         if route is None:
-            lt = self.reg.by_fingerprint.get(bytes(data[:8]))
-            if lt is None:
-                route = (None, self._raw_channel(channel), None)
-            else:
-                route = (lt, self._json_channel(channel, lt).base, _SCENE.get(lt.name))
-            self._routes[key] = route
-        lt, sink, scene = route
+            route = self._route(channel, data)
+        route[4] += 1
+        lt, sink, scene, decode = route[:4]
+        if decode is not None and not (self.lazy and not sink.has_sinks()):
+            # The common case in full: the plain form straight from the bytes (lcmjson.py).
+            try:
+                m, utime = decode(data)
+            except (struct.error, ValueError, IndexError):
+                utime = None
+            if utime is not None and utime >= 0:
+                if utime > self.last_utime:
+                    self.last_utime = utime
+                sink.log(_dumps(m), utime * 1000)
+                if scene is not None:
+                    scene(self, channel, m, utime)
+                return utime
         if lt is None:
             utime = self.last_utime if utime_fallback is None else utime_fallback
             if not self.lazy or sink.has_sinks():
@@ -371,6 +377,25 @@ class Mapping:
         if scene is not None:
             scene(self, channel, m, utime)
         return utime
+
+    def _route(self, channel, data):
+        """[LCM type or None, sink, scene builder, compiled decoder, messages] of
+        a channel and fingerprint, made on its first message."""
+        lt = self.reg.by_fingerprint.get(bytes(data[:8]))
+        if lt is None:
+            route = [None, self._raw_channel(channel), None, None, 0]
+        else:
+            route = [lt, self._json_channel(channel, lt).base, _SCENE.get(lt.name), lt.decode_plain, 0]
+        self._routes[(channel, bytes(data[:8]))] = route
+        return route
+
+    @property
+    def counts(self):
+        """LCM channel -> messages published."""
+        out = {}
+        for (channel, _), route in self._routes.items():
+            out[channel] = out.get(channel, 0) + route[4]
+        return out
 
     def _plain(self, lt, data, utime_fallback):
         """(plain dict, mission time) of a message: straight from the bytes
