@@ -6,8 +6,10 @@ context feeds (an MCAP writer or the WebSocket server).
 Every LCM message becomes, on topic "/" + its LCM channel (e.g.
 /VEHICLE_STATE; the channel metadata lcm_channel names it exactly), a JSON
 message whose schema (encoding jsonschema) was generated at build time from
-lcmtypes/*.lcm (gen_schemas.py); decoding goes through lcm-gen's Python classes
-generated at the same time. The type of a message is found by its LCM
+lcmtypes/*.lcm (gen_schemas.py). A message is decoded to its plain form (a
+dict) by a decoder compiled from the same definitions (lcmjson.py; lcm-gen's
+Python classes, generated at the same time, for what that leaves), which
+orjson writes as the JSON and the scene builders read. The type of a message is found by its LCM
 fingerprint, so a type added to lcmtypes/ appears without a change here. A
 message whose fingerprint no generated type has is kept as raw bytes
 (message encoding "lcm", no schema).
@@ -81,8 +83,10 @@ def quat_zyx(phi, theta, psi):
     cr, sr = math.cos(phi / 2), math.sin(phi / 2)
     cp, sp = math.cos(theta / 2), math.sin(theta / 2)
     cy, sy = math.cos(psi / 2), math.sin(psi / 2)
-    return fm.Quaternion(x=sr * cp * cy - cr * sp * sy, y=cr * sp * cy + sr * cp * sy,
-                         z=cr * cp * sy - sr * sp * cy, w=cr * cp * cy + sr * sp * sy)
+    # Python multiplies left to right: (sr * cp) * cy is sr * cp * cy, bit for bit.
+    srcp, crsp, crcp, srsp = sr * cp, cr * sp, cr * cp, sr * sp
+    return fm.Quaternion(x=srcp * cy - crsp * sy, y=crsp * cy + srcp * sy,
+                         z=crcp * sy - srsp * cy, w=crcp * cy + srsp * sy)
 
 def quat_yz(theta, psi):
     """quat_zyx(0, theta, psi): pitch and yaw alone (the planners' states),
@@ -348,8 +352,8 @@ class Mapping:
         route = self._routes.get((channel, data[:8]))  # one lookup per message: channel and fingerprint
         if route is None:
             route = self._route(channel, data)
-        route[4] += 1
-        lt, sink, scene, decode = route[:4]
+        lt, sink, scene, decode, n = route
+        route[4] = n + 1
         if decode is not None and not (self.lazy and not sink.has_sinks()):
             # The common case in full: the plain form straight from the bytes (lcmjson.py).
             try:
