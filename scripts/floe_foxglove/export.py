@@ -33,8 +33,8 @@ def export(run_dir, out, gen_dir, compression="zstd"):
     ctx = foxglove.Context()
     tmp = out + ".part"
     # zstd at level 1: on floe's JSON as small as the default level 3 (the
-    # digits of floats are what is left after either) at half its CPU time;
-    # lz4 is cheaper still but 1.5x larger (scripts/bench-foxglove export).
+    # digits of floats are what is left after either) for less than half of
+    # its compression time; lz4 is cheaper still but 1.5x larger.
     opts = MCAPWriteOptions(compression=MCAPCompression.Zstd if compression == "zstd" else MCAPCompression.Lz4,
                             compression_level=1 if compression == "zstd" else 0, profile="")
     writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx, writer_options=opts)

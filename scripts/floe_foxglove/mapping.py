@@ -250,6 +250,7 @@ class Mapping:
         self._world_parts = None        # the static scene's primitives, built once
         self.samples = []               # (x, y, z, value)
         self._sample_spheres = []       # their spheres, one built per sample
+        self._detected = (None, None)   # the last detected ridges and their spheres
         self.vehicle_depth = None
         self.last_utime = 0
 
@@ -481,8 +482,10 @@ class Mapping:
         if ch is None:
             return
         ridges = [(m["center"][k], m["semi_axes"][k], m["yaw"][k]) for k in range(m["num_ridges"])]
+        if ridges != self._detected[0]:  # most detections repeat the last one: its spheres are reused
+            self._detected = (ridges, self._ridges(ridges, (0.95, 0.6, 0.2, 0.25)))
         ch.log(fm.SceneUpdate(entities=[fm.SceneEntity(timestamp=_stamp(utime), frame_id="ned", id="ridges_detected",
-                                                       spheres=self._ridges(ridges, (0.95, 0.6, 0.2, 0.25)))]),
+                                                       spheres=self._detected[1])]),
                log_time=utime * 1000)
 
     def _gp_map(self, channel, m, utime):
