@@ -355,27 +355,24 @@ class Mapping:
             route = self._route(channel, data)
         lt, sink, scene, decode, n = route
         route[4] = n + 1
+        m = None
         if decode is not None and not (self.lazy and not sink.has_sinks()):
-            # The common case in full: the plain form straight from the bytes (lcmjson.py).
+            # The common case: the plain form straight from the bytes (lcmjson.py).
             try:
                 m, utime = decode(data)
             except (struct.error, ValueError, IndexError):
-                utime = None
-            if utime is not None and utime >= 0:
-                if utime > self.last_utime:
-                    self.last_utime = utime
-                sink.log(_dumps(m), utime * 1000)
-                if scene is not None:
-                    scene(self, channel, m, utime)
+                m = None
+            if m is not None and (utime is None or utime < 0):
+                m = None
+        if m is None:
+            if lt is None:
+                utime = self.last_utime if utime_fallback is None else utime_fallback
+                if not self.lazy or sink.has_sinks():
+                    sink.log(bytes(data), utime * 1000)
                 return utime
-        if lt is None:
-            utime = self.last_utime if utime_fallback is None else utime_fallback
-            if not self.lazy or sink.has_sinks():
-                sink.log(bytes(data), utime * 1000)
-            return utime
-        if self.lazy and not sink.has_sinks():  # nobody sees the JSON: the scene alone, and the time
-            return self._publish_unseen(channel, data, lt, scene, utime_fallback)
-        m, utime = self._plain(lt, data, utime_fallback)
+            if self.lazy and not sink.has_sinks():  # nobody sees the JSON: the scene alone, and the time
+                return self._publish_unseen(channel, data, lt, scene, utime_fallback)
+            m, utime = self._plain(lt, data, utime_fallback)
         if utime > self.last_utime:
             self.last_utime = utime
         sink.log(_dumps(m), utime * 1000)
