@@ -55,6 +55,7 @@ if __package__ in (None, ""):
 try:
     import foxglove
     import lcm
+    import orjson  # noqa: F401 (used by mapping.py)
     from foxglove.websocket import Capability
 except ImportError as e:  # the venv lacks a package
     print(f"floe foxglove: {e} (run scripts/setup)", file=sys.stderr)

@@ -17,6 +17,7 @@ if __package__ in (None, ""):
 try:
     import foxglove
     import lcm
+    import orjson  # noqa: F401 (used by mapping.py)
     from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 except ImportError as e:  # the venv lacks a package
     print(f"floe export: {e} (run scripts/setup)", file=sys.stderr)
