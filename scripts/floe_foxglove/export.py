@@ -17,6 +17,7 @@ if __package__ in (None, ""):
 try:
     import foxglove
     import lcm
+    import orjson  # noqa: F401 (used by mapping.py)
     from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 except ImportError as e:  # the venv lacks a package
     print(f"floe export: {e} (run scripts/setup)", file=sys.stderr)
@@ -32,14 +33,23 @@ def export(run_dir, out, gen_dir, compression="zstd"):
     world = World.from_run_dir(run_dir)
     ctx = foxglove.Context()
     tmp = out + ".part"
+    # zstd at level 1: on floe's JSON as small as the default level 3 (the
+    # digits of floats are what is left after either) for less than half of
+    # its compression time; lz4 is cheaper still but 1.5x larger.
     opts = MCAPWriteOptions(compression=MCAPCompression.Zstd if compression == "zstd" else MCAPCompression.Lz4,
-                            profile="")
+                            compression_level=1 if compression == "zstd" else 0, profile="")
     writer = foxglove.open_mcap(tmp, allow_overwrite=True, context=ctx, writer_options=opts)
     try:
         mapping = Mapping(ctx, registry, world)
         mapping.publish_world(0)
-        for ev in lcm.EventLog(log_path, "r"):
-            mapping.publish(ev.channel, ev.data)
+        # lcm's C reader straight: (event number, timestamp, channel, data)
+        # tuples, without an lcm.Event object per message.
+        read = lcm.EventLog(log_path, "r").c_eventlog.read_next_event
+        publish = mapping.publish
+        ev = read()
+        while ev:
+            publish(ev[2], ev[3])
+            ev = read()
         for name in ("config.yaml", "run.json"):
             p = os.path.join(run_dir, name)
             if os.path.exists(p):
