@@ -136,8 +136,10 @@ def main():
     validator = check_json_schema("/VEHICLE_STATE", state["schema"].encode())
     states = received.get("/VEHICLE_STATE", [])
     # 40 s at 20 Hz = 800; the bus runs while the client subscribes, so allow
-    # for the start, and for the states the bridge reports it dropped.
-    expect(len(states) >= 50 and len(states) + state_drops >= 400,
+    # for the start, and for the states the bridge reports it dropped: it runs
+    # under SCHED_IDLE and keeps only the latest state, so on a machine with no
+    # idle time it shows few of them (30 of 433 at load average 20).
+    expect(len(states) >= 10 and len(states) + state_drops >= 400,
            f"VEHICLE_STATE: {len(states)} messages received, {state_drops} dropped by the bridge ({counts})")
     for t, data in states:
         m = json.loads(data)
