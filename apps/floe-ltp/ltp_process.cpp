@@ -11,6 +11,7 @@
 //     threads: 2               # starts solved in parallel (results do not depend on it)
 //     latency: 0               # s: a plan posed at t is valid from t + latency (lockstep);
 //                              # realtime: from the moment it is ready
+//     nice: 10                 # realtime: this process's niceness (0..19), below sim, control and stp
 //     solver: {...}            # runtime::load_solver_options
 //   planner: {...}             # kind (adaptive | lawnmower), bounds, clearance (shared with floe-stp)
 //   gp: {...}                  # the replica's options must be the master's (runtime/gp_link.hpp)
@@ -31,7 +32,11 @@
 #include <floe_msgs/ridge_detections_t.hpp>
 #include <floe_msgs/vehicle_state_t.hpp>
 
+#include <sys/resource.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <set>
@@ -64,6 +69,7 @@ class LtpProcess : public Process {
     floe::planning::load_ltp_config(r, config);  // every key of the block
     const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
     latency_s_ = config.latency;
+    if (!lockstep()) lower_priority(config.nice);
     drop_gp_.insert(config.drop_gp_messages.begin(), config.drop_gp_messages.end());
     const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
     std::optional<floe::planning::LawnmowerSpec> lawnmower;
@@ -113,6 +119,21 @@ class LtpProcess : public Process {
   }
 
  private:
+  // Realtime: the LTP's solves are CPU bursts of up to its wall bound with a
+  // deadline of a whole period (2 s), while floe-sim and floe-control run
+  // every tick and floe-stp every 0.2 s, in the same session (one autogroup
+  // of the kernel's scheduler). Raised niceness lets them preempt the LTP.
+  // Set on this thread before any solver or GP thread starts, which inherit
+  // it; raising niceness needs no privilege, and a process started nicer
+  // keeps its own.
+  void lower_priority(int nice) {
+    errno = 0;
+    const int current = getpriority(PRIO_PROCESS, 0);
+    if (errno != 0 || current >= nice) return;
+    if (setpriority(PRIO_PROCESS, 0, nice) != 0)
+      warn("ltp.nice: cannot set niceness " + std::to_string(nice) + ": " + std::strerror(errno));
+  }
+
   void request_snapshot(std::int64_t t) {
     if (!snapshot_wanted_) return;
     snapshot_wanted_ = false;

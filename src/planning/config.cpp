@@ -82,6 +82,7 @@ void load_ltp_planner_settings(ConfigReader r, LtpPlannerSettings& s) {
   load_warm_start(r, s.warm_start);
   r.optional("alternatives_per_call", s.alternatives_per_call, floe::core::int_at_least(0));
   r.optional("alternatives_every", s.alternatives_every, floe::core::int_at_least(1));
+  r.optional("background_alternatives", s.background_alternatives);
   r.optional("threads", s.threads, floe::core::int_in_range(1, 64));
   r.optional("feasibility_tol", s.feasibility_tol, floe::core::nonnegative());
   load_fallback_settings(r.optional_section("fallback"), s.fallback);
@@ -116,6 +117,7 @@ void load_ltp_config(ConfigReader r, LtpConfig& c) {
   c.weights.input_rate = load_rate_weights(w, c.weights.input_rate);
   w.finish();
   r.optional("latency", c.latency, floe::core::in_range(0.0, 100.0));
+  r.optional("nice", c.nice, floe::core::int_in_range(0, 19));
   auto faults = r.optional_section("faults");
   std::vector<double> drop;
   faults.optional("drop_gp_messages", drop);

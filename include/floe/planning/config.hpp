@@ -49,6 +49,10 @@ struct LtpConfig {
                                //           level_set >= 0 (Bloom), input [3],
                                //           input_rate [3] >= 0 (diag S; 0: off, the paper)}
   double latency = 0.0;        // s, 0..100: a plan posed at t is valid from t + latency (lockstep)
+  // 0..19: realtime, floe-ltp raises its niceness to this before it starts a
+  // thread, so that the deadline-bound processes of the same session (sim,
+  // control and stp at 5-20 Hz) get the cores first; no privilege needed.
+  int nice = 10;
   LtpPlannerSettings planner;  // guesses, warm_start, alternatives_per_call, alternatives_every, threads,
                                // feasibility_tol, fallback
   SolverOptions solver;        // solver: {...}
