@@ -120,6 +120,7 @@ Plan shift_plan(const Plan& plan, int shift, const Constraints& constraints, con
 
 LtpPlanner::LtpPlanner(SolverOptions options, LtpPlannerSettings settings) : settings_(settings) {
   for (int i = 0; i < std::max(1, settings_.threads); ++i) solvers_.push_back(std::make_unique<NlpSolver>(options));
+  if (settings_.background_alternatives) background_solver_ = std::make_unique<NlpSolver>(options);
 }
 
 LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::optional<Plan>& previous) {
@@ -129,6 +130,24 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   std::vector<InitialGuess> guesses;
   const std::optional<Plan> shifted = previous_in_force(previous, t, false, problem.constraints, settings_.fallback);
   const bool warm = settings_.warm_start != WarmStart::Off && shifted;
+  const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
+  const bool spread = warm && per_call > 0;
+  // The previous call's background alternatives: waited for (they are done
+  // unless this call came early), and each feasible one, shifted to t, is a
+  // start beside the warm start.
+  std::vector<InitialGuess> carried;
+  int background_iterations = 0;
+  if (background_) {
+    const std::vector<Solution> done = background_->solutions.get();
+    for (std::size_t j = 0; j < done.size(); ++j) {
+      background_iterations += done[j].iterations;
+      if (!spread || !is_feasible(done[j], settings_.feasibility_tol)) continue;
+      const Plan solved = make_plan(background_->t0, background_->dt, background_->state, done[j].inputs);
+      if (const auto moved = previous_in_force(solved, t, false, problem.constraints, settings_.fallback))
+        carried.emplace_back(background_->guesses[j].name + "+bg", fit_columns(moved->inputs, n));
+    }
+    background_.reset();
+  }
   if (warm) {
     InitialGuess start("warm", fit_columns(shifted->inputs, n));
     // The duals belong to the plan in force only when this planner's last
@@ -139,7 +158,7 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
                                       static_cast<int>(problem.constraints.ridges.size()));
     guesses.push_back(std::move(start));
   }
-  const std::size_t per_call = static_cast<std::size_t>(std::max(0, settings_.alternatives_per_call));
+  for (auto& c : carried) guesses.push_back(std::move(c));
   // Rounds are counted over warm calls only: the first warm call has one.
   const bool alternatives_now =
       !warm || warm_calls_++ % static_cast<std::size_t>(std::max(1, settings_.alternatives_every)) == 0;
@@ -149,19 +168,22 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
   // call, so the rotation visits every direction in turn. (Measured on the
   // 1200 s mission: round-robin over re-ranked lists gave mean Chla 1.05
   // mg/m^3 against 1.13 over the fixed list.)
-  const bool spread = warm && per_call > 0;
   const InputMatrix* first = problem.initial_inputs ? &*problem.initial_inputs : nullptr;
   std::vector<InitialGuess> alternatives;
   if (!spread)
     alternatives = ranked_guesses(sp, settings_.guesses, first);
   else if (alternatives_now)
     alternatives = initial_guesses(problem.state, problem.constraints, problem.horizon, settings_.guesses, first);
+  const bool background = spread && background_solver_ != nullptr;
+  std::vector<InitialGuess> later;  // this call's alternatives, solved after it (background)
   if (spread && !alternatives_now) {
     // the warm start alone this call
   } else if (spread && per_call < alternatives.size()) {
     for (std::size_t j = 0; j < per_call; ++j)
-      guesses.push_back(std::move(alternatives[(rotation_ + j) % alternatives.size()]));
+      (background ? later : guesses).push_back(std::move(alternatives[(rotation_ + j) % alternatives.size()]));
     rotation_ = (rotation_ + per_call) % alternatives.size();
+  } else if (background) {
+    for (auto& g : alternatives) later.push_back(std::move(g));
   } else {
     for (auto& g : alternatives) guesses.push_back(std::move(g));
   }
@@ -177,11 +199,26 @@ LtpPlanResult LtpPlanner::plan(const LtpProblem& problem, double t, const std::o
     split_gp.previous_input = sp.previous_input;
   }
   const MultistartResult ms = solve_multistart(solvers, spare > 1 ? split_gp : sp, guesses, settings_.feasibility_tol);
+  if (!later.empty()) {
+    // On its own solver and thread, from this call's problem (sp owns its GP copy).
+    background_.emplace();
+    background_->t0 = t;
+    background_->state = problem.state;
+    background_->dt = problem.horizon.dt;
+    background_->guesses = std::move(later);
+    NlpSolver* solver = background_solver_.get();
+    const std::vector<InitialGuess>* pending = &background_->guesses;
+    background_->solutions = std::async(std::launch::async, [solver, sp, pending] {
+      std::vector<Solution> out;
+      for (const InitialGuess& g : *pending) out.push_back(solver->solve(sp, g.inputs));
+      return out;
+    });
+  }
   LtpPlanResult result;
   result.status = ms.best.status;
   result.winner = ms.winner;
   result.starts = ms.starts;
-  result.total_iterations = ms.total_iterations;
+  result.total_iterations = ms.total_iterations + background_iterations;
   result.total_time_s = ms.total_time_s;
   duals_.reset();
   if (ms.winner >= 0) {

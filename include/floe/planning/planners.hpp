@@ -14,6 +14,7 @@
 // current state - never the unconstrained reference.
 #pragma once
 
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -74,6 +75,16 @@ struct LtpPlannerSettings {
   // after no plan could be kept) every guess is solved.
   int alternatives_per_call = 0;
   int alternatives_every = 1;      // ... on every this-many-th call only (the others solve the warm start alone)
+  // With spread alternatives (a warm start, alternatives_per_call > 0): a
+  // call's alternatives are solved after it returns, on a thread of their
+  // own, instead of before, and the next call adds each feasible one,
+  // shifted to its t like the warm start, as a start beside the warm start.
+  // The call's latency is then the warm starts' alone (a cold alternative
+  // takes 5-20 times as many iterations); an alternative competes one call
+  // later, and from where the warm start is (the answer still does not
+  // depend on timing: the next call waits for the alternative when it is
+  // not done).
+  bool background_alternatives = false;
   int threads = 1;                 // solve starts on this many threads (results do not depend on it)
   double feasibility_tol = 1e-6;   // max re-simulated violation of an accepted plan
   FallbackSettings fallback;
@@ -86,8 +97,8 @@ struct LtpPlanResult {
   int winner = -1;                  // index into starts, -1: none feasible
   std::string winner_name;
   std::vector<StartReport> starts;
-  int total_iterations = 0;
-  double total_time_s = 0.0;        // sum of the starts' solve_time_s
+  int total_iterations = 0;         // incl. the background alternatives joined by this call
+  double total_time_s = 0.0;        // the starts' solve_time_s (the longest thread's when in parallel)
   std::string message;              // why the previous plan or the fallback is in force
 };
 
@@ -117,6 +128,17 @@ class LtpPlanner {
     Multipliers multipliers;
   };
   std::optional<Duals> duals_;
+  // background_alternatives: the solver of the alternatives, and the ones
+  // running (declared after it: destroying them waits for the thread).
+  std::unique_ptr<NlpSolver> background_solver_;
+  struct Background {
+    std::vector<InitialGuess> guesses;   // solved in order
+    double t0 = 0.0;                     // the call's t and planner state
+    State state = State::Zero();
+    double dt = 2.0;
+    std::future<std::vector<Solution>> solutions;
+  };
+  std::optional<Background> background_;
 };
 
 struct StpPlannerSettings {

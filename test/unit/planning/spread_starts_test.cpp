@@ -62,6 +62,58 @@ TEST(SpreadStarts, RoundRobinAlternativesAfterTheFirstCall) {
   EXPECT_EQ(names[4], (std::vector<std::string>{"warm"}));
 }
 
+// background_alternatives: a call returns after its warm start; its
+// alternative is solved after it and joins the next call as a start beside
+// the warm start (shifted like it), so the answers do not depend on timing.
+TEST(SpreadStarts, BackgroundAlternativesJoinTheNextCall) {
+  const GeneratedLtp g = generate_ltp(30, 5);
+  LtpPlannerSettings settings;
+  settings.guesses = 4;
+  settings.alternatives_per_call = 1;
+  settings.alternatives_every = 1;
+  settings.threads = 2;
+  settings.background_alternatives = true;
+  const auto run = [&](LtpPlannerSettings s) {
+    LtpPlanner planner(SolverOptions{}, s);
+    std::optional<Plan> previous;
+    std::vector<LtpPlanResult> results;
+    LtpProblem p = g.problem;
+    double t = 0;
+    for (int call = 0; call < 4; ++call, t += 2.0) {
+      results.push_back(planner.plan(p, t, previous));
+      EXPECT_EQ(results.back().source, PlanSource::Solve) << "call " << call;
+      previous = results.back().plan;
+      p.state = results.back().plan.states.col(0);
+    }
+    return results;
+  };
+  const std::vector<LtpPlanResult> a = run(settings);
+  std::vector<std::vector<std::string>> names;
+  for (const auto& r : a) {
+    names.emplace_back();
+    for (const auto& s : r.starts) names.back().push_back(s.name);
+  }
+  // Call 0 (no warm start) solves all four guesses in the call; call 1 the warm
+  // start alone (its alternative, the first of the list, runs after it); call 2
+  // the warm start and that alternative's answer moved on by one step.
+  EXPECT_EQ(names[0].size(), 4u);
+  EXPECT_EQ(names[1], (std::vector<std::string>{"warm"}));
+  ASSERT_GE(names[2].size(), 1u);
+  EXPECT_EQ(names[2][0], "warm");
+  ASSERT_EQ(names[2].size(), 2u) << "the first alternative was feasible on this problem";
+  EXPECT_EQ(names[2][1], names[0][0] + "+bg");
+  EXPECT_GT(a[2].total_iterations, a[2].starts[0].solution.iterations + a[2].starts[1].solution.iterations)
+      << "the joined alternative's iterations are counted";
+  // Bit-identical on one thread and on two: nothing depends on when the background finishes.
+  settings.threads = 1;
+  const std::vector<LtpPlanResult> b = run(settings);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(a[i].plan.inputs == b[i].plan.inputs) << "call " << i;
+    EXPECT_EQ(a[i].winner, b[i].winner);
+    EXPECT_EQ(a[i].total_iterations, b[i].total_iterations);
+  }
+}
+
 TEST(StpCertification, FeasibleReferenceIsTheOptimumWithoutASolve) {
   const GeneratedStp g = generate_stp(0, 3);
   StpProblem p = g.problem;
