@@ -11,7 +11,7 @@
 //     threads: 2               # starts solved in parallel (results do not depend on it)
 //     latency: 0               # s: a plan posed at t is valid from t + latency (lockstep);
 //                              # realtime: from the moment it is ready
-//     nice: 10                 # realtime: this process's niceness (0..19), below sim, control and stp
+//     nice: 0                  # realtime: raise this process's niceness to this (0..19; 0: as started)
 //     solver: {...}            # runtime::load_solver_options
 //   planner: {...}             # kind (adaptive | lawnmower), bounds, clearance (shared with floe-stp)
 //   gp: {...}                  # the replica's options must be the master's (runtime/gp_link.hpp)
@@ -69,7 +69,7 @@ class LtpProcess : public Process {
     floe::planning::load_ltp_config(r, config);  // every key of the block
     const std::int64_t period = floe::runtime::period_for_rate(r, "rate", config.rate, run_config().clock);
     latency_s_ = config.latency;
-    if (!lockstep()) lower_priority(config.nice);
+    if (!lockstep() && config.nice > 0) lower_priority(config.nice);
     drop_gp_.insert(config.drop_gp_messages.begin(), config.drop_gp_messages.end());
     const floe::planning::SolverOptions options = floe::runtime::process_solver_options(config.solver, lockstep());
     std::optional<floe::planning::LawnmowerSpec> lawnmower;

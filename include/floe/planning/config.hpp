@@ -52,7 +52,8 @@ struct LtpConfig {
   // 0..19: realtime, floe-ltp raises its niceness to this before it starts a
   // thread, so that the deadline-bound processes of the same session (sim,
   // control and stp at 5-20 Hz) get the cores first; no privilege needed.
-  int nice = 10;
+  // 0: as started.
+  int nice = 0;
   LtpPlannerSettings planner;  // guesses, warm_start, alternatives_per_call, alternatives_every, threads,
                                // feasibility_tol, fallback
   SolverOptions solver;        // solver: {...}

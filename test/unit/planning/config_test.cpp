@@ -82,10 +82,10 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_EQ(ltp.horizon().dt, 2.0);
   EXPECT_EQ(ltp.weights.mean_gain, 5.0);
   EXPECT_EQ(ltp.weights.mean_exponent, 0.7);
-  EXPECT_EQ(ltp.nice, 10) << "realtime: floe-ltp below the deadline-bound processes by default";
+  EXPECT_EQ(ltp.nice, 0) << "floe-ltp keeps the niceness it was started with";
   const auto doc = ConfigDocument::from_string(
       "ltp: {rate: 1, steps: 12, weights: {variance: 10, mean_gain: 0.15, input: [1, 2, 3]}, latency: 0.5,"
-      " nice: 0, guesses: 3, faults: {drop_gp_messages: [3, 4]}, solver: {max_iter: 50}}\n"
+      " nice: 10, guesses: 3, faults: {drop_gp_messages: [3, 4]}, solver: {max_iter: 50}}\n"
       "stp: {rate: 10, steps: 8, tracking: [1, 2, 3], max_lead: 3, certify_reference: false, solver: {tol: 1e-7}}\n",
       "c.yaml");
   fp::load_ltp_config(doc.section("ltp"), ltp);
@@ -95,7 +95,7 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_EQ(ltp.weights.mean_gain, 0.15);
   EXPECT_EQ(ltp.weights.input, Eigen::Vector3d(1, 2, 3));
   EXPECT_EQ(ltp.latency, 0.5);
-  EXPECT_EQ(ltp.nice, 0);
+  EXPECT_EQ(ltp.nice, 10);
   EXPECT_EQ(ltp.planner.guesses, 3);
   EXPECT_EQ(ltp.drop_gp_messages, (std::vector<std::int64_t>{3, 4}));
   EXPECT_EQ(ltp.solver.max_iter, 50);
