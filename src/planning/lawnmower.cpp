@@ -81,6 +81,51 @@ Input pursue(const State& eta, const Eigen::Vector3d& wp, const Constraints& c, 
   return nu;
 }
 
+}  // namespace
+
+double escape_turn_radius(const Constraints& c) {
+  const double r_max = std::min(-c.bounds.r.lo, c.bounds.r.hi);
+  return r_max > 0 ? c.bounds.u.lo / r_max : std::numeric_limits<double>::infinity();
+}
+
+bool escape_circle_clear(const State& eta, double side, const Constraints& c) {
+  const double radius = escape_turn_radius(c);
+  if (!std::isfinite(radius)) return false;
+  const double psi = eta[4];
+  const double cx = eta[0] - side * radius * std::sin(psi), cy = eta[1] + side * radius * std::cos(psi);
+  // 10 deg apart: chords of 0.17 R (2.3 m at the paper's 13.3 m), well inside a ridge margin.
+  const int samples = 36;
+  for (int i = 0; i < samples; ++i) {
+    const double a = 2.0 * M_PI * i / samples;
+    if (clearance(Eigen::Vector3d(cx + radius * std::cos(a), cy + radius * std::sin(a), eta[2]), c) < 0.0) return false;
+  }
+  return true;
+}
+
+bool has_escape(const State& eta, const Constraints& c) {
+  return escape_circle_clear(eta, 1.0, c) || escape_circle_clear(eta, -1.0, c);
+}
+
+namespace {
+
+// The pursuit input, unless the state it leads to has no escape circle:
+// then the tightest turn (u, q as pursued, r at its bound) toward a side
+// whose circle from eta is clear, which keeps eta on that circle. None
+// clear (a start without one): the pursuit input as it is. `overridden`
+// says whether the turn replaced the pursuit.
+Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, bool& overridden) {
+  overridden = false;
+  if (has_escape(rk4_step(eta, pursued, dt), c)) return pursued;
+  for (const double side : {1.0, -1.0}) {
+    if (!escape_circle_clear(eta, side, c)) continue;
+    Input turn = pursued;
+    turn[2] = side > 0 ? c.bounds.r.hi : c.bounds.r.lo;
+    overridden = true;
+    return turn;
+  }
+  return pursued;
+}
+
 // A waypoint the planners cannot reach: outside the x, y bounds or inside a ridge margin.
 bool blocked(const Eigen::Vector3d& wp, const Constraints& c) { return clearance(wp, c) < 0.0; }
 
@@ -93,10 +138,21 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
                                 (reached(eta0, waypoints_[index_], spec_.capture_radius) ||
                                  blocked(waypoints_[index_], constraints));
        ++skipped) {
-    if (++index_ == waypoints_.size()) {
-      index_ = 0;
-      ++laps_;
-    }
+    advance();
+  }
+  // A waypoint the escape rule keeps turning away from for a whole circle
+  // (2 pi R / u: the vehicle came round to where it started) is not reached
+  // from this side: the survey moves on to the next one.
+  bool held = false;
+  viable_input(eta0, pursue(eta0, waypoints_[index_], constraints, spec_), horizon.dt, constraints, held);
+  if (!held) {
+    held_since_.reset();
+  } else if (!held_since_) {
+    held_since_ = t0;
+  } else if (t0 - *held_since_ >= 2.0 * M_PI * escape_turn_radius(constraints) / std::max(constraints.bounds.u.lo, 0.1)) {
+    advance();
+    ++unreachable_;
+    held_since_.reset();
   }
   Plan p;
   p.t0 = t0;
@@ -112,12 +168,21 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
                                    blocked(waypoints_[k_index], constraints));
          ++skipped)
       k_index = (k_index + 1) % waypoints_.size();
-    const Input nu = pursue(eta, waypoints_[k_index], constraints, spec_);
+    bool overridden = false;
+    const Input nu = viable_input(eta, pursue(eta, waypoints_[k_index], constraints, spec_), horizon.dt, constraints,
+                                  overridden);
     eta = rk4_step(eta, nu, horizon.dt);
     p.inputs.col(k) = nu;
     p.states.col(k) = eta;
   }
   return p;
+}
+
+void LawnmowerPlanner::advance() {
+  if (++index_ == waypoints_.size()) {
+    index_ = 0;
+    ++laps_;
+  }
 }
 
 }  // namespace floe::planning

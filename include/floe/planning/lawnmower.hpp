@@ -17,9 +17,15 @@
 // loses clearance (fallback.hpp: a ridge margin or an x, y bound), the yaw
 // rate is the full r toward the side whose 45 deg run has more clearance.
 // Waypoints inside a ridge margin or past the bounds are skipped.
+// Escape (a wedge between two ridge margins, or a margin and a bound, is a
+// trap no 2 s STP turns out of): each step's input is the pursuit's only
+// when the state it leads to keeps a clear escape circle (below); otherwise
+// the tightest turn onto the current state's clear circle. A waypoint the
+// escape rule turns away from for a whole circle is given up (unreachable()).
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "floe/planning/planners.hpp"
@@ -48,13 +54,30 @@ class LawnmowerPlanner {
   Plan plan(const State& eta0, double t0, const Constraints& constraints, const Horizon& horizon);
   std::size_t current_waypoint() const { return index_; }
   std::size_t laps() const { return laps_; }  // completed surveys
+  // Waypoints given up after the escape rule turned away from them for a whole circle.
+  std::size_t unreachable() const { return unreachable_; }
   const std::vector<Eigen::Vector3d>& waypoints() const { return waypoints_; }
 
  private:
+  void advance();  // to the next waypoint (a lap when it wraps)
+
   LawnmowerSpec spec_;
   std::vector<Eigen::Vector3d> waypoints_;
   std::size_t index_ = 0;
   std::size_t laps_ = 0;
+  std::size_t unreachable_ = 0;
+  std::optional<double> held_since_;  // t0 since which the escape rule has overridden the pursuit
 };
+
+// The escape rule. The planner model's tightest level turn (radius
+// R = u_lo / r_max, u_lo and r_max = min(-r_lo, r_hi) of the bounds) from
+// eta's position and heading, on `side` (+1: right, r > 0; -1: left), is a
+// circle the vehicle can fly for ever; it is clear when 36 points on it, at
+// eta's depth, keep clearance >= 0 (fallback.hpp: outside every ridge
+// margin, inside the x, y bounds). A state with a clear circle on either side
+// is never trapped: turning at r_max keeps it on that circle.
+double escape_turn_radius(const Constraints& c);  // m; infinite when r_max <= 0
+bool escape_circle_clear(const State& eta, double side, const Constraints& c);
+bool has_escape(const State& eta, const Constraints& c);
 
 }  // namespace floe::planning

@@ -83,3 +83,72 @@ TEST(Lawnmower, PlansTurnAwayFromARidgeMarginAcrossALegAndSkipItsWaypoints) {
   // 400 s: past the first ridge, the blocked corner skipped, onto the next legs.
   EXPECT_GE(planner.current_waypoint(), 3u);
 }
+
+namespace {
+
+// A campaign world (config/campaigns/under_ice_hard.yaml, seed 11, world 0):
+// four yawed ridges, two crossing the south-west faces, as the planners see
+// them (ridge_margin 12 m on every semi-axis, the bounds 16.4 m inside the
+// box); the lawnmower of config/under_ice.yaml from its start.
+Constraints wedge_world() {
+  Constraints c;
+  c.ice_draft = 2.0;
+  c.bounds.x = c.bounds.y = {16.4, 283.6};
+  c.bounds.z = {4.4, 25.6};
+  const auto ridge = [](double x, double y, double a, double b, double h, double yaw_deg) {
+    return Ridge{{x, y, 0}, Eigen::Vector3d(a, b, h) + Eigen::Vector3d::Constant(12.0), yaw_deg * M_PI / 180.0};
+  };
+  c.ridges = {ridge(214.624, -2.01232, 54.6349, 9.30139, 15.134, -60.9668),
+              ridge(68.0836, 85.8866, 73.9361, 7.24383, 16.729, 25.1837),
+              ridge(237.298, -6.81291, 101.861, 7.43963, 15.1765, -75.5381),
+              ridge(36.4742, 105.062, 56.1801, 10.7696, 16.8612, 12.1378)};
+  return c;
+}
+
+}  // namespace
+
+TEST(Lawnmower, EscapeCircleClearOnlyAwayFromMarginsAndBounds) {
+  Constraints c;
+  c.bounds.x = c.bounds.y = {16.4, 283.6};
+  c.ridges = {Ridge{{150, 150, 0}, {40, 20, 30}}};
+  const double radius = escape_turn_radius(c);
+  EXPECT_NEAR(radius, 2.0 / 0.150098, 1e-9);
+  State eta;
+  eta << 100, 50, 10, 0, 0.0;  // open water, heading north
+  EXPECT_TRUE(escape_circle_clear(eta, 1.0, c));
+  EXPECT_TRUE(escape_circle_clear(eta, -1.0, c));
+  eta << 100, 16.4 + radius, 10, 0, 0.0;  // the left circle's far side beyond y = 16.4
+  EXPECT_TRUE(escape_circle_clear(eta, 1.0, c));
+  EXPECT_FALSE(escape_circle_clear(eta, -1.0, c));
+  EXPECT_TRUE(has_escape(eta, c));
+  eta << 150, 170 + 2 * radius - 3, 10, 0, 0.0;  // the left circle reaches 2 m into the ridge (at 10 m: to y = 168.9)
+  EXPECT_FALSE(escape_circle_clear(eta, -1.0, c));
+  EXPECT_TRUE(escape_circle_clear(eta, 1.0, c));
+  eta << 150, 30, 10, 0, 0.0;  // between the face and the ridge: 2 R does not fit on either side
+  c.ridges = {Ridge{{150, 60, 0}, {40, 20, 30}}};
+  EXPECT_FALSE(has_escape(eta, c));
+}
+
+TEST(Lawnmower, NeverEntersAWedgeBetweenARidgeMarginAndAFace) {
+  LawnmowerSpec s;
+  s.box_min = {30, 30};
+  s.box_max = {270, 270};
+  s.spacing = 50;
+  s.depths = {10};
+  LawnmowerPlanner planner(s);
+  const Constraints c = wedge_world();
+  const Horizon h{20, 2.0};
+  State eta;
+  eta << 47.4906, 49.5635, 9.93997, 0, 345.419 * M_PI / 180.0;
+  ASSERT_TRUE(has_escape(eta, c));
+  double worst = 1e9;
+  for (int call = 0; call < 600; ++call) {  // 1200 s, flying the first step of each plan
+    const Plan p = planner.plan(eta, 2.0 * call, c, h);
+    for (int k = 0; k < p.steps(); ++k) worst = std::min(worst, clearance(p.states.col(k).head<3>(), c));
+    ASSERT_TRUE(has_escape(p.states.col(0), c)) << "call " << call;
+    eta = p.states.col(0);
+  }
+  // 36 points on the circle: a chord may cut a margin by its sagitta, R (1 - cos 5 deg) = 5 cm.
+  EXPECT_GE(worst, -0.06) << "a plan entered a ridge margin or crossed a bound";
+  EXPECT_GE(planner.current_waypoint() + planner.laps() * planner.waypoints().size(), 6u) << "the survey stalled";
+}
