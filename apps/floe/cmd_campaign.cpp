@@ -235,9 +235,11 @@ bool on_path(const std::string& name) {
 // The shell command of one mission (RUN is the mission folder).
 std::string mission_command(const std::string& run) {
   // A fresh namespace per mission, also when the engine itself runs inside one (netns-run
-  // only sets up the namespace it is started in when FLOE_IN_NETNS is set).
+  // only sets up the namespace it is started in when FLOE_IN_NETNS is set). No figures and
+  // no MCAP: the report reads summary.json, and the MCAP export took 28 % of a 600 s
+  // mission's job; the replay command (failures.txt) writes both.
   return "env -u FLOE_IN_NETNS " + shell_quote(netns_run()) + " " + shell_quote(self_exe()) + " launch " + run + "/config.yaml --out " + run +
-         " --no-progress --no-report > " + run + "/launch.log 2>&1";
+         " --no-progress --no-report --no-mcap > " + run + "/launch.log 2>&1";
 }
 
 struct EngineOptions {

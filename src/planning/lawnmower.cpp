@@ -88,18 +88,23 @@ double escape_turn_radius(const Constraints& c) {
   return r_max > 0 ? c.bounds.u.lo / r_max : std::numeric_limits<double>::infinity();
 }
 
-bool escape_circle_clear(const State& eta, double side, const Constraints& c) {
+double escape_circle_clearance(const State& eta, double side, const Constraints& c) {
   const double radius = escape_turn_radius(c);
-  if (!std::isfinite(radius)) return false;
+  if (!std::isfinite(radius)) return -std::numeric_limits<double>::infinity();
   const double psi = eta[4];
   const double cx = eta[0] - side * radius * std::sin(psi), cy = eta[1] + side * radius * std::cos(psi);
   // 10 deg apart: chords of 0.17 R (2.3 m at the paper's 13.3 m), well inside a ridge margin.
   const int samples = 36;
+  double out = std::numeric_limits<double>::infinity();
   for (int i = 0; i < samples; ++i) {
     const double a = 2.0 * M_PI * i / samples;
-    if (clearance(Eigen::Vector3d(cx + radius * std::cos(a), cy + radius * std::sin(a), eta[2]), c) < 0.0) return false;
+    out = std::min(out, clearance(Eigen::Vector3d(cx + radius * std::cos(a), cy + radius * std::sin(a), eta[2]), c));
   }
-  return true;
+  return out;
+}
+
+bool escape_circle_clear(const State& eta, double side, const Constraints& c) {
+  return escape_circle_clearance(eta, side, c) >= 0.0;
 }
 
 bool has_escape(const State& eta, const Constraints& c) {
@@ -108,22 +113,24 @@ bool has_escape(const State& eta, const Constraints& c) {
 
 namespace {
 
-// The pursuit input, unless the state it leads to has no escape circle:
-// then the tightest turn (u, q as pursued, r at its bound) toward a side
-// whose circle from eta is clear, which keeps eta on that circle. None
-// clear (a start without one): the pursuit input as it is. `overridden`
-// says whether the turn replaced the pursuit.
-Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, bool& overridden) {
+// The pursuit input, unless the state it leads to keeps no escape circle
+// with `margin` of clearance: then the tightest turn (u, q as pursued, r at
+// its bound) toward the side whose circle from eta has more clearance, which
+// keeps eta on that circle. The margin covers the STP smoothing a step in r
+// (its input-rate weight), which moves the planner state off the plan's
+// circle by a few metres. Neither circle clear (a start without one): the
+// pursuit input as it is. `overridden` says whether the turn replaced it.
+Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, double margin,
+                   bool& overridden) {
   overridden = false;
-  if (has_escape(rk4_step(eta, pursued, dt), c)) return pursued;
-  for (const double side : {1.0, -1.0}) {
-    if (!escape_circle_clear(eta, side, c)) continue;
-    Input turn = pursued;
-    turn[2] = side > 0 ? c.bounds.r.hi : c.bounds.r.lo;
-    overridden = true;
-    return turn;
-  }
-  return pursued;
+  const State next = rk4_step(eta, pursued, dt);
+  if (std::max(escape_circle_clearance(next, 1.0, c), escape_circle_clearance(next, -1.0, c)) >= margin) return pursued;
+  const double right = escape_circle_clearance(eta, 1.0, c), left = escape_circle_clearance(eta, -1.0, c);
+  if (std::max(right, left) < 0.0) return pursued;
+  Input turn = pursued;
+  turn[2] = right >= left ? c.bounds.r.hi : c.bounds.r.lo;
+  overridden = true;
+  return turn;
 }
 
 // A waypoint the planners cannot reach: outside the x, y bounds or inside a ridge margin.
@@ -140,19 +147,16 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
        ++skipped) {
     advance();
   }
-  // A waypoint the escape rule keeps turning away from for a whole circle
-  // (2 pi R / u: the vehicle came round to where it started) is not reached
-  // from this side: the survey moves on to the next one.
-  bool held = false;
-  viable_input(eta0, pursue(eta0, waypoints_[index_], constraints, spec_), horizon.dt, constraints, held);
-  if (!held) {
-    held_since_.reset();
-  } else if (!held_since_) {
-    held_since_ = t0;
-  } else if (t0 - *held_since_ >= 2.0 * M_PI * escape_turn_radius(constraints) / std::max(constraints.bounds.u.lo, 0.1)) {
+  // A waypoint the vehicle has come no closer to for a whole tightest
+  // circle (2 pi R / u: the escape rule kept turning it away) is not reached
+  // from here: the survey gives it up and moves on.
+  const double distance = std::hypot(eta0[0] - waypoints_[index_].x(), eta0[1] - waypoints_[index_].y());
+  if (!closest_ || closest_->index != index_ || distance < closest_->distance) {
+    closest_ = Closest{index_, distance, t0};
+  } else if (t0 - closest_->t >= 2.0 * M_PI * escape_turn_radius(constraints) / std::max(constraints.bounds.u.lo, 0.1)) {
     advance();
     ++unreachable_;
-    held_since_.reset();
+    closest_.reset();
   }
   Plan p;
   p.t0 = t0;
@@ -170,7 +174,7 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
       k_index = (k_index + 1) % waypoints_.size();
     bool overridden = false;
     const Input nu = viable_input(eta, pursue(eta, waypoints_[k_index], constraints, spec_), horizon.dt, constraints,
-                                  overridden);
+                                  spec_.escape_margin, overridden);
     eta = rk4_step(eta, nu, horizon.dt);
     p.inputs.col(k) = nu;
     p.states.col(k) = eta;

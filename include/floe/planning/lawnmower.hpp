@@ -19,9 +19,10 @@
 // Waypoints inside a ridge margin or past the bounds are skipped.
 // Escape (a wedge between two ridge margins, or a margin and a bound, is a
 // trap no 2 s STP turns out of): each step's input is the pursuit's only
-// when the state it leads to keeps a clear escape circle (below); otherwise
-// the tightest turn onto the current state's clear circle. A waypoint the
-// escape rule turns away from for a whole circle is given up (unreachable()).
+// when the state it leads to keeps an escape circle (below) with
+// escape_margin of clearance; otherwise the tightest turn onto the current
+// state's circle with more clearance. A waypoint eta_0 has come no closer
+// to for a whole tightest circle (2 pi R / u) is given up (unreachable()).
 #pragma once
 
 #include <Eigen/Core>
@@ -42,6 +43,7 @@ struct LawnmowerSpec {
   double capture_radius = 8.0;          // m
   double yaw_gain = 0.5;                // k_r (1/s)
   double pitch_gain = 0.5;              // k_q (1/s)
+  double escape_margin = 5.0;           // m of clearance a step's escape circle keeps (escape rule)
 };
 
 // The survey's waypoints in order (x, y, z).
@@ -54,7 +56,7 @@ class LawnmowerPlanner {
   Plan plan(const State& eta0, double t0, const Constraints& constraints, const Horizon& horizon);
   std::size_t current_waypoint() const { return index_; }
   std::size_t laps() const { return laps_; }  // completed surveys
-  // Waypoints given up after the escape rule turned away from them for a whole circle.
+  // Waypoints given up: no closer for a whole tightest circle (the escape rule turned away).
   std::size_t unreachable() const { return unreachable_; }
   const std::vector<Eigen::Vector3d>& waypoints() const { return waypoints_; }
 
@@ -66,7 +68,12 @@ class LawnmowerPlanner {
   std::size_t index_ = 0;
   std::size_t laps_ = 0;
   std::size_t unreachable_ = 0;
-  std::optional<double> held_since_;  // t0 since which the escape rule has overridden the pursuit
+  struct Closest {
+    std::size_t index;  // the waypoint
+    double distance;    // m, the closest eta0 came to it (horizontally)
+    double t;           // s, when
+  };
+  std::optional<Closest> closest_;
 };
 
 // The escape rule. The planner model's tightest level turn (radius
@@ -77,6 +84,8 @@ class LawnmowerPlanner {
 // margin, inside the x, y bounds). A state with a clear circle on either side
 // is never trapped: turning at r_max keeps it on that circle.
 double escape_turn_radius(const Constraints& c);  // m; infinite when r_max <= 0
+// The smallest clearance of those points (m; -inf when r_max <= 0); clear: >= 0.
+double escape_circle_clearance(const State& eta, double side, const Constraints& c);
 bool escape_circle_clear(const State& eta, double side, const Constraints& c);
 bool has_escape(const State& eta, const Constraints& c);
 

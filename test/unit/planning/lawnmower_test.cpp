@@ -90,14 +90,21 @@ namespace {
 // four yawed ridges, two crossing the south-west faces, as the planners see
 // them (ridge_margin 12 m on every semi-axis, the bounds 16.4 m inside the
 // box); the lawnmower of config/under_ice.yaml from its start.
-Constraints wedge_world() {
+Ridge inflated(double x, double y, double a, double b, double h, double yaw_deg) {
+  return Ridge{{x, y, 0}, Eigen::Vector3d(a, b, h) + Eigen::Vector3d::Constant(12.0), yaw_deg * M_PI / 180.0};
+}
+
+Constraints campaign_bounds() {
   Constraints c;
   c.ice_draft = 2.0;
   c.bounds.x = c.bounds.y = {16.4, 283.6};
   c.bounds.z = {4.4, 25.6};
-  const auto ridge = [](double x, double y, double a, double b, double h, double yaw_deg) {
-    return Ridge{{x, y, 0}, Eigen::Vector3d(a, b, h) + Eigen::Vector3d::Constant(12.0), yaw_deg * M_PI / 180.0};
-  };
+  return c;
+}
+
+Constraints wedge_world() {
+  Constraints c = campaign_bounds();
+  const auto ridge = inflated;
   c.ridges = {ridge(214.624, -2.01232, 54.6349, 9.30139, 15.134, -60.9668),
               ridge(68.0836, 85.8866, 73.9361, 7.24383, 16.729, 25.1837),
               ridge(237.298, -6.81291, 101.861, 7.43963, 15.1765, -75.5381),
@@ -150,5 +157,42 @@ TEST(Lawnmower, NeverEntersAWedgeBetweenARidgeMarginAndAFace) {
   }
   // 36 points on the circle: a chord may cut a margin by its sagitta, R (1 - cos 5 deg) = 5 cm.
   EXPECT_GE(worst, -0.06) << "a plan entered a ridge margin or crossed a bound";
+  EXPECT_GE(planner.current_waypoint() + planner.laps() * planner.waypoints().size(), 6u) << "the survey stalled";
+}
+
+TEST(Lawnmower, AFollowerThatSmoothsTheTurnsKeepsOutOfAChannelThatEndsAtAFace) {
+  // config/campaigns/under_ice_hard.yaml, seed 21, world 7: two parallel
+  // ridges whose margins leave a channel to the west face. The planner state
+  // is flown as the STP flies it: each step's yaw rate is the mean of the
+  // plan's and the last one (the input-rate weight smooths a step in r), so it
+  // runs off the plan's circle; escape_margin keeps it out of the margins.
+  LawnmowerSpec s;
+  s.box_min = {30, 30};
+  s.box_max = {270, 270};
+  s.spacing = 50;
+  s.depths = {10};
+  LawnmowerPlanner planner(s);
+  Constraints c = campaign_bounds();
+  c.ridges = {inflated(150.329, 22.3946, 107.453, 11.5659, 15.0196, 36.2223),
+              inflated(314.354, 118.719, 61.3362, 7.6316, 15.0523, 49.3849),
+              inflated(186.808, -16.2392, 95.5124, 7.31061, 16.7678, 37.3498),
+              inflated(115.474, 313.908, 69.2097, 9.21348, 17.6778, 82.0666)};
+  const Horizon h{20, 2.0};
+  State eta;
+  eta << 33.4411, 58.8833, 15.2211, 0, 238.804 * M_PI / 180.0;
+  double r_last = 0.0, min_level = 1e9, past_bound = 0.0;
+  for (int call = 0; call < 600; ++call) {
+    const Plan p = planner.plan(eta, 2.0 * call, c, h);
+    Input nu = p.inputs.col(0);
+    nu[2] = 0.5 * (nu[2] + r_last);
+    r_last = nu[2];
+    eta = rk4_step(eta, nu, h.dt);
+    for (const Ridge& r : c.ridges) min_level = std::min(min_level, r.level(eta.head<3>()));
+    past_bound = std::max({past_bound, c.bounds.x.violation(eta[0]), c.bounds.y.violation(eta[1])});
+  }
+  // With escape_margin 0 this follower ran 14.8 m into a ridge margin.
+  EXPECT_GE(min_level, 1.0) << "the follower entered a ridge margin";
+  // The STP holds the bounds as hard constraints; the follower here does not (0.25 m).
+  EXPECT_LE(past_bound, 1.0);
   EXPECT_GE(planner.current_waypoint() + planner.laps() * planner.waypoints().size(), 6u) << "the survey stalled";
 }
