@@ -519,9 +519,14 @@ int run_campaign(const std::vector<std::string>& argv) {
   // Every mission flies with the planners' box margin (planner.box_margin:
   // auto, runtime/planner_link.hpp) unless a --set gives one: the base's own
   // value (the paper's config flies without) is for its single mission.
+  // The same for the lawnmower's escape rule (planning/lawnmower.hpp), which
+  // relies on that margin.
   auto sets = args.options("--set");
-  if (std::none_of(sets.begin(), sets.end(), [](const std::string& s) { return s.rfind("planner.box_margin=", 0) == 0; }))
-    sets.insert(sets.begin(), "planner.box_margin=auto");
+  const auto given = [&sets](const std::string& key) {
+    return std::any_of(sets.begin(), sets.end(), [&key](const std::string& s) { return s.rfind(key + "=", 0) == 0; });
+  };
+  if (!given("planner.lawnmower.escape")) sets.insert(sets.begin(), "planner.lawnmower.escape=true");
+  if (!given("planner.box_margin")) sets.insert(sets.begin(), "planner.box_margin=auto");
   const std::string spec_file = args.positionals(1, 1)[0];
   if (!out) throw UsageError("--out: expected the campaign folder, got nothing");
   if (eo.engine != "parallel" && eo.engine != "slurm")

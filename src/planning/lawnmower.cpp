@@ -119,17 +119,14 @@ namespace {
 // keeps eta on that circle. The margin covers the STP smoothing a step in r
 // (its input-rate weight), which moves the planner state off the plan's
 // circle by a few metres. Neither circle clear (a start without one): the
-// pursuit input as it is. `overridden` says whether the turn replaced it.
-Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, double margin,
-                   bool& overridden) {
-  overridden = false;
+// pursuit input as it is.
+Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, double margin) {
   const State next = rk4_step(eta, pursued, dt);
   if (std::max(escape_circle_clearance(next, 1.0, c), escape_circle_clearance(next, -1.0, c)) >= margin) return pursued;
   const double right = escape_circle_clearance(eta, 1.0, c), left = escape_circle_clearance(eta, -1.0, c);
   if (std::max(right, left) < 0.0) return pursued;
   Input turn = pursued;
   turn[2] = right >= left ? c.bounds.r.hi : c.bounds.r.lo;
-  overridden = true;
   return turn;
 }
 
@@ -151,7 +148,9 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
   // circle (2 pi R / u: the escape rule kept turning it away) is not reached
   // from here: the survey gives it up and moves on.
   const double distance = std::hypot(eta0[0] - waypoints_[index_].x(), eta0[1] - waypoints_[index_].y());
-  if (!closest_ || closest_->index != index_ || distance < closest_->distance) {
+  if (!spec_.escape) {
+    // no giving up without the escape rule
+  } else if (!closest_ || closest_->index != index_ || distance < closest_->distance) {
     closest_ = Closest{index_, distance, t0};
   } else if (t0 - closest_->t >= 2.0 * M_PI * escape_turn_radius(constraints) / std::max(constraints.bounds.u.lo, 0.1)) {
     advance();
@@ -172,9 +171,8 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
                                    blocked(waypoints_[k_index], constraints));
          ++skipped)
       k_index = (k_index + 1) % waypoints_.size();
-    bool overridden = false;
-    const Input nu = viable_input(eta, pursue(eta, waypoints_[k_index], constraints, spec_), horizon.dt, constraints,
-                                  spec_.escape_margin, overridden);
+    const Input pursued = pursue(eta, waypoints_[k_index], constraints, spec_);
+    const Input nu = spec_.escape ? viable_input(eta, pursued, horizon.dt, constraints, spec_.escape_margin) : pursued;
     eta = rk4_step(eta, nu, horizon.dt);
     p.inputs.col(k) = nu;
     p.states.col(k) = eta;

@@ -37,6 +37,7 @@ void load_lawnmower(ConfigReader r, floe::planning::LawnmowerSpec& l) {
   r.optional("along", along, floe::core::one_of({"north", "east"}));
   l.along_north = along == "north";
   r.optional("capture_radius", l.capture_radius, floe::core::in_range(0.5, 100.0));
+  r.optional("escape", l.escape);
   if (l.depths.empty()) r.fail("depths", "at least one depth", "an empty sequence");
   if (!(l.box_min.array() < l.box_max.array()).all()) r.fail("box_max", "a corner above box_min on both axes", "");
   r.finish();

@@ -17,8 +17,8 @@
 // loses clearance (fallback.hpp: a ridge margin or an x, y bound), the yaw
 // rate is the full r toward the side whose 45 deg run has more clearance.
 // Waypoints inside a ridge margin or past the bounds are skipped.
-// Escape (a wedge between two ridge margins, or a margin and a bound, is a
-// trap no 2 s STP turns out of): each step's input is the pursuit's only
+// Escape, when `escape` is set (a wedge between two ridge margins, or a
+// margin and a bound, is a trap no 2 s STP turns out of): each step's input is the pursuit's only
 // when the state it leads to keeps an escape circle (below) with
 // escape_margin of clearance; otherwise the tightest turn onto the current
 // state's circle with more clearance. A waypoint eta_0 has come no closer
@@ -43,6 +43,11 @@ struct LawnmowerSpec {
   double capture_radius = 8.0;          // m
   double yaw_gain = 0.5;                // k_r (1/s)
   double pitch_gain = 0.5;              // k_q (1/s)
+  // The escape rule (below) and giving up a waypoint not approached for a
+  // circle. Off by default: its turns at the full rate near a face need a
+  // box margin that covers the vehicle running wide (planner.box_margin
+  // auto); with 1 m the vehicle left the box by 3.2 m.
+  bool escape = false;
   double escape_margin = 5.0;           // m of clearance a step's escape circle keeps (escape rule)
 };
 

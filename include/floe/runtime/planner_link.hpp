@@ -25,7 +25,8 @@
 //                                 # (the paper: 4.4 m and 16.4 m)
 //     default_draft: 0.0          # m, t_ice used before the first DVL reading / on no return
 //     lawnmower: {box_min: [30, 30], box_max: [270, 270], spacing: 40, depths: [10],
-//                 along: north, capture_radius: 8}   # kind: lawnmower (planning/lawnmower.hpp)
+//                 along: north, capture_radius: 8,   # kind: lawnmower (planning/lawnmower.hpp)
+//                 escape: false}   # the escape rule; floe campaign run sets true
 //
 // The ice draft the planners use is t_ice = z - a_ice from the latest DVL
 // reading (paper 4.2); with no return (ice farther than the DVL's range)

@@ -142,6 +142,7 @@ TEST(Lawnmower, NeverEntersAWedgeBetweenARidgeMarginAndAFace) {
   s.box_max = {270, 270};
   s.spacing = 50;
   s.depths = {10};
+  s.escape = true;
   LawnmowerPlanner planner(s);
   const Constraints c = wedge_world();
   const Horizon h{20, 2.0};
@@ -171,6 +172,7 @@ TEST(Lawnmower, AFollowerThatSmoothsTheTurnsKeepsOutOfAChannelThatEndsAtAFace) {
   s.box_max = {270, 270};
   s.spacing = 50;
   s.depths = {10};
+  s.escape = true;
   LawnmowerPlanner planner(s);
   Constraints c = campaign_bounds();
   c.ridges = {inflated(150.329, 22.3946, 107.453, 11.5659, 15.0196, 36.2223),
