@@ -94,6 +94,9 @@ fi
 # A mission's config is a normal launch config: floe check, and its replay gives the same summary.
 run=$(ls -d "$C"/runs/0002-*)
 "$FLOE" check "$run/config.yaml" >/dev/null || fail "floe check $run/config.yaml"
+# Every mission flies the box margin auto and the lawnmower's escape rule, which relies on it.
+grep -q "box_margin: auto" "$run/config.yaml" && grep -q "escape: true" "$run/config.yaml" \
+  || fail "$run/config.yaml: expected planner.box_margin auto and planner.lawnmower.escape true"
 "$SRC/scripts/netns-run" "$FLOE" launch "$run/config.yaml" --out "$WORK/replay" --no-progress --no-report 2>/dev/null \
   || fail "replay"
 python3 - "$run/summary.json" "$WORK/replay/summary.json" <<'PY' || fail "the replay differs"
