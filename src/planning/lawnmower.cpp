@@ -81,6 +81,55 @@ Input pursue(const State& eta, const Eigen::Vector3d& wp, const Constraints& c, 
   return nu;
 }
 
+}  // namespace
+
+double escape_turn_radius(const Constraints& c) {
+  const double r_max = std::min(-c.bounds.r.lo, c.bounds.r.hi);
+  return r_max > 0 ? c.bounds.u.lo / r_max : std::numeric_limits<double>::infinity();
+}
+
+double escape_circle_clearance(const State& eta, double side, const Constraints& c) {
+  const double radius = escape_turn_radius(c);
+  if (!std::isfinite(radius)) return -std::numeric_limits<double>::infinity();
+  const double psi = eta[4];
+  const double cx = eta[0] - side * radius * std::sin(psi), cy = eta[1] + side * radius * std::cos(psi);
+  // 10 deg apart: chords of 0.17 R (2.3 m at the paper's 13.3 m), well inside a ridge margin.
+  const int samples = 36;
+  double out = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < samples; ++i) {
+    const double a = 2.0 * M_PI * i / samples;
+    out = std::min(out, clearance(Eigen::Vector3d(cx + radius * std::cos(a), cy + radius * std::sin(a), eta[2]), c));
+  }
+  return out;
+}
+
+bool escape_circle_clear(const State& eta, double side, const Constraints& c) {
+  return escape_circle_clearance(eta, side, c) >= 0.0;
+}
+
+bool has_escape(const State& eta, const Constraints& c) {
+  return escape_circle_clear(eta, 1.0, c) || escape_circle_clear(eta, -1.0, c);
+}
+
+namespace {
+
+// The pursuit input, unless the state it leads to keeps no escape circle
+// with `margin` of clearance: then the tightest turn (u, q as pursued, r at
+// its bound) toward the side whose circle from eta has more clearance, which
+// keeps eta on that circle. The margin covers the STP smoothing a step in r
+// (its input-rate weight), which moves the planner state off the plan's
+// circle by a few metres. Neither circle clear (a start without one): the
+// pursuit input as it is.
+Input viable_input(const State& eta, const Input& pursued, double dt, const Constraints& c, double margin) {
+  const State next = rk4_step(eta, pursued, dt);
+  if (std::max(escape_circle_clearance(next, 1.0, c), escape_circle_clearance(next, -1.0, c)) >= margin) return pursued;
+  const double right = escape_circle_clearance(eta, 1.0, c), left = escape_circle_clearance(eta, -1.0, c);
+  if (std::max(right, left) < 0.0) return pursued;
+  Input turn = pursued;
+  turn[2] = right >= left ? c.bounds.r.hi : c.bounds.r.lo;
+  return turn;
+}
+
 // A waypoint the planners cannot reach: outside the x, y bounds or inside a ridge margin.
 bool blocked(const Eigen::Vector3d& wp, const Constraints& c) { return clearance(wp, c) < 0.0; }
 
@@ -93,10 +142,20 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
                                 (reached(eta0, waypoints_[index_], spec_.capture_radius) ||
                                  blocked(waypoints_[index_], constraints));
        ++skipped) {
-    if (++index_ == waypoints_.size()) {
-      index_ = 0;
-      ++laps_;
-    }
+    advance();
+  }
+  // A waypoint the vehicle has come no closer to for a whole tightest
+  // circle (2 pi R / u: the escape rule kept turning it away) is not reached
+  // from here: the survey gives it up and moves on.
+  const double distance = std::hypot(eta0[0] - waypoints_[index_].x(), eta0[1] - waypoints_[index_].y());
+  if (!spec_.escape) {
+    // no giving up without the escape rule
+  } else if (!closest_ || closest_->index != index_ || distance < closest_->distance) {
+    closest_ = Closest{index_, distance, t0};
+  } else if (t0 - closest_->t >= 2.0 * M_PI * escape_turn_radius(constraints) / std::max(constraints.bounds.u.lo, 0.1)) {
+    advance();
+    ++unreachable_;
+    closest_.reset();
   }
   Plan p;
   p.t0 = t0;
@@ -112,12 +171,20 @@ Plan LawnmowerPlanner::plan(const State& eta0, double t0, const Constraints& con
                                    blocked(waypoints_[k_index], constraints));
          ++skipped)
       k_index = (k_index + 1) % waypoints_.size();
-    const Input nu = pursue(eta, waypoints_[k_index], constraints, spec_);
+    const Input pursued = pursue(eta, waypoints_[k_index], constraints, spec_);
+    const Input nu = spec_.escape ? viable_input(eta, pursued, horizon.dt, constraints, spec_.escape_margin) : pursued;
     eta = rk4_step(eta, nu, horizon.dt);
     p.inputs.col(k) = nu;
     p.states.col(k) = eta;
   }
   return p;
+}
+
+void LawnmowerPlanner::advance() {
+  if (++index_ == waypoints_.size()) {
+    index_ = 0;
+    ++laps_;
+  }
 }
 
 }  // namespace floe::planning
