@@ -62,8 +62,11 @@ class PublicationLedger {
  public:
   // How many closed batches are kept for resending: a participant asks
   // within its tick, the recording (which never holds the run up) may ask
-  // while the run goes on, ~0.3 s at the paper mission's lockstep pace.
-  static constexpr std::size_t kKeptBatches = 256;
+  // while the run goes on, and on a loaded machine its thread can fall
+  // seconds behind the run: 8192 batches are ~10 s of wall time at the paper
+  // mission's lockstep pace (more when the run itself slows down), at a cost
+  // of a few MB per process (most batches are a few hundred bytes or empty).
+  static constexpr std::size_t kKeptBatches = 8192;
 
   // A message as published (its encoded bytes) on `channel`, in the open batch.
   void record(const std::string& channel, const std::uint8_t* data, std::size_t size);
