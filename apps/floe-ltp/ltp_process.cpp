@@ -109,8 +109,9 @@ class LtpProcess : public Process {
     });
     ltp_plan_out_ = publishes(channels::kLtpPlan);
     add_task("ltp", config.rate, period, [this](std::int64_t t) { plan(t); });
-    // A replica that missed a message asks for a snapshot at once (at the STP's
-    // rate), so the LTP plans on the prior for less than one of its periods.
+    // A replica that missed a message, or has none yet, asks for a snapshot at
+    // once (at the STP's rate), so the LTP plans on the prior for less than
+    // one of its periods.
     gp_request_out_ = publishes(channels::kGpRequest);
     const std::int64_t tick = run_config().clock.tick_us();
     const std::int64_t sync_period = lockstep() ? ((200000 + tick - 1) / tick) * tick : 200000;  // 0.2 s on the tick grid
@@ -135,7 +136,10 @@ class LtpProcess : public Process {
   }
 
   void request_snapshot(std::int64_t t) {
-    if (!snapshot_wanted_) return;
+    // Still no model half a second in: floe-gp's first snapshot (t = 0) was
+    // lost, and no delta comes to show it before the first sample; ask until one arrives.
+    const bool none_yet = !replica_->ready() && utime_to_seconds(t) >= 0.5;
+    if (!snapshot_wanted_ && !none_yet) return;
     snapshot_wanted_ = false;
     floe_msgs::gp_request_t m{};
     m.utime = t;
