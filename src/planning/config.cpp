@@ -135,9 +135,7 @@ StpTrackerSettings StpConfig::tracker(const LtpConfig& ltp) const {
   t.tracking = Eigen::Vector3d(tracking[0], tracking[1], tracking[2]);
   t.max_lead = max_lead;
   t.input_rate = Eigen::Vector3d(input_rate[0], input_rate[1], input_rate[2]);
-  t.ltp_max_age = ltp_max_age > 0.0 ? ltp_max_age
-                                     : std::max(floe::core::default_max_age(ltp.rate),
-                                                static_cast<double>(ltp.steps) / ltp.rate - static_cast<double>(steps) / rate);
+  t.ltp_max_age = ltp_max_age > 0.0 ? ltp_max_age : floe::core::default_max_age(ltp.rate);
   return t;
 }
 

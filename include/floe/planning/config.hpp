@@ -76,13 +76,11 @@ struct StpConfig {
     return s;
   }();
   SolverOptions solver;                // solver: {...}
-  // The tracker's settings. ltp_max_age 0 is derived from the LTP's block: a
-  // plan is usable while it still reaches over the STP's own horizon, but for
-  // at least the default input age of the LTP's rate,
-  //   max(default_max_age(ltp.rate), ltp.steps / ltp.rate − steps / rate)
-  // (38 s with the defaults). The plan is the STP's reference, not its safety
-  // (the STP's constraints are), so a plan a few lost messages old is still
-  // the one to track; a hung LTP is the launcher's heartbeat to catch.
+  // The tracker's settings. ltp_max_age 0 is derived from the LTP's block:
+  // default_max_age(ltp.rate), three periods (6 s at 0.5 Hz). Not the plan's
+  // whole reach: with a hung LTP, tracking the rest of a 40 s plan took the
+  // vehicle 3.5 m out of the box at a face where the safe fallback (which
+  // keeps clear of the bounds) did not.
   StpTrackerSettings tracker(const LtpConfig& ltp) const;
 };
 

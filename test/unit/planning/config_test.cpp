@@ -115,18 +115,14 @@ TEST(PlanningConfig, ProcessBlocksAreReadByOneLoaderEach) {
   EXPECT_NE(ltp_error_of("ltp: {colour: 1}").find("ltp.colour"), std::string::npos);
 }
 
-// stp.ltp_max_age 0: an LTP plan is usable while it reaches over the STP's
-// horizon (40 s of plan - 2 s = 38 s by default), never less than the
-// default input age of the LTP's rate; a configured value is taken as it is.
-TEST(PlanningConfig, LtpPlanAgeLimitIsDerivedFromBothHorizons) {
+// stp.ltp_max_age 0: the default input age of the LTP's rate (three
+// periods); a configured value is taken as it is.
+TEST(PlanningConfig, LtpPlanAgeLimitIsDerivedFromTheLtpRate) {
   fp::StpConfig stp;
   fp::LtpConfig ltp;
-  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 38.0);
-  ltp.steps = 2;  // a 4 s plan: the 3-period default (6 s at 0.5 Hz) is the floor
   EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 6.0);
-  ltp.steps = 20;
-  ltp.rate = 1.0;  // 20 s of plan
-  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 18.0);
+  ltp.rate = 1.0;
+  EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 3.0);
   stp.ltp_max_age = 7.0;
   EXPECT_DOUBLE_EQ(stp.tracker(ltp).ltp_max_age, 7.0);
 }
