@@ -159,7 +159,7 @@ Reference advance(const Reference& reference, double age_s) {
     double done = dt;
     std::size_t k = 1;
     while (done < age_s) {
-      const Eigen::Vector3d& input = reference.horizon[std::min(k, reference.horizon.size() - 1)];
+      const Eigen::Vector3d& input = reference.horizon[k];  // the last input runs to age_s
       const bool last = k + 1 >= reference.horizon.size();
       const double h = last ? age_s - done : std::min(dt, age_s - done);
       u = input[0];

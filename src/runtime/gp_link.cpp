@@ -221,13 +221,12 @@ bool FrozenSampleCheck::frozen(const floe_msgs::chla_sample_t& sample) {
   if (!have_ || sample.value != value_) {
     have_ = true;
     value_ = sample.value;
-    for (int i = 0; i < 3; ++i) first_[i] = sample.position[i];
+    first_ = Eigen::Vector3d(sample.position[0], sample.position[1], sample.position[2]);
     run_ = 1;
     return false;
   }
   ++run_;
-  const double moved = std::hypot(std::hypot(sample.position[0] - first_[0], sample.position[1] - first_[1]),
-                                  sample.position[2] - first_[2]);
+  const double moved = (Eigen::Vector3d(sample.position[0], sample.position[1], sample.position[2]) - first_).norm();
   if (run_ < kRepeats || moved < kMinMove) return false;
   ++refused_;
   return true;

@@ -160,7 +160,7 @@ class FrozenSampleCheck {
  private:
   bool have_ = false;
   double value_ = 0.0;
-  double first_[3] = {0.0, 0.0, 0.0};  // where the run of this value began (NED m)
+  Eigen::Vector3d first_ = Eigen::Vector3d::Zero();  // where the run of this value began (NED m)
   int run_ = 0;                        // samples with this value in a row
   std::int64_t refused_ = 0;
 };
